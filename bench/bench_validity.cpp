@@ -5,7 +5,8 @@
 // Scenes: 0 = synthetic (256 random boxes in one closed mesh, 3072 triangles, written to a
 // temporary directory), 1 = scenarios/tunnel/scenario.yaml when it exists (skipped otherwise).
 // BM_CheckVsCollide interleaves both in batches, so machine noise hits them alike, and reports
-// check_ns, collide_ns and their ratio.
+// check_ns, collide_ns and their ratio. BM_SceneClearance prices fcl::distance on the same
+// states: why MotionChecker certifies margins with grown collides instead of distances.
 
 #include <benchmark/benchmark.h>
 
@@ -239,7 +240,24 @@ void BM_CheckVsCollide(benchmark::State& state) {
   Label(state, *w);
 }
 
+// Scene::Clearance (fcl::distance) on the same states: the price of a certified free radius.
+void BM_SceneClearance(benchmark::State& state) {
+  Workload* w = GetWorkload(static_cast<int>(state.range(0)));
+  if (!w) {
+    state.SkipWithError("scenarios/tunnel/scenario.yaml not found");
+    return;
+  }
+  CollisionScratch scratch(*w->scene);
+  size_t i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(w->scene->Clearance(w->states[i], &scratch));
+    i = (i + 1) % w->states.size();
+  }
+  Label(state, *w);
+}
+
 BENCHMARK(BM_SceneCheck)->Arg(0)->Arg(1);
+BENCHMARK(BM_SceneClearance)->Arg(0)->Arg(1);
 BENCHMARK(BM_BareCollide)->Arg(0)->Arg(1);
 BENCHMARK(BM_CheckVsCollide)->Arg(0)->Arg(1);
 

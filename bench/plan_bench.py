@@ -54,6 +54,20 @@ def percentile(times, solved, q):
     return None if not np.isfinite(value) else float(value)
 
 
+def source_revision() -> str:
+    """The repository's commit (with '+changes' when the tree differs from it), or '?'."""
+    import subprocess
+    try:
+        head = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"],
+                              capture_output=True, text=True, timeout=10).stdout.strip()
+        dirty = subprocess.run(["git", "-C", str(ROOT), "status", "--porcelain", "--",
+                                "core", "capi", "scenarios"],
+                               capture_output=True, text=True, timeout=10).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return "?"
+    return f"commit {head}{'+changes' if dirty else ''}" if head else "?"
+
+
 def fmt_time(value, limit):
     if value is None:
         return f"> {limit:g} s"
@@ -205,7 +219,8 @@ def main(argv=None) -> int:
                   f"{platform.node()}, {os.cpu_count()} CPUs, load average "
                   f"{load_before[0]:.1f} -> {load_after[0]:.1f}, --jobs {args.jobs}"
                   f"{', reference run concurrently' if args.reference_concurrent else ''}, "
-                  f"{elapsed / 60:.1f} min in all, tetherplan {tp.version()}."]
+                  f"{elapsed / 60:.1f} min in all, tetherplan {tp.version()} "
+                  f"({source_revision()})."]
     text = "\n".join(lines) + "\n"
     sys.stdout.write(text)
     if args.out_md:

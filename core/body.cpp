@@ -106,8 +106,8 @@ BodyBuilder::BodyBuilder(const BodyParams& params, double rope_length_m)
   }
 }
 
-CatenaryError BodyBuilder::Profile(const FormationState& state,
-                                   Eigen::Vector2d* profile_uw) const {
+CatenaryError BodyBuilder::Profile(const FormationState& state, Eigen::Vector2d* profile_uw,
+                                   double grow_m) const {
   PlaneRope rope;
   const CatenaryError error = SolvePlaneRope(state, rope_length_, &rope);
   if (error != CatenaryError::kOk) return error;
@@ -148,6 +148,7 @@ CatenaryError BodyBuilder::Profile(const FormationState& state,
       }
       h = std::max(h, n.dot(contact));
     }
+    h += grow_m;
     if (k == 0) {
       support_first = h;
     } else {
@@ -167,18 +168,18 @@ CatenaryError BodyBuilder::Profile(const FormationState& state,
   return CatenaryError::kOk;
 }
 
-CatenaryError BodyBuilder::Vertices(const FormationState& state,
-                                    Eigen::Vector3d* vertices_world) const {
+CatenaryError BodyBuilder::Vertices(const FormationState& state, Eigen::Vector3d* vertices_world,
+                                    double grow_m) const {
   if (!state.allFinite()) return CatenaryError::kNonFinite;
   const int k_count = params_.directions;
   std::array<Eigen::Vector2d, kMaxDirections> profile;  // stack scratch: no allocation
-  const CatenaryError error = Profile(state, profile.data());
+  const CatenaryError error = Profile(state, profile.data(), grow_m);
   if (error != CatenaryError::kOk) return error;
   const Eigen::Vector3d centre = state.head<3>();
   const double cos_yaw = std::cos(state[kYaw]);
   const double sin_yaw = std::sin(state[kYaw]);
   const Eigen::Vector3d e_u(cos_yaw, sin_yaw, 0);
-  const Eigen::Vector3d across = half_thickness_ * Eigen::Vector3d(-sin_yaw, cos_yaw, 0);
+  const Eigen::Vector3d across = (half_thickness_ + grow_m) * Eigen::Vector3d(-sin_yaw, cos_yaw, 0);
   for (int k = 0; k < k_count; ++k) {
     const Eigen::Vector3d in_plane = centre + profile[k].x() * e_u +
                                      Eigen::Vector3d(0, 0, profile[k].y());

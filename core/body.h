@@ -78,11 +78,17 @@ class BodyBuilder {
   /// Writes the in-plane polygon (K vertices, counter-clockwise in (u, w)) for `state`.
   /// Returns kOk or why the rope cannot hang (kTaut when d ≥ L, kOutOfDomain unless d > 0 and
   /// |θ| ≤ π/2); never throws, never allocates. `profile_uw` must hold directions() entries.
-  CatenaryError Profile(const FormationState& state, Eigen::Vector2d* profile_uw) const;
+  /// With `grow_m` > 0 every support line moves out by grow_m, so the polygon contains every
+  /// point within grow_m of the ungrown one.
+  CatenaryError Profile(const FormationState& state, Eigen::Vector2d* profile_uw,
+                        double grow_m = 0) const;
 
   /// Writes the 2K mesh vertices for `state` (world frame): never throws, never allocates.
-  /// `vertices_world` must hold vertex_count() entries.
-  CatenaryError Vertices(const FormationState& state, Eigen::Vector3d* vertices_world) const;
+  /// `vertices_world` must hold vertex_count() entries. `grow_m` ≥ 0 grows the profile as in
+  /// Profile() and the half-thickness by the same amount: the grown body contains every point
+  /// within grow_m (m) of the body.
+  CatenaryError Vertices(const FormationState& state, Eigen::Vector3d* vertices_world,
+                         double grow_m = 0) const;
 
   /// The whole mesh; throws std::invalid_argument when the rope cannot hang.
   BodyMesh Mesh(const FormationState& state) const;

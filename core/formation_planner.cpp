@@ -18,9 +18,7 @@
 
 #include "core/atomic_file.h"
 
-#include "core/catenary.h"
-
-#include <ompl/base/DiscreteMotionValidator.h>
+#include <ompl/base/MotionValidator.h>
 #include <ompl/base/PlannerTerminationCondition.h>
 #include <ompl/base/ProblemDefinition.h>
 #include <ompl/base/ProjectionEvaluator.h>
@@ -82,8 +80,6 @@ constexpr long kMinRefineIterations = 1000;
 /// checking for a solution between slices. Counting checks instead of timing slices (as OMPL's
 /// PRM::solve does, with a second thread polling for the solution) makes PRM reproducible.
 constexpr long kPrmSliceChecks = 64;
-/// Upper bound on SegmentCount, so that absurd inputs cannot stall a check.
-constexpr double kMaxSegments = 1e6;
 
 // ---- state conversion -----------------------------------------------------------------------
 
@@ -110,28 +106,12 @@ void ToOmpl(const FormationState& s, ob::State* state) {
   shape[1] = s[kTheta];
 }
 
-/// Shorter-arc difference b − a of two angles, in [−π, π].
-double AngleDiff(double a, double b) { return WrapAngle(b - a); }
-
 /// |AngleDiff(a, b)|, without std::remainder when both angles lie in [−π, π] (OMPL's states).
 double AngleDistance(double a, double b) {
   const double d = std::abs(b - a);
   if (d <= M_PI) return d;
   if (d <= 2 * M_PI) return 2 * M_PI - d;
-  return std::abs(AngleDiff(a, b));
-}
-
-/// The rope's lowest point in the formation plane (u along the heading, w up, centre at the
-/// origin). When the rope cannot hang it returns the lower mount.
-Eigen::Vector2d LowestPointInPlane(double d, double theta, double rope_length) {
-  const double dh = d * std::cos(theta), dz = d * std::sin(theta);
-  Catenary curve;
-  if (Catenary::Solve(Eigen::Vector3d(0.5 * dh, 0, 0.5 * dz), Eigen::Vector3d(-0.5 * dh, 0, -0.5 * dz),
-                      rope_length, &curve) != CatenaryError::kOk) {
-    return dz < 0 ? Eigen::Vector2d(0.5 * dh, 0.5 * dz) : Eigen::Vector2d(-0.5 * dh, -0.5 * dz);
-  }
-  const Eigen::Vector3d p = curve.LowestPoint();
-  return Eigen::Vector2d(p.x(), p.z());
+  return std::abs(WrapAngle(b - a));
 }
 
 // ---- the state space ------------------------------------------------------------------------
@@ -313,6 +293,39 @@ class FormationChecker : public ob::StateValidityChecker {
   std::unique_ptr<CollisionScratch> scratch_;
 };
 
+/// MotionChecker behind OMPL's interface; like FormationChecker, one per planning call.
+class FormationMotionValidator : public ob::MotionValidator {
+ public:
+  FormationMotionValidator(ob::SpaceInformation* si, const Scene& scene, double resolution_m)
+      : ob::MotionValidator(si), checker_(scene, resolution_m) {}
+
+  bool checkMotion(const ob::State* s1, const ob::State* s2) const override {
+    const bool ok = checker_.IsValid(FromOmpl(s1), FromOmpl(s2));
+    ++(ok ? valid_ : invalid_);
+    return ok;
+  }
+
+  bool checkMotion(const ob::State* s1, const ob::State* s2,
+                   std::pair<ob::State*, double>& last_valid) const override {
+    const FormationState a = FromOmpl(s1), b = FromOmpl(s2);
+    const MotionChecker::Verdict verdict = checker_.FirstInvalid(a, b);
+    if (verdict.first_invalid == 0) {
+      ++valid_;
+      return true;
+    }
+    const double t = double(verdict.first_invalid - 1) / verdict.samples;
+    if (last_valid.first != nullptr) ToOmpl(Interpolate(a, b, t), last_valid.first);
+    last_valid.second = t;
+    ++invalid_;
+    return false;
+  }
+
+  const MotionChecker& checker() const { return checker_; }
+
+ private:
+  mutable MotionChecker checker_;
+};
+
 /// Path length in the space's metric; its informed sampler is rejection sampling over our own
 /// seeded sampler (OMPL's direct path-length sampler accepts only R^n, SE(2) and SE(3)).
 class FormationObjective : public ob::PathLengthOptimizationObjective {
@@ -476,15 +489,15 @@ void QuietOmplOnce() {
 
 double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 
-/// Dense re-check: every segment at SegmentCount(…, resolution/2) states, the segment's first
-/// state included. Accumulates the UAV path lengths over the checked states. False at the first
-/// invalid state.
-bool DenseCheck(const Scene& scene, const std::vector<FormationState>& path, double resolution_m,
+/// Dense re-check: the first waypoint, then every segment at the planning resolution (`dense` is
+/// a MotionChecker at that resolution). These are the very samples the planner checked on each
+/// tree motion, so an unsimplified path passes by construction and the check catches what
+/// simplification broke. Accumulates the UAV path lengths over the same samples. False at the
+/// first invalid state, with `problem` naming it.
+bool DenseCheck(const Scene& scene, const std::vector<FormationState>& path, MotionChecker* dense,
                 CollisionScratch* scratch, double* length1, double* length2,
                 std::string* problem = nullptr) {
   if (path.empty()) return false;
-  const double rope = scene.scenario().rope_length_m;
-  double l1 = 0, l2 = 0;
   auto fail = [&](size_t segment, StateRule rule) {
     if (problem != nullptr) {
       *problem = segment == 0 ? std::string("waypoint 0: ") + ToString(rule)
@@ -497,15 +510,14 @@ bool DenseCheck(const Scene& scene, const std::vector<FormationState>& path, dou
   if (const StateRule rule = scene.Check(path.front(), scratch); rule != StateRule::kValid) {
     return fail(0, rule);
   }
+  double l1 = 0, l2 = 0;
   UavPositions previous = Decompose(path.front());
   for (size_t i = 1; i < path.size(); ++i) {
-    const int n = SegmentCount(path[i - 1], path[i], rope, 0.5 * resolution_m);
-    for (int k = 1; k <= n; ++k) {
-      const FormationState s = k == n ? path[i] : Interpolate(path[i - 1], path[i], double(k) / n);
-      if (const StateRule rule = scene.Check(s, scratch); rule != StateRule::kValid) {
-        return fail(i, rule);
-      }
-      const UavPositions now = Decompose(s);
+    const MotionChecker::Verdict verdict = dense->FirstInvalid(path[i - 1], path[i]);
+    if (verdict.first_invalid != 0) return fail(i, verdict.rule);
+    for (int k = 1; k <= verdict.samples; ++k) {
+      const UavPositions now = Decompose(
+          k == verdict.samples ? path[i] : Interpolate(path[i - 1], path[i], double(k) / verdict.samples));
       l1 += (now.p1_world - previous.p1_world).norm();
       l2 += (now.p2_world - previous.p2_world).norm();
       previous = now;
@@ -575,49 +587,6 @@ PlanRequest RequestFromScenario(const Scenario& scenario) {
   return r;
 }
 
-// The bound, per unit of the interpolation parameter (all rates are constant along it):
-//  * UAVs: p1,2 = c ± (d/2)·u(ψ, θ) with |u| = 1, so |dp| ≤ |dc| + |dd|/2 + (d/2)(cos θ|dψ| + |dθ|)
-//    ≤ |Δc| + |Δd|/2 + (d̄/2)(|Δψ| + |Δθ|) with d̄ = max(d_a, d_b) (d is linear): rigorous.
-//  * Rope: a rope point is c + Rz(ψ)·q with q in the formation plane and |q_horizontal| ≤ d/2,
-//    so centre and yaw move it no more than the UAV terms above. The change of its in-plane shape
-//    q(d, θ) is bounded by the chord's motion (the UAV terms) plus the motion of the rope's lowest
-//    point relative to the centre — the rope's extreme interior point — summed over sub-steps of
-//    the segment so that non-monotone sag changes count fully. This rope term is a heuristic
-//    bound (the interior points move between the chord and the lowest point), not a proof.
-int SegmentCount(const FormationState& a, const FormationState& b, double rope_length_m,
-                 double resolution_m) {
-  if (!(resolution_m > 0) || !std::isfinite(resolution_m)) {
-    throw std::invalid_argument("SegmentCount: resolution must be finite and > 0, got " +
-                                std::to_string(resolution_m));
-  }
-  if (!a.allFinite() || !b.allFinite()) return 1;
-  const double dd = std::abs(b[kDistance] - a[kDistance]);
-  const double dtheta = std::abs(b[kTheta] - a[kTheta]);
-  const double half_d = 0.5 * std::max(std::abs(a[kDistance]), std::abs(b[kDistance]));
-  double bound = (b.head<3>() - a.head<3>()).norm() + 0.5 * dd +
-                 half_d * (std::abs(AngleDiff(a[kYaw], b[kYaw])) + dtheta);
-  if (dd > 0 || dtheta > 0) {
-    const int steps = static_cast<int>(std::clamp(std::ceil(dd / 0.02 + dtheta / 0.05), 1.0, 64.0));
-    Eigen::Vector2d previous = LowestPointInPlane(a[kDistance], a[kTheta], rope_length_m);
-    for (int k = 1; k <= steps; ++k) {
-      const double t = double(k) / steps;
-      const Eigen::Vector2d now =
-          LowestPointInPlane(a[kDistance] + t * (b[kDistance] - a[kDistance]),
-                             a[kTheta] + t * (b[kTheta] - a[kTheta]), rope_length_m);
-      bound += (now - previous).norm();
-      previous = now;
-    }
-  }
-  if (!std::isfinite(bound)) return 1;
-  return static_cast<int>(std::clamp(std::ceil(bound / resolution_m), 1.0, kMaxSegments));
-}
-
-FormationState Interpolate(const FormationState& a, const FormationState& b, double t) {
-  FormationState s = a + t * (b - a);
-  s[kYaw] = WrapAngle(a[kYaw] + t * AngleDiff(a[kYaw], b[kYaw]));
-  return s;
-}
-
 PlanResult PlanFormationPath(const Scene& scene, const PlanRequest& request) {
   ValidateRequest(request);
   const Scenario& scenario = scene.scenario();
@@ -653,7 +622,8 @@ PlanResult PlanFormationPath(const Scene& scene, const PlanRequest& request) {
   auto si = std::make_shared<ob::SpaceInformation>(space);
   auto checker = std::make_shared<FormationChecker>(si.get(), scene);
   si->setStateValidityChecker(checker);
-  si->setMotionValidator(std::make_shared<ob::DiscreteMotionValidator>(si));
+  auto motions = std::make_shared<FormationMotionValidator>(si.get(), scene, params.resolution_m);
+  si->setMotionValidator(motions);
   si->setup();
 
   auto problem = std::make_shared<ob::ProblemDefinition>(si);
@@ -702,7 +672,7 @@ PlanResult PlanFormationPath(const Scene& scene, const PlanRequest& request) {
                            problem->hasSolution();
   if (!exact && !approximate) {
     result.status = PlanStatus::kTimeout;
-    result.stats.validity_checks = scratch.checks() + checker->checks();
+    result.stats.validity_checks = scratch.checks() + checker->checks() + motions->checker().queries();
     return result;
   }
 
@@ -717,6 +687,7 @@ PlanResult PlanFormationPath(const Scene& scene, const PlanRequest& request) {
   };
 
   const Clock::time_point t1 = Clock::now();
+  MotionChecker dense(scene, request.motion_resolution_m);
   std::vector<FormationState> chosen;
   double length1 = 0, length2 = 0;
   bool ok = false;
@@ -724,15 +695,16 @@ PlanResult PlanFormationPath(const Scene& scene, const PlanRequest& request) {
     og::PathGeometric simplified(raw);
     Simplify(si, request.seed, request.simplify_time_s, &simplified);
     chosen = finish(ToStates(simplified));
-    ok = DenseCheck(scene, chosen, request.motion_resolution_m, &scratch, &length1, &length2);
+    ok = DenseCheck(scene, chosen, &dense, &scratch, &length1, &length2);
     if (!ok) result.stats.simplification_reverted = true;
   }
   if (!ok) {
     chosen = finish(ToStates(raw));
-    ok = DenseCheck(scene, chosen, request.motion_resolution_m, &scratch, &length1, &length2);
+    ok = DenseCheck(scene, chosen, &dense, &scratch, &length1, &length2);
   }
   result.stats.simplification_time_s = Seconds(Clock::now() - t1);
-  result.stats.validity_checks = scratch.checks() + checker->checks();
+  result.stats.validity_checks =
+      scratch.checks() + checker->checks() + motions->checker().queries() + dense.queries();
   if (!ok) {
     result.status = PlanStatus::kTimeout;  // never return a path that failed the re-check
     return result;
@@ -759,9 +731,10 @@ PlanResult CheckedPath(const Scene& scene, const std::vector<FormationState>& fo
     throw std::invalid_argument("path: motion resolution must be finite and > 0");
   }
   CollisionScratch scratch(scene);
+  MotionChecker dense(scene, resolution_m);
   PlanResult result;
   std::string problem;
-  if (!DenseCheck(scene, formation, resolution_m, &scratch, &result.stats.uav1_path_length_m,
+  if (!DenseCheck(scene, formation, &dense, &scratch, &result.stats.uav1_path_length_m,
                   &result.stats.uav2_path_length_m, &problem)) {
     throw std::invalid_argument("path is not valid in this scene: " + problem);
   }
@@ -773,7 +746,7 @@ PlanResult CheckedPath(const Scene& scene, const std::vector<FormationState>& fo
     result.uav2.push_back(p.p2_world);
   }
   result.stats.raw_waypoints = static_cast<int>(formation.size());
-  result.stats.validity_checks = scratch.checks();
+  result.stats.validity_checks = scratch.checks() + dense.queries();
   return result;
 }
 

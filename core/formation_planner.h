@@ -2,6 +2,7 @@
 // Formation path planning with OMPL in R³ × SO(2) × R² (centre, yaw, d, theta).
 
 #include "core/formation.h"
+#include "core/motion_check.h"
 #include "core/scene.h"
 
 #include <Eigen/Core>
@@ -67,14 +68,6 @@ PlanResult PlanFormationPath(const Scene& scene, const PlanRequest& request);
 /// naming the first waypoint or segment that breaks a rule, and which rule.
 PlanResult CheckedPath(const Scene& scene, const std::vector<FormationState>& formation,
                        double resolution_m = 0.01);
-
-/// Number of straight-line (in state space) segments needed between a and b so that no UAV or
-/// rope point moves more than `resolution_m` per segment (a conservative bound).
-int SegmentCount(const FormationState& a, const FormationState& b, double rope_length_m,
-                 double resolution_m);
-
-/// Interpolates states: centre, d and theta linearly, yaw along the shorter arc.
-FormationState Interpolate(const FormationState& a, const FormationState& b, double t);
 
 /// Writes the path as JSON (keys: scenario, rope_length, status, formation, uav1, uav2, stats)
 /// to `path` atomically (a temporary file in the same directory, then rename).

@@ -3,6 +3,9 @@
 #include "core/point_in_mesh.h"
 
 #include <fcl/fcl.h>
+#include <fcl/narrowphase/detail/gjk_solver_libccd.h>
+#include <fcl/narrowphase/detail/traversal/collision/mesh_shape_collision_traversal_node.h>
+#include <fcl/narrowphase/detail/traversal/collision_node.h>
 
 #include <algorithm>
 #include <cmath>
@@ -28,7 +31,46 @@ struct CollisionScratch::Impl {
   std::unique_ptr<fcl::CollisionObject<double>> object;
   fcl::CollisionRequest<double> request;
   fcl::CollisionResult<double> result;
+  fcl::detail::GJKSolver_libccd<double> solver;
 };
+
+namespace {
+
+using BodyTraversal =
+    fcl::detail::MeshShapeCollisionTraversalNodeOBBRSS<fcl::Convex<double>,
+                                                       fcl::detail::GJKSolver_libccd<double>>;
+
+// The body's OBB and RSS from its box in the body frame (x along the heading, y across the
+// formation plane, z up), placed by `pose`. FCL would fit them numerically (a covariance
+// eigen-decomposition and an allocation per query, a fifth of a check); the prism's own axes
+// give a box at least as tight for this shape.
+void BodyBoundingVolume(const std::vector<fcl::Vector3<double>>& vertices_body,
+                        const fcl::Transform3<double>& pose, fcl::OBBRSS<double>* bv) {
+  Eigen::Vector3d lo = vertices_body.front(), hi = vertices_body.front();
+  for (const fcl::Vector3<double>& v : vertices_body) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  const Eigen::Matrix3d& rotation = pose.linear();
+  bv->obb.axis = rotation;
+  bv->obb.To = pose * (0.5 * (lo + hi));
+  bv->obb.extent = 0.5 * (hi - lo);
+  // RSS: the rectangle through the middle of the thin (y) direction, swept by half the
+  // thickness; FCL wants the longer rectangle side first.
+  const Eigen::Vector3d size = hi - lo;
+  const int first = size.x() >= size.z() ? 0 : 2, second = 2 - first;
+  bv->rss.axis.col(0) = rotation.col(first);
+  bv->rss.axis.col(1) = rotation.col(second);
+  bv->rss.axis.col(2) = rotation.col(first).cross(rotation.col(second));
+  Eigen::Vector3d corner = lo;
+  corner.y() = 0.5 * (lo.y() + hi.y());
+  bv->rss.To = pose * corner;
+  bv->rss.l[0] = size[first];
+  bv->rss.l[1] = size[second];
+  bv->rss.r = 0.5 * size.y();
+}
+
+}  // namespace
 
 CollisionScratch::CollisionScratch(const Scene& scene) : impl_(std::make_unique<Impl>()) {
   const BodyBuilder& body = scene.body();
@@ -48,6 +90,7 @@ CollisionScratch::CollisionScratch(const Scene& scene) : impl_(std::make_unique<
   impl_->object = std::make_unique<fcl::CollisionObject<double>>(impl_->convex);
   impl_->request.num_max_contacts = 1;
   impl_->request.enable_contact = false;
+  impl_->solver.collision_tolerance = impl_->request.gjk_tolerance;
 }
 
 CollisionScratch::~CollisionScratch() = default;
@@ -120,7 +163,10 @@ std::shared_ptr<const Scene> Scene::Load(const std::string& path) {
 }
 
 StateRule Scene::Check(const FormationState& state, CollisionScratch* scratch) const {
-  ++scratch->checks_;
+  return CheckWithMargin(state, 0.0, scratch);
+}
+
+StateRule Scene::CheckRules(const FormationState& state) const {
   if (!state.allFinite()) return StateRule::kNonFinite;
   if ((state.head<3>().array() < scenario_.bounds_min_m.array()).any() ||
       (state.head<3>().array() > scenario_.bounds_max_m.array()).any()) {
@@ -135,22 +181,42 @@ StateRule Scene::Check(const FormationState& state, CollisionScratch* scratch) c
     case LimitViolation::kThetaAboveMax: return StateRule::kThetaAboveMax;
   }
   if (!(state[kDistance] < scenario_.rope_length_m)) return StateRule::kTautRope;
+  return StateRule::kValid;
+}
+
+StateRule Scene::CheckWithMargin(const FormationState& state, double margin_m,
+                                 CollisionScratch* scratch) const {
+  ++scratch->checks_;
+  if (!(margin_m >= 0) || !std::isfinite(margin_m)) return StateRule::kNonFinite;
+  if (const StateRule rule = CheckRules(state); rule != StateRule::kValid) return rule;
   if (!collision_->object) return StateRule::kValid;
 
   CollisionScratch::Impl& s = *scratch->impl_;
   FormationState local = state;
   local.head<4>().setZero();  // centre and yaw go into the transform
-  const CatenaryError error = body_.Vertices(local, s.vertices->data());
+  const CatenaryError error = body_.Vertices(local, s.vertices->data(), margin_m);
   if (error == CatenaryError::kTaut) return StateRule::kTautRope;
   if (error != CatenaryError::kOk) return StateRule::kNonFinite;
-  s.convex->computeLocalAABB();
   fcl::Transform3<double> pose = fcl::Transform3<double>::Identity();
   pose.linear() = Eigen::AngleAxisd(state[kYaw], Eigen::Vector3d::UnitZ()).toRotationMatrix();
   pose.translation() = state.head<3>();
-  s.object->setTransform(pose);
-  s.object->computeAABB();
+  // What fcl::collide(body, obstacles) runs for a Convex against a BVHModel<OBBRSS>, with the
+  // body's bounding volume supplied instead of fitted.
+  const fcl::BVHModel<fcl::OBBRSS<double>>& obstacles = *collision_->obstacles;
+  BodyTraversal node;
+  node.model1 = &obstacles;
+  node.tf1 = collision_->object->getTransform();
+  node.model2 = s.convex.get();
+  node.tf2 = pose;
+  node.nsolver = &s.solver;
+  BodyBoundingVolume(*s.vertices, pose, &node.model2_bv);
+  node.vertices = obstacles.vertices;
+  node.tri_indices = obstacles.tri_indices;
+  node.request = s.request;
   s.result.clear();
-  fcl::collide(s.object.get(), collision_->object.get(), s.request, s.result);
+  node.result = &s.result;
+  node.cost_density = obstacles.cost_density * s.convex->cost_density;
+  fcl::detail::collide(&node);
   if (s.result.isCollision()) return StateRule::kCollision;
   // No surface contact: the body is wholly inside or wholly outside each closed obstacle, and
   // its centre (strictly inside the body) tells which.

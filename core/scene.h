@@ -70,6 +70,14 @@ class Scene {
   StateRule Check(const FormationState& state, CollisionScratch* scratch) const;
   /// Convenience form that allocates its own scratch (slower).
   StateRule Check(const FormationState& state) const;
+  /// Every rule of Check() but the obstacles: finite, bounds, d and θ limits, slack rope.
+  /// Cheap (no collision query); not counted in CollisionScratch::checks().
+  StateRule CheckRules(const FormationState& state) const;
+  /// Check() of the V body grown by `margin_m` ≥ 0 (BodyBuilder::Vertices): kValid certifies
+  /// that nothing within margin_m (m) of the state's body touches or lies inside an obstacle,
+  /// so any body wholly within that distance is collision-free too. Costs one FCL collide.
+  StateRule CheckWithMargin(const FormationState& state, double margin_m,
+                            CollisionScratch* scratch) const;
 
   /// Minimum distance (m) between the V body of `state` and the obstacles (fcl::distance on
   /// the geometry Check uses; the bounds are not obstacles). 0 or negative when the body

@@ -549,6 +549,44 @@ TEST(Body, InPlaneTightnessTable) {
 
 // ---------------------------------------------------------------------------------------------
 
+// The grown body (Vertices with grow_m) is what certifies a margin of clearance: it must hold
+// every point within grow_m of the body — the extreme ones are the body's vertices pushed out
+// by grow_m in any direction — and stay tight: each vertex moves by at most
+// grow_m·sqrt(1/cos²(π/K) + 1) (support lines pushed out, plus the thickness).
+TEST(Body, GrownBodyHoldsEveryPointWithinTheMarginAndNoMore) {
+  std::mt19937_64 rng(777);
+  std::uniform_real_distribution<double> unit(0, 1);
+  const std::vector<Vec3> sphere = FibonacciSphere(50);
+  InsideStats stats;
+  for (int i = 0; i < 3000; ++i) {
+    const BodyCase c = RandomBodyCase(rng);
+    const BodyBuilder builder(c.params, c.rope_length);
+    const int K = c.params.directions;
+    const double grow = std::pow(10.0, -3 + 2.5 * unit(rng));  // 1 mm .. 0.3 m
+    BodyMesh body = builder.Mesh(c.state), grown;
+    grown.vertices_world.resize(builder.vertex_count());
+    grown.triangles = builder.triangles();
+    ASSERT_EQ(builder.Vertices(c.state, grown.vertices_world.data(), grow), CatenaryError::kOk);
+    std::vector<Vec3> same(builder.vertex_count());
+    ASSERT_EQ(builder.Vertices(c.state, same.data(), 0.0), CatenaryError::kOk);
+    ASSERT_TRUE(same == body.vertices_world) << "grow 0 must be the body, case " << i;
+
+    const Vec3 centre = c.state.head<3>();
+    const CheckedMesh checked = CheckMesh(grown, centre);
+    ASSERT_LE(checked.worst_convexity, 1e-9) << "grown body not convex, case " << i;
+    const double reach = grow * std::sqrt(1 / std::pow(std::cos(M_PI / K), 2) + 1) * (1 + 1e-9) + 1e-12;
+    for (int v = 0; v < builder.vertex_count(); ++v) {
+      ASSERT_LE((grown.vertices_world[v] - body.vertices_world[v]).norm(), reach)
+          << "vertex " << v << ", case " << i;
+      for (const Vec3& direction : sphere) {
+        const Vec3 q = body.vertices_world[v] + grow * direction - centre;
+        ASSERT_TRUE(checked.Contains(q, false, &stats)) << "vertex " << v << ", case " << i;
+      }
+    }
+  }
+  EXPECT_GT(stats.deep + stats.winding, 0);
+}
+
 TEST(Body, TopologyIsTheSameForEveryStateAndBuilder) {
   const BodyParams params;
   const BodyBuilder a(params, 1.2), b(params, 1.7);

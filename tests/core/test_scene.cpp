@@ -341,6 +341,47 @@ TEST_F(SceneTest, CollisionVerdictAgreesWithSatOracle) {
   EXPECT_GE(close_calls, 20);
 }
 
+// CheckWithMargin against fcl::distance (Scene::Clearance, FCL's own bounding volumes): a valid
+// verdict at margin m must mean a clearance of at least m, and a clearance well above m (the
+// grown prism reaches at most 1.42 m out, at its corners) must give a valid verdict.
+TEST_F(SceneTest, CheckWithMarginCertifiesTheMarginAgainstTheDistance) {
+  std::mt19937_64 rng(8080);
+  std::uniform_real_distribution<double> unit(0, 1);
+  auto uniform = [&](double lo, double hi) { return lo + (hi - lo) * unit(rng); };
+  CollisionScratch scratch(*scene_);
+  int certified = 0, refused_far = 0, certified_close = 0;
+  for (int i = 0; i < 4000; ++i) {
+    FormationState s;
+    s << uniform(-2, 2), uniform(-2, 2), uniform(0, 3), uniform(-M_PI, M_PI), uniform(0.3, 1.0),
+        uniform(-60, 60) * kDeg;
+    const StateRule plain = scene_->Check(s, &scratch);
+    ASSERT_EQ(scene_->CheckWithMargin(s, 0.0, &scratch), plain) << "state " << i;
+    if (plain != StateRule::kValid) continue;
+    const double margin = std::pow(10.0, uniform(-3, -0.7));  // 1 mm .. 0.2 m
+    const double clearance = scene_->Clearance(s, &scratch);
+    const StateRule grown = scene_->CheckWithMargin(s, margin, &scratch);
+    if (grown == StateRule::kValid) {
+      ++certified;
+      certified_close += clearance < 2 * margin;
+      EXPECT_GE(clearance, margin - 1e-6) << "state " << i << ", margin " << margin;
+    } else {
+      EXPECT_TRUE(grown == StateRule::kCollision || grown == StateRule::kInsideObstacle);
+      if (clearance > 1.5 * margin + 1e-6) {
+        ++refused_far;
+        ADD_FAILURE() << "state " << i << ": clearance " << clearance << " but margin " << margin
+                      << " refused";
+      }
+    }
+  }
+  EXPECT_GE(certified, 500);
+  EXPECT_GE(certified_close, 20);  // the bound was exercised near its edge
+  EXPECT_EQ(refused_far, 0);
+  EXPECT_EQ(scene_->CheckWithMargin(State(-1, 1, 1.5, 0, 0.6, 0), -0.01, &scratch),
+            StateRule::kNonFinite);
+  EXPECT_EQ(scene_->CheckWithMargin(State(-1, 1, 1.5, 0, 0.6, 0), kNaN, &scratch),
+            StateRule::kNonFinite);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Scenario errors: each names the file, the key and the value.
 

@@ -1,0 +1,73 @@
+#pragma once
+// Straight-line motions between formation states: how finely to sample them, and a checker
+// that decides all samples of a motion with few collision queries.
+
+#include "core/formation.h"
+#include "core/scene.h"
+
+#include <Eigen/Core>
+
+#include <vector>
+
+namespace tetherplan {
+
+/// Number of straight-line (in state space) segments needed between a and b so that no UAV or
+/// rope point moves more than `resolution_m` per segment (a conservative bound). Throws
+/// std::invalid_argument unless resolution_m is finite and > 0.
+int SegmentCount(const FormationState& a, const FormationState& b, double rope_length_m,
+                 double resolution_m);
+
+/// Interpolates states: centre, d and theta linearly, yaw along the shorter arc.
+FormationState Interpolate(const FormationState& a, const FormationState& b, double t);
+
+/// Decides the motion a → b sampled at Interpolate(a, b, k/n), k = 1..n with
+/// n = SegmentCount(a, b, L, resolution_m), exactly as Scene::Check on every sample would — but
+/// a query of the body grown by a margin r (Scene::CheckWithMargin) at one sample certifies
+/// every sample whose body vertices all lie within r of that sample's body vertices. That body
+/// is the convex hull of points within r of the first body, so it is collision-free; the other
+/// rules hold along the motion because they hold at both ends and each is convex in the state.
+/// In free space one grown query replaces a whole 0.2 m tree extension of 20 plain checks.
+///
+/// The start `a` is not checked (as OMPL's motion validators assume it valid). Owns a
+/// CollisionScratch: use one per thread. The Scene must outlive it.
+class MotionChecker {
+ public:
+  /// Throws std::invalid_argument unless resolution_m is finite and > 0.
+  MotionChecker(const Scene& scene, double resolution_m);
+
+  struct Verdict {
+    int samples = 0;                     ///< n
+    int first_invalid = 0;               ///< 0 when every sample is valid, else k in 1..n
+    StateRule rule = StateRule::kValid;  ///< the rule sample first_invalid breaks
+  };
+
+  /// The first invalid sample along the motion, in order from a.
+  Verdict FirstInvalid(const FormationState& a, const FormationState& b);
+
+  /// Whether every sample is valid. Checks b first, which alone rejects most failing tree
+  /// extensions, then the rest in any order.
+  bool IsValid(const FormationState& a, const FormationState& b);
+
+  /// Collision queries made so far (plain and grown).
+  long queries() const { return scratch_.checks(); }
+  /// Samples decided so far without a query of their own.
+  long certified() const { return certified_; }
+
+ private:
+  FormationState Sample(int k) const;
+  /// The first invalid sample in [lo, hi] (0 when none), `ordered`: the lowest such index.
+  int Decide(int lo, int hi, bool ordered, bool may_grow, StateRule* rule);
+  /// Largest distance between corresponding body vertices of `state` and anchor_.
+  double VertexShift(const FormationState& state);
+
+  const Scene& scene_;
+  double resolution_m_;
+  CollisionScratch scratch_;
+  long certified_ = 0;
+  // The motion being decided and two vertex buffers (allocated once).
+  FormationState a_, b_;
+  int n_ = 0;
+  std::vector<Eigen::Vector3d> anchor_, probe_;
+};
+
+}  // namespace tetherplan
