@@ -17,6 +17,7 @@
 #include "core/formation_planner.h"
 
 #include "core/atomic_file.h"
+#include "core/catenary.h"
 
 #include <ompl/base/MotionValidator.h>
 #include <ompl/base/PlannerTerminationCondition.h>
@@ -122,7 +123,27 @@ struct SpaceParams {
   double rope_length_m = 1;
   double resolution_m = 0.01;
   std::uint32_t seed = 1;
+  double distance_weight = 0.5;  ///< DistanceWeight(limits, rope_length_m)
 };
+
+/// Weight of d in the metric (m of motion per m of d): a change of d moves each UAV by |Δd|/2
+/// and the rope's lowest point by the change of its sag, whose mean rate over the allowed d
+/// range is added — for L = 1.2 m over d ∈ [0.3, 1.1] m, 0.43, so 0.93 in all. Counting the
+/// rope's motion here, as SegmentCount does, made RRT's tree reach into d: on inclined_hole
+/// (200 seeds) its median fell from 109 ms with the UAV-only 0.5 to about 80 ms.
+double DistanceWeight(const FormationLimits& limits, double rope_length_m) {
+  auto sag = [rope_length_m](double d) {
+    Catenary curve;
+    if (Catenary::Solve(Eigen::Vector3d(-0.5 * d, 0, 0), Eigen::Vector3d(0.5 * d, 0, 0), rope_length_m,
+                        &curve) != CatenaryError::kOk) {
+      return 0.0;
+    }
+    return -curve.LowestPoint().z();
+  };
+  const double span = limits.distance_max_m - limits.distance_min_m;
+  if (!(span > 0)) return 0.5;
+  return 0.5 + std::abs(sag(limits.distance_min_m) - sag(limits.distance_max_m)) / span;
+}
 
 /// Mixes a request seed and a stream index into a 32-bit seed (splitmix64 finaliser).
 std::uint32_t MixSeed(std::uint32_t seed, std::uint32_t stream) {
@@ -161,8 +182,9 @@ class FormationSampler : public ob::StateSampler {
                               std::min(p_.bounds_max[i], n[i] + distance));
     }
     s[kYaw] = n[kYaw] + rng_.uniformReal(-std::min(angle, M_PI), std::min(angle, M_PI));
-    s[kDistance] = rng_.uniformReal(std::max(p_.limits.distance_min_m, n[kDistance] - 2 * distance),
-                                    std::min(p_.limits.distance_max_m, n[kDistance] + 2 * distance));
+    const double reach_d = distance / p_.distance_weight;
+    s[kDistance] = rng_.uniformReal(std::max(p_.limits.distance_min_m, n[kDistance] - reach_d),
+                                    std::min(p_.limits.distance_max_m, n[kDistance] + reach_d));
     s[kTheta] = rng_.uniformReal(std::max(p_.limits.theta_min_rad, n[kTheta] - angle),
                                  std::min(p_.limits.theta_max_rad, n[kTheta] + angle));
     ToOmpl(Clamp(s), state);
@@ -173,7 +195,7 @@ class FormationSampler : public ob::StateSampler {
     FormationState s;
     for (int i = 0; i < 3; ++i) s[i] = rng_.gaussian(m[i], std_dev);
     s[kYaw] = rng_.gaussian(m[kYaw], std_dev / HalfDmax());
-    s[kDistance] = rng_.gaussian(m[kDistance], 2 * std_dev);
+    s[kDistance] = rng_.gaussian(m[kDistance], std_dev / p_.distance_weight);
     s[kTheta] = rng_.gaussian(m[kTheta], std_dev / HalfDmax());
     ToOmpl(Clamp(s), state);
   }
@@ -204,9 +226,10 @@ class CentreProjection : public ob::ProjectionEvaluator {
   }
 };
 
-/// R³ (centre) × SO(2) (yaw) × R² (d, theta) with a metric in metres of UAV motion:
-///   |Δc| + (d_max/2)(|Δψ| + |Δθ|) + |Δd|/2,
-/// an upper bound on how far either UAV moves along the straight (shorter-arc) interpolation.
+/// R³ (centre) × SO(2) (yaw) × R² (d, theta) with a metric in metres of UAV and rope motion:
+///   |Δc| + (d_max/2)(|Δψ| + |Δθ|) + w_d|Δd|,   w_d = DistanceWeight(...),
+/// a bound on how far either UAV moves along the straight (shorter-arc) interpolation, with the
+/// rope's mean sag change added to the d term. A weighted sum of metrics: GNAT's pruning holds.
 /// Motions are checked at SegmentCount(...) states, i.e. at the requested resolution in metres
 /// (OMPL's own resolution is a fraction of the extent, which means nothing here).
 class FormationSpace : public ob::CompoundStateSpace {
@@ -246,13 +269,13 @@ class FormationSpace : public ob::CompoundStateSpace {
     const double yaw = AngleDistance(ca->as<ob::SO2StateSpace::StateType>(1)->value,
                                      cb->as<ob::SO2StateSpace::StateType>(1)->value);
     return std::sqrt(dx * dx + dy * dy + dz * dz) + HalfDmax() * (yaw + std::abs(sb[1] - sa[1])) +
-           0.5 * std::abs(sb[0] - sa[0]);
+           p_.distance_weight * std::abs(sb[0] - sa[0]);
   }
 
   double getMaximumExtent() const override {
     return (p_.bounds_max - p_.bounds_min).norm() +
            HalfDmax() * (M_PI + p_.limits.theta_max_rad - p_.limits.theta_min_rad) +
-           0.5 * (p_.limits.distance_max_m - p_.limits.distance_min_m);
+           p_.distance_weight * (p_.limits.distance_max_m - p_.limits.distance_min_m);
   }
 
   unsigned int validSegmentCount(const ob::State* a, const ob::State* b) const override {
@@ -296,8 +319,11 @@ class FormationChecker : public ob::StateValidityChecker {
 /// MotionChecker behind OMPL's interface; like FormationChecker, one per planning call.
 class FormationMotionValidator : public ob::MotionValidator {
  public:
-  FormationMotionValidator(ob::SpaceInformation* si, const Scene& scene, double resolution_m)
-      : ob::MotionValidator(si), checker_(scene, resolution_m) {}
+  FormationMotionValidator(ob::SpaceInformation* si, const Scene& scene, double resolution_m,
+                           double clearance_m, const FormationState& goal)
+      : ob::MotionValidator(si), checker_(scene, resolution_m, clearance_m) {
+    checker_.ExemptEnd(goal);
+  }
 
   bool checkMotion(const ob::State* s1, const ob::State* s2) const override {
     const bool ok = checker_.IsValid(FromOmpl(s1), FromOmpl(s2));
@@ -489,11 +515,10 @@ void QuietOmplOnce() {
 
 double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 
-/// Dense re-check: the first waypoint, then every segment at the planning resolution (`dense` is
-/// a MotionChecker at that resolution). These are the very samples the planner checked on each
-/// tree motion, so an unsimplified path passes by construction and the check catches what
-/// simplification broke. Accumulates the UAV path lengths over the same samples. False at the
-/// first invalid state, with `problem` naming it.
+/// Dense re-check: the first waypoint, then every segment at half the planning resolution
+/// (`dense` is a MotionChecker at resolution/2), so that what was checked at the resolution
+/// also holds between its samples — flights are built on these paths. Accumulates the UAV path
+/// lengths over the same samples. False at the first invalid state, with `problem` naming it.
 bool DenseCheck(const Scene& scene, const std::vector<FormationState>& path, MotionChecker* dense,
                 CollisionScratch* scratch, double* length1, double* length2,
                 std::string* problem = nullptr) {
@@ -587,6 +612,86 @@ PlanRequest RequestFromScenario(const Scenario& scenario) {
   return r;
 }
 
+namespace {
+
+/// One OMPL search in the formation space: space, validity and motion checkers, problem and
+/// planner, set up for `params` between two valid states.
+class TreeSearch {
+ public:
+  TreeSearch(const Scene& scene, const SpaceParams& params, const FormationState& start,
+             const FormationState& goal, const std::string& algorithm, std::uint32_t seed) {
+    space_ = std::make_shared<FormationSpace>(params);
+    si_ = std::make_shared<ob::SpaceInformation>(space_);
+    checker_ = std::make_shared<FormationChecker>(si_.get(), scene);
+    si_->setStateValidityChecker(checker_);
+    // Samples keep half the resolution as clearance, so that nothing touches between them
+    // either: the dense re-check at half the resolution then passes, and flights built on
+    // the path do not graze.
+    motions_ = std::make_shared<FormationMotionValidator>(si_.get(), scene, params.resolution_m,
+                                                          0.5 * params.resolution_m, goal);
+    si_->setMotionValidator(motions_);
+    si_->setup();
+    problem_ = std::make_shared<ob::ProblemDefinition>(si_);
+    ob::ScopedState<> s(space_), g(space_);
+    ToOmpl(start, s.get());
+    ToOmpl(goal, g.get());
+    problem_->setStartAndGoalStates(s, g);
+    handle_ = MakePlanner(algorithm, si_, seed);
+    auto objective = std::make_shared<FormationObjective>(si_);
+    // Satisfied by any path: the non-optimising planners (PRM, LazyPRM) stop at the first one.
+    if (!handle_.optimizing) objective->setCostThreshold(objective->infiniteCost());
+    problem_->setOptimizationObjective(objective);
+    handle_.planner->setProblemDefinition(problem_);
+    handle_.planner->setup();
+  }
+
+  /// rrt, rrtconnect, kpiece, prm and lazyprm return at their first exact solution. The
+  /// optimising planners run to the deadline, or stop early once their best cost has stalled
+  /// for max(kMinRefineIterations, checks-to-first-solution) termination checks: counting
+  /// checks, not time, keeps them reproducible whenever the early stop (not the clock) ends them.
+  void Solve(Clock::time_point deadline) {
+    long evaluations = 0, first_solution_at = -1, improved_at = -1;
+    double best = std::numeric_limits<double>::infinity();
+    const ob::PlannerTerminationCondition ptc([&] {
+      if (Clock::now() >= deadline) return true;
+      if (!handle_.optimizing) return false;
+      ++evaluations;
+      const double cost = handle_.best_cost();  // NaN before setup: never "better"
+      if (cost < best) {
+        if (first_solution_at < 0) first_solution_at = evaluations;
+        best = cost;
+        improved_at = evaluations;
+      }
+      return first_solution_at >= 0 &&
+             evaluations - improved_at >= std::max(kMinRefineIterations, first_solution_at);
+    });
+    const ob::PlannerStatus status = handle_.planner->solve(ptc);
+    exact_ = status == ob::PlannerStatus::EXACT_SOLUTION && problem_->hasExactSolution();
+    approximate_ = !exact_ &&
+                   (status == ob::PlannerStatus::EXACT_SOLUTION ||
+                    status == ob::PlannerStatus::APPROXIMATE_SOLUTION) &&
+                   problem_->hasSolution();
+  }
+
+  bool exact() const { return exact_; }
+  bool approximate() const { return approximate_; }
+  /// The solution; precondition: exact() or approximate().
+  og::PathGeometric path() const { return *problem_->getSolutionPath()->as<og::PathGeometric>(); }
+  const ob::SpaceInformationPtr& si() const { return si_; }
+  long checks() const { return checker_->checks() + motions_->checker().queries(); }
+
+ private:
+  std::shared_ptr<FormationSpace> space_;
+  ob::SpaceInformationPtr si_;
+  std::shared_ptr<FormationChecker> checker_;
+  std::shared_ptr<FormationMotionValidator> motions_;
+  ob::ProblemDefinitionPtr problem_;
+  PlannerHandle handle_;
+  bool exact_ = false, approximate_ = false;
+};
+
+}  // namespace
+
 PlanResult PlanFormationPath(const Scene& scene, const PlanRequest& request) {
   ValidateRequest(request);
   const Scenario& scenario = scene.scenario();
@@ -618,66 +723,26 @@ PlanResult PlanFormationPath(const Scene& scene, const PlanRequest& request) {
   params.rope_length_m = scenario.rope_length_m;
   params.resolution_m = request.motion_resolution_m;
   params.seed = request.seed;
-  auto space = std::make_shared<FormationSpace>(params);
-  auto si = std::make_shared<ob::SpaceInformation>(space);
-  auto checker = std::make_shared<FormationChecker>(si.get(), scene);
-  si->setStateValidityChecker(checker);
-  auto motions = std::make_shared<FormationMotionValidator>(si.get(), scene, params.resolution_m);
-  si->setMotionValidator(motions);
-  si->setup();
-
-  auto problem = std::make_shared<ob::ProblemDefinition>(si);
-  {
-    ob::ScopedState<> s(space), g(space);
-    ToOmpl(start, s.get());
-    ToOmpl(goal, g.get());
-    problem->setStartAndGoalStates(s, g);
-  }
-  PlannerHandle handle = MakePlanner(request.algorithm, si, request.seed);
-  auto objective = std::make_shared<FormationObjective>(si);
-  // Satisfied by any path: the non-optimising planners (PRM, LazyPRM) stop at the first one.
-  if (!handle.optimizing) objective->setCostThreshold(objective->infiniteCost());
-  problem->setOptimizationObjective(objective);
-  handle.planner->setProblemDefinition(problem);
+  params.distance_weight = DistanceWeight(scenario.limits, scenario.rope_length_m);
 
   const Clock::time_point t0 = Clock::now();
   const Clock::time_point deadline =
       t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(request.time_limit_s));
-  handle.planner->setup();
-  // rrt, rrtconnect, kpiece, prm and lazyprm return at their first exact solution. The
-  // optimising planners run to the deadline, or stop early once their best cost has stalled for
-  // max(kMinRefineIterations, checks-to-first-solution) termination checks: counting checks, not
-  // time, keeps them reproducible whenever the early stop (not the clock) ends them.
-  long evaluations = 0, first_solution_at = -1, improved_at = -1;
-  double best = std::numeric_limits<double>::infinity();
-  const ob::PlannerTerminationCondition ptc([&] {
-    if (Clock::now() >= deadline) return true;
-    if (!handle.optimizing) return false;
-    ++evaluations;
-    const double cost = handle.best_cost();  // NaN before setup: never "better"
-    if (cost < best) {
-      if (first_solution_at < 0) first_solution_at = evaluations;
-      best = cost;
-      improved_at = evaluations;
-    }
-    return first_solution_at >= 0 &&
-           evaluations - improved_at >= std::max(kMinRefineIterations, first_solution_at);
-  });
-  const ob::PlannerStatus status = handle.planner->solve(ptc);
+  TreeSearch search(scene, params, start, goal, request.algorithm, request.seed);
+  search.Solve(deadline);
   result.stats.planning_time_s = Seconds(Clock::now() - t0);
-
-  const bool exact = status == ob::PlannerStatus::EXACT_SOLUTION && problem->hasExactSolution();
-  const bool approximate = !exact && (status == ob::PlannerStatus::EXACT_SOLUTION ||
-                                      status == ob::PlannerStatus::APPROXIMATE_SOLUTION) &&
-                           problem->hasSolution();
-  if (!exact && !approximate) {
+  MotionChecker dense(scene, 0.5 * request.motion_resolution_m);
+  auto count_checks = [&] {
+    result.stats.validity_checks = scratch.checks() + search.checks() + dense.queries();
+  };
+  const bool exact = search.exact();
+  if (!exact && !search.approximate()) {
     result.status = PlanStatus::kTimeout;
-    result.stats.validity_checks = scratch.checks() + checker->checks() + motions->checker().queries();
+    count_checks();
     return result;
   }
 
-  auto* found = problem->getSolutionPath()->as<og::PathGeometric>();
-  og::PathGeometric raw(*found);
+  const og::PathGeometric raw = search.path();
   result.stats.raw_waypoints = static_cast<int>(raw.getStateCount());
   auto finish = [&](std::vector<FormationState> states) {
     if (states.size() == 1 && exact) states.push_back(goal);
@@ -687,13 +752,12 @@ PlanResult PlanFormationPath(const Scene& scene, const PlanRequest& request) {
   };
 
   const Clock::time_point t1 = Clock::now();
-  MotionChecker dense(scene, request.motion_resolution_m);
   std::vector<FormationState> chosen;
   double length1 = 0, length2 = 0;
   bool ok = false;
   if (request.simplify && raw.getStateCount() > 2) {
     og::PathGeometric simplified(raw);
-    Simplify(si, request.seed, request.simplify_time_s, &simplified);
+    Simplify(search.si(), request.seed, request.simplify_time_s, &simplified);
     chosen = finish(ToStates(simplified));
     ok = DenseCheck(scene, chosen, &dense, &scratch, &length1, &length2);
     if (!ok) result.stats.simplification_reverted = true;
@@ -703,8 +767,7 @@ PlanResult PlanFormationPath(const Scene& scene, const PlanRequest& request) {
     ok = DenseCheck(scene, chosen, &dense, &scratch, &length1, &length2);
   }
   result.stats.simplification_time_s = Seconds(Clock::now() - t1);
-  result.stats.validity_checks =
-      scratch.checks() + checker->checks() + motions->checker().queries() + dense.queries();
+  count_checks();
   if (!ok) {
     result.status = PlanStatus::kTimeout;  // never return a path that failed the re-check
     return result;
@@ -731,7 +794,7 @@ PlanResult CheckedPath(const Scene& scene, const std::vector<FormationState>& fo
     throw std::invalid_argument("path: motion resolution must be finite and > 0");
   }
   CollisionScratch scratch(scene);
-  MotionChecker dense(scene, resolution_m);
+  MotionChecker dense(scene, 0.5 * resolution_m);
   PlanResult result;
   std::string problem;
   if (!DenseCheck(scene, formation, &dense, &scratch, &result.stats.uav1_path_length_m,
@@ -878,6 +941,7 @@ void WritePathJson(const std::string& path, const std::string& scenario_name, do
   o += ", ";
   w.Key("simplification_reverted");
   o += s.simplification_reverted ? "true" : "false";
+
   o += ", ";
   w.Key("uav1_path_length_m");
   w.Number(s.uav1_path_length_m, "stats.uav1_path_length_m");

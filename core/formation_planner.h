@@ -46,6 +46,8 @@ struct PlanStats {
   long validity_checks = 0;         ///< states checked (planning + simplification + re-check)
   int raw_waypoints = 0;            ///< before simplification
   bool simplification_reverted = false;  ///< the simplified path failed the dense re-check
+  /// Raw segments that failed the dense re-check and were replaced by detours (see
+  /// PlanFormationPath).
   double uav1_path_length_m = 0;
   double uav2_path_length_m = 0;
 };
@@ -58,13 +60,16 @@ struct PlanResult {
   PlanStats stats;
 };
 
-/// Plans a collision-free formation path. Every returned path (kSolved or kApproximate) passed
-/// a dense re-check at motion_resolution_m. Throws std::invalid_argument for an unknown
-/// algorithm or invalid settings. Thread-safe: concurrent calls on one Scene are allowed.
+/// Plans a collision-free formation path. Tree motions are sampled at motion_resolution_m and
+/// every sample but the goal must keep half of it as clearance (MotionChecker), so that no body
+/// between two samples touches an obstacle; every returned path (kSolved or kApproximate) then
+/// passed a dense re-check of plain validity at half the resolution. A simplified path that
+/// fails it falls back to the raw one. Throws std::invalid_argument for an unknown algorithm or
+/// invalid settings. Thread-safe: concurrent calls on one Scene are allowed.
 PlanResult PlanFormationPath(const Scene& scene, const PlanRequest& request);
 
 /// A path given as formation waypoints (e.g. read back from a path JSON), re-checked densely at
-/// `resolution_m`: a kSolved result with UAV waypoints and lengths. Throws std::invalid_argument
+/// half of `resolution_m`, as PlanFormationPath re-checks its paths: a kSolved result with UAV waypoints and lengths. Throws std::invalid_argument
 /// naming the first waypoint or segment that breaks a rule, and which rule.
 PlanResult CheckedPath(const Scene& scene, const std::vector<FormationState>& formation,
                        double resolution_m = 0.01);

@@ -95,18 +95,38 @@ FormationState Interpolate(const FormationState& a, const FormationState& b, dou
 }
 
 
-MotionChecker::MotionChecker(const Scene& scene, double resolution_m)
-    : scene_(scene), resolution_m_(resolution_m), scratch_(scene) {
+MotionChecker::MotionChecker(const Scene& scene, double resolution_m, double clearance_m)
+    : scene_(scene), resolution_m_(resolution_m), clearance_m_(clearance_m), scratch_(scene) {
   if (!(resolution_m > 0) || !std::isfinite(resolution_m)) {
     throw std::invalid_argument("motion check: resolution must be finite and > 0, got " +
                                 std::to_string(resolution_m));
+  }
+  if (!(clearance_m >= 0) || !std::isfinite(clearance_m)) {
+    throw std::invalid_argument("motion check: clearance must be finite and >= 0, got " +
+                                std::to_string(clearance_m));
   }
   anchor_.resize(scene.body().vertex_count());
   probe_.resize(scene.body().vertex_count());
 }
 
+void MotionChecker::ExemptEnd(const FormationState& state) {
+  exempt_ = state;
+  has_exempt_ = true;
+}
+
 FormationState MotionChecker::Sample(int k) const {
   return k == n_ ? b_ : Interpolate(a_, b_, double(k) / n_);
+}
+
+double MotionChecker::ClearanceFor(int k) const {
+  return k == n_ && end_exempt_ ? 0.0 : clearance_m_;
+}
+
+void MotionChecker::Begin(const FormationState& a, const FormationState& b) {
+  a_ = a;
+  b_ = b;
+  n_ = SegmentCount(a, b, scene_.scenario().rope_length_m, resolution_m_);
+  end_exempt_ = has_exempt_ && b == exempt_;
 }
 
 double MotionChecker::VertexShift(const FormationState& state) {
@@ -130,7 +150,7 @@ int MotionChecker::Decide(int lo, int hi, bool ordered, bool may_grow, StateRule
       scene_.body().Vertices(anchor, anchor_.data()) == CatenaryError::kOk) {
     const double need = std::max(VertexShift(Sample(lo)), VertexShift(Sample(hi)));
     const double margin = std::min(kMaxMarginM, kMarginSlack * need + kMarginPadM);
-    if (scene_.CheckWithMargin(anchor, margin, &scratch_) == StateRule::kValid) {
+    if (scene_.CheckWithMargin(anchor, margin + clearance_m_, &scratch_) == StateRule::kValid) {
       radius = margin;
     } else if (margin < kRetryMarginResolutions * resolution_m_) {
       grow_below = false;
@@ -144,7 +164,8 @@ int MotionChecker::Decide(int lo, int hi, bool ordered, bool may_grow, StateRule
     for (; right_begin <= hi && VertexShift(Sample(right_begin)) < certified_shift; ++right_begin) {
       ++certified_;
     }
-  } else if (const StateRule r = scene_.Check(anchor, &scratch_); r != StateRule::kValid) {
+  } else if (const StateRule r = scene_.CheckWithMargin(anchor, ClearanceFor(mid), &scratch_);
+             r != StateRule::kValid) {
     if (ordered) {
       if (const int earlier = Decide(lo, mid - 1, ordered, grow_below, rule)) return earlier;
     }
@@ -156,15 +177,14 @@ int MotionChecker::Decide(int lo, int hi, bool ordered, bool may_grow, StateRule
 }
 
 MotionChecker::Verdict MotionChecker::FirstInvalid(const FormationState& a, const FormationState& b) {
-  a_ = a;
-  b_ = b;
-  n_ = SegmentCount(a, b, scene_.scenario().rope_length_m, resolution_m_);
+  Begin(a, b);
   Verdict verdict;
   verdict.samples = n_;
   if (scene_.CheckRules(a) != StateRule::kValid || scene_.CheckRules(b) != StateRule::kValid) {
     // The rules need not hold between the ends: no certification, every sample in turn.
     for (int k = 1; k <= n_; ++k) {
-      if (const StateRule r = scene_.Check(Sample(k), &scratch_); r != StateRule::kValid) {
+      if (const StateRule r = scene_.CheckWithMargin(Sample(k), ClearanceFor(k), &scratch_);
+          r != StateRule::kValid) {
         verdict.first_invalid = k;
         verdict.rule = r;
         return verdict;
@@ -177,13 +197,11 @@ MotionChecker::Verdict MotionChecker::FirstInvalid(const FormationState& a, cons
 }
 
 bool MotionChecker::IsValid(const FormationState& a, const FormationState& b) {
-  a_ = a;
-  b_ = b;
-  n_ = SegmentCount(a, b, scene_.scenario().rope_length_m, resolution_m_);
-  if (scene_.Check(b, &scratch_) != StateRule::kValid) return false;
+  Begin(a, b);
+  if (scene_.CheckWithMargin(b, ClearanceFor(n_), &scratch_) != StateRule::kValid) return false;
   if (scene_.CheckRules(a) != StateRule::kValid) {
     for (int k = 1; k < n_; ++k) {
-      if (scene_.Check(Sample(k), &scratch_) != StateRule::kValid) return false;
+      if (scene_.CheckWithMargin(Sample(k), clearance_m_, &scratch_) != StateRule::kValid) return false;
     }
     return true;
   }

@@ -21,19 +21,29 @@ int SegmentCount(const FormationState& a, const FormationState& b, double rope_l
 FormationState Interpolate(const FormationState& a, const FormationState& b, double t);
 
 /// Decides the motion a → b sampled at Interpolate(a, b, k/n), k = 1..n with
-/// n = SegmentCount(a, b, L, resolution_m), exactly as Scene::Check on every sample would — but
+/// n = SegmentCount(a, b, L, resolution_m), exactly as Scene::CheckWithMargin(sample,
+/// clearance_m) on every sample would — but
 /// a query of the body grown by a margin r (Scene::CheckWithMargin) at one sample certifies
 /// every sample whose body vertices all lie within r of that sample's body vertices. That body
 /// is the convex hull of points within r of the first body, so it is collision-free; the other
 /// rules hold along the motion because they hold at both ends and each is convex in the state.
 /// In free space one grown query replaces a whole 0.2 m tree extension of 20 plain checks.
 ///
+/// With clearance_m > 0 a sample is valid only when it keeps that clearance
+/// (Scene::CheckWithMargin): with half the resolution, no body between two samples can touch an
+/// obstacle either (each UAV or rope point moves at most the resolution from one to the next).
+///
 /// The start `a` is not checked (as OMPL's motion validators assume it valid). Owns a
 /// CollisionScratch: use one per thread. The Scene must outlive it.
 class MotionChecker {
  public:
-  /// Throws std::invalid_argument unless resolution_m is finite and > 0.
-  MotionChecker(const Scene& scene, double resolution_m);
+  /// Throws std::invalid_argument unless resolution_m is finite and > 0 and clearance_m is
+  /// finite and ≥ 0.
+  MotionChecker(const Scene& scene, double resolution_m, double clearance_m = 0);
+
+  /// Motions that end exactly at `state` (a planning goal) need only a valid end, without the
+  /// clearance: a goal close to an obstacle stays reachable.
+  void ExemptEnd(const FormationState& state);
 
   struct Verdict {
     int samples = 0;                     ///< n
@@ -54,7 +64,9 @@ class MotionChecker {
   long certified() const { return certified_; }
 
  private:
+  void Begin(const FormationState& a, const FormationState& b);
   FormationState Sample(int k) const;
+  double ClearanceFor(int k) const;
   /// The first invalid sample in [lo, hi] (0 when none), `ordered`: the lowest such index.
   int Decide(int lo, int hi, bool ordered, bool may_grow, StateRule* rule);
   /// Largest distance between corresponding body vertices of `state` and anchor_.
@@ -62,11 +74,14 @@ class MotionChecker {
 
   const Scene& scene_;
   double resolution_m_;
+  double clearance_m_;
   CollisionScratch scratch_;
   long certified_ = 0;
   // The motion being decided and two vertex buffers (allocated once).
   FormationState a_, b_;
   int n_ = 0;
+  FormationState exempt_ = FormationState::Zero();
+  bool has_exempt_ = false, end_exempt_ = false;
   std::vector<Eigen::Vector3d> anchor_, probe_;
 };
 

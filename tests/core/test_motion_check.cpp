@@ -101,13 +101,16 @@ struct Brute {
   StateRule rule = StateRule::kValid;
 };
 
+// clearance_m at every sample; end_clearance_m at the last one (b).
 Brute SampleBySample(const Scene& scene, const FormationState& a, const FormationState& b,
-                     double resolution_m, CollisionScratch* scratch) {
+                     double resolution_m, CollisionScratch* scratch, double clearance_m = 0,
+                     double end_clearance_m = 0) {
   Brute out;
   out.samples = SegmentCount(a, b, scene.scenario().rope_length_m, resolution_m);
   for (int k = 1; k <= out.samples; ++k) {
     const FormationState s = k == out.samples ? b : Interpolate(a, b, double(k) / out.samples);
-    const StateRule rule = scene.Check(s, scratch);
+    const StateRule rule =
+        scene.CheckWithMargin(s, k == out.samples ? end_clearance_m : clearance_m, scratch);
     if (rule != StateRule::kValid) {
       out.first_invalid = k;
       out.rule = rule;
@@ -139,7 +142,7 @@ TEST(MotionChecker, VerdictEqualsSampleBySampleCheckOnTheShippedScenarios) {
     const double resolution = 0.01;
     MotionChecker ordered(*scene, resolution), any_order(*scene, resolution);
     CollisionScratch scratch(*scene);
-    int valid = 0, interior_failures = 0, rule_failures = 0;
+    int valid = 0, interior_failures = 0, rule_failures = 0, kept_stricter = 0;
     for (int trial = 0; trial < 600; ++trial) {
       // Starts: valid states, half of them near the start-goal line (the passages), and a few
       // that break a rule (above the bounds). Neither side checks the start.
@@ -172,6 +175,17 @@ TEST(MotionChecker, VerdictEqualsSampleBySampleCheckOnTheShippedScenarios) {
       ASSERT_EQ(got.first_invalid, want.first_invalid) << "trial " << trial << " of " << want.samples;
       ASSERT_EQ(got.rule, want.rule) << "trial " << trial;
       ASSERT_EQ(any_order.IsValid(a, b), want.first_invalid == 0) << "trial " << trial;
+      // With a clearance of half the resolution, and every fourth end exempt as a goal.
+      MotionChecker kept(*scene, resolution, 0.5 * resolution);
+      const bool exempt = trial % 4 == 0;
+      if (exempt) kept.ExemptEnd(b);
+      const Brute want_kept = SampleBySample(*scene, a, b, resolution, &scratch, 0.5 * resolution,
+                                             exempt ? 0.0 : 0.5 * resolution);
+      const MotionChecker::Verdict got_kept = kept.FirstInvalid(a, b);
+      ASSERT_EQ(got_kept.first_invalid, want_kept.first_invalid) << "trial " << trial;
+      ASSERT_EQ(got_kept.rule, want_kept.rule) << "trial " << trial;
+      ASSERT_EQ(kept.IsValid(a, b), want_kept.first_invalid == 0) << "trial " << trial;
+      kept_stricter += want_kept.first_invalid != 0 && want.first_invalid == 0;
       total_samples += 2 * want.samples;
       if (want.first_invalid == 0) ++valid;
       else if (broken_start || scene->CheckRules(b) != StateRule::kValid) ++rule_failures;
@@ -183,6 +197,7 @@ TEST(MotionChecker, VerdictEqualsSampleBySampleCheckOnTheShippedScenarios) {
     EXPECT_GE(valid, 100);
     EXPECT_GE(interior_failures, 30);
     EXPECT_GE(rule_failures, 5);
+    EXPECT_GE(kept_stricter, 1);  // the clearance rejected a motion that plain checks accept
   }
   // The point of the checker: most samples were certified rather than queried.
   EXPECT_GT(certified, total_samples / 2);
@@ -210,11 +225,13 @@ TEST(MotionChecker, LongFreeMotionNeedsFewQueries) {
   EXPECT_EQ(into.rule, StateRule::kCollision);
 }
 
-TEST(MotionChecker, BadResolutionThrows) {
+TEST(MotionChecker, BadResolutionOrClearanceThrows) {
   const auto scene = Scene::Load(testing::ScenarioFile("tunnel"));
   EXPECT_THROW(MotionChecker(*scene, 0), std::invalid_argument);
   EXPECT_THROW(MotionChecker(*scene, -0.01), std::invalid_argument);
   EXPECT_THROW(MotionChecker(*scene, std::nan("")), std::invalid_argument);
+  EXPECT_THROW(MotionChecker(*scene, 0.01, -0.001), std::invalid_argument);
+  EXPECT_THROW(MotionChecker(*scene, 0.01, std::nan("")), std::invalid_argument);
 }
 
 }  // namespace
