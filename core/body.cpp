@@ -106,8 +106,8 @@ BodyBuilder::BodyBuilder(const BodyParams& params, double rope_length_m)
   }
 }
 
-CatenaryError BodyBuilder::Profile(const FormationState& state, Eigen::Vector2d* profile_uw,
-                                   double grow_m) const {
+CatenaryError BodyBuilder::Supports(const FormationState& state, double* support_m,
+                                    double grow_m) const {
   PlaneRope rope;
   const CatenaryError error = SolvePlaneRope(state, rope_length_, &rope);
   if (error != CatenaryError::kOk) return error;
@@ -120,13 +120,8 @@ CatenaryError BodyBuilder::Profile(const FormationState& state, Eigen::Vector2d*
   const Eigen::Vector2d right_offset = rope.right_uw + offset;
   const Eigen::Vector2d lowered(0, -margin);
   const Eigen::Vector2d vertical_lowest(0, curve.vertex_height_m() - margin);
-
-  const int k_count = params_.directions;
   const Eigen::Rotation2Dd turn(state[kTheta]);
-  // Support values are written into the profile's x slots first, then turned into vertices.
-  double support_first = 0, support_prev = 0;
-  Eigen::Vector2d n_prev = Eigen::Vector2d::Zero();
-  for (int k = 0; k < k_count; ++k) {
+  for (int k = 0; k < params_.directions; ++k) {
     const Eigen::Vector2d n = turn * normals_[k];
     double h = std::max(n.dot(rope.left_uw), n.dot(rope.right_uw)) + radius;
     h = std::max(h, std::max(n.dot(left_offset), n.dot(right_offset)));
@@ -148,23 +143,27 @@ CatenaryError BodyBuilder::Profile(const FormationState& state, Eigen::Vector2d*
       }
       h = std::max(h, n.dot(contact));
     }
-    h += grow_m;
-    if (k == 0) {
-      support_first = h;
-    } else {
-      const Eigen::Vector2d& m = n_prev;
-      // Intersection of the support lines m·x = support_prev and n·x = h.
-      profile_uw[k - 1] = Eigen::Vector2d(support_prev * n.y() - h * m.y(),
-                                          h * m.x() - support_prev * n.x()) / sin_step_;
-    }
-    support_prev = h;
-    n_prev = n;
+    support_m[k] = h + grow_m;
   }
-  const Eigen::Vector2d& m = n_prev;
-  const Eigen::Vector2d n = turn * normals_[0];
-  profile_uw[k_count - 1] = Eigen::Vector2d(support_prev * n.y() - support_first * m.y(),
-                                            support_first * m.x() - support_prev * n.x()) /
-                            sin_step_;
+  return CatenaryError::kOk;
+}
+
+CatenaryError BodyBuilder::Profile(const FormationState& state, Eigen::Vector2d* profile_uw,
+                                   double grow_m) const {
+  const int k_count = params_.directions;
+  std::array<double, kMaxDirections> support;  // stack scratch: no allocation
+  const CatenaryError error = Supports(state, support.data(), grow_m);
+  if (error != CatenaryError::kOk) return error;
+  const Eigen::Rotation2Dd turn(state[kTheta]);
+  // Vertex k is where the support lines k and k + 1 meet.
+  for (int k = 0; k < k_count; ++k) {
+    const int next = (k + 1) % k_count;
+    const Eigen::Vector2d m = turn * normals_[k];
+    const Eigen::Vector2d n = turn * normals_[next];
+    profile_uw[k] = Eigen::Vector2d(support[k] * n.y() - support[next] * m.y(),
+                                    support[next] * m.x() - support[k] * n.x()) /
+                    sin_step_;
+  }
   return CatenaryError::kOk;
 }
 

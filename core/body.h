@@ -6,6 +6,7 @@
 #include "core/formation.h"
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include <vector>
 
@@ -82,6 +83,15 @@ class BodyBuilder {
   /// point within grow_m of the ungrown one.
   CatenaryError Profile(const FormationState& state, Eigen::Vector2d* profile_uw,
                         double grow_m = 0) const;
+
+  /// Writes the K support values (m) of the in-plane polygon for `state`, grown by grow_m: the
+  /// polygon of Profile(state, ·, grow_m) is {q : SupportNormal(k, θ)·q ≤ support_m[k] ∀k}.
+  /// Same errors as Profile(); never throws, never allocates.
+  CatenaryError Supports(const FormationState& state, double* support_m, double grow_m = 0) const;
+  /// Unit normal k of the in-plane support lines, in (u, w), for elevation theta_rad.
+  Eigen::Vector2d SupportNormal(int k, double theta_rad) const {
+    return Eigen::Rotation2Dd(theta_rad) * normals_[k];
+  }
 
   /// Writes the 2K mesh vertices for `state` (world frame): never throws, never allocates.
   /// `vertices_world` must hold vertex_count() entries. `grow_m` ≥ 0 grows the profile as in

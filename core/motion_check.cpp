@@ -16,18 +16,18 @@ constexpr double kMaxSegments = 1e6;
 
 /// Intervals of fewer samples are checked sample by sample: a grown query there saves little.
 constexpr int kMinGrowSamples = 3;
-/// Largest growth margin tried (m): a grown query then covers about 0.2 m of motion around its
-/// sample. Larger margins reach obstacles the motion never comes near. On inclined_hole (rrt,
-/// 20 seeds) 0.05–0.4 m gave medians within 10 % of each other, 0.03 m was 15 % slower.
+/// Largest growth margin tried (m) beyond the clearance: a grown query then covers about 0.2 m
+/// of motion around its sample. Larger margins reach obstacles the motion never comes near. On
+/// inclined_hole (rrt, 100 seeds) 0.1 and 0.2 m gave the same median, 0.05 m was 8 % slower.
 constexpr double kMaxMarginM = 0.1;
-/// Margin asked for: the anchor's vertex shift to the interval's ends times this, plus
-/// kMarginPadM, so that interior samples (which shift about as much) are covered as well.
+/// Margin asked for: the overhang of the interval's ends over the anchor times this, plus
+/// kMarginPadM, so that interior samples (which overhang about as much) are covered as well.
 constexpr double kMarginSlack = 1.1;
 constexpr double kMarginPadM = 1e-3;
 /// After a grown query fails at a margin below this many resolutions, the sub-intervals are
 /// checked sample by sample: the motion runs that close to an obstacle.
 constexpr double kRetryMarginResolutions = 3;
-/// Relative slack for rounding: a certified vertex shift is below margin·(1 − kRoundingSlack).
+/// Relative slack for rounding: a certified overhang is below margin·(1 − kRoundingSlack).
 constexpr double kRoundingSlack = 1e-9;
 
 /// Shorter-arc difference b − a of two angles, in [−π, π].
@@ -105,8 +105,13 @@ MotionChecker::MotionChecker(const Scene& scene, double resolution_m, double cle
     throw std::invalid_argument("motion check: clearance must be finite and >= 0, got " +
                                 std::to_string(clearance_m));
   }
-  anchor_.resize(scene.body().vertex_count());
+  anchor_support_.resize(scene.body().params().directions);
+  anchor_normal_.resize(scene.body().params().directions);
   probe_.resize(scene.body().vertex_count());
+  anchor_vertices_.resize(scene.body().vertex_count());
+  u_.resize(scene.body().vertex_count());
+  w_.resize(scene.body().vertex_count());
+  over_.resize(scene.body().vertex_count());
 }
 
 void MotionChecker::ExemptEnd(const FormationState& state) {
@@ -129,15 +134,49 @@ void MotionChecker::Begin(const FormationState& a, const FormationState& b) {
   end_exempt_ = has_exempt_ && b == exempt_;
 }
 
-double MotionChecker::VertexShift(const FormationState& state) {
-  if (scene_.body().Vertices(state, probe_.data()) != CatenaryError::kOk) {
+bool MotionChecker::SetAnchor(int mid) {
+  const BodyBuilder& body = scene_.body();
+  const FormationState anchor = Sample(mid);
+  anchor_clearance_ = ClearanceFor(mid);
+  if (body.Supports(anchor, anchor_support_.data()) != CatenaryError::kOk ||
+      body.Vertices(anchor, anchor_vertices_.data(), anchor_clearance_) != CatenaryError::kOk) {
+    return false;
+  }
+  for (int k = 0; k < body.params().directions; ++k) {
+    anchor_normal_[k] = body.SupportNormal(k, anchor[kTheta]);
+  }
+  anchor_centre_ = anchor.head<3>();
+  anchor_cos_yaw_ = std::cos(anchor[kYaw]);
+  anchor_sin_yaw_ = std::sin(anchor[kYaw]);
+  return true;
+}
+
+double MotionChecker::Overhang(int k, double below) {
+  const BodyBuilder& body = scene_.body();
+  if (body.Vertices(Sample(k), probe_.data(), ClearanceFor(k)) != CatenaryError::kOk) {
     return std::numeric_limits<double>::infinity();
   }
-  double worst = 0;
+  // Cheap first: vertices within s of the anchor's (grown by its clearance c) lie in the
+  // anchor's body grown by c + s.
+  double shift = 0;
   for (size_t i = 0; i < probe_.size(); ++i) {
-    worst = std::max(worst, (probe_[i] - anchor_[i]).squaredNorm());
+    shift = std::max(shift, (probe_[i] - anchor_vertices_[i]).squaredNorm());
   }
-  return std::sqrt(worst);
+  shift = anchor_clearance_ + std::sqrt(shift);
+  if (shift < below) return shift;
+  // The tight value: in the anchor's body frame (u along its heading, y across its plane,
+  // w up), column-wise over the vertices so that the loop over support lines vectorises.
+  const int count = static_cast<int>(probe_.size());
+  for (int i = 0; i < count; ++i) {
+    const Eigen::Vector3d d = probe_[i] - anchor_centre_;
+    u_[i] = anchor_cos_yaw_ * d.x() + anchor_sin_yaw_ * d.y();
+    w_[i] = d.z();
+    over_[i] = std::abs(-anchor_sin_yaw_ * d.x() + anchor_cos_yaw_ * d.y()) - body.half_thickness_m();
+  }
+  for (size_t j = 0; j < anchor_support_.size(); ++j) {
+    over_ = over_.max(anchor_normal_[j].x() * u_ + anchor_normal_[j].y() * w_ - anchor_support_[j]);
+  }
+  return std::min(shift, std::max(0.0, over_.maxCoeff()));
 }
 
 int MotionChecker::Decide(int lo, int hi, bool ordered, bool may_grow, StateRule* rule) {
@@ -146,22 +185,22 @@ int MotionChecker::Decide(int lo, int hi, bool ordered, bool may_grow, StateRule
   const FormationState anchor = Sample(mid);
   double radius = 0;
   bool grow_below = may_grow;
-  if (may_grow && hi - lo + 1 >= kMinGrowSamples &&
-      scene_.body().Vertices(anchor, anchor_.data()) == CatenaryError::kOk) {
-    const double need = std::max(VertexShift(Sample(lo)), VertexShift(Sample(hi)));
-    const double margin = std::min(kMaxMarginM, kMarginSlack * need + kMarginPadM);
-    if (scene_.CheckWithMargin(anchor, margin + clearance_m_, &scratch_) == StateRule::kValid) {
+  if (may_grow && hi - lo + 1 >= kMinGrowSamples && SetAnchor(mid)) {
+    const double need = std::max(Overhang(lo, 0.0), Overhang(hi, 0.0));
+    const double margin = std::max(ClearanceFor(mid),
+                                   std::min(kMaxMarginM + clearance_m_, kMarginSlack * need + kMarginPadM));
+    if (scene_.CheckWithMargin(anchor, margin, &scratch_) == StateRule::kValid) {
       radius = margin;
-    } else if (margin < kRetryMarginResolutions * resolution_m_) {
+    } else if (margin < kRetryMarginResolutions * resolution_m_ + clearance_m_) {
       grow_below = false;
     }
   }
   int left_end = mid - 1, right_begin = mid + 1;
   if (radius > 0) {
-    // anchor_ holds the anchor's vertices until the recursion below.
-    const double certified_shift = radius * (1 - kRoundingSlack);
-    for (; left_end >= lo && VertexShift(Sample(left_end)) < certified_shift; --left_end) ++certified_;
-    for (; right_begin <= hi && VertexShift(Sample(right_begin)) < certified_shift; ++right_begin) {
+    // The anchor set above holds until the recursion below.
+    const double certified = radius * (1 - kRoundingSlack);
+    for (; left_end >= lo && Overhang(left_end, certified) < certified; --left_end) ++certified_;
+    for (; right_begin <= hi && Overhang(right_begin, certified) < certified; ++right_begin) {
       ++certified_;
     }
   } else if (const StateRule r = scene_.CheckWithMargin(anchor, ClearanceFor(mid), &scratch_);

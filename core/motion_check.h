@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 
+#include <limits>
 #include <vector>
 
 namespace tetherplan {
@@ -22,12 +23,13 @@ FormationState Interpolate(const FormationState& a, const FormationState& b, dou
 
 /// Decides the motion a → b sampled at Interpolate(a, b, k/n), k = 1..n with
 /// n = SegmentCount(a, b, L, resolution_m), exactly as Scene::CheckWithMargin(sample,
-/// clearance_m) on every sample would — but
-/// a query of the body grown by a margin r (Scene::CheckWithMargin) at one sample certifies
-/// every sample whose body vertices all lie within r of that sample's body vertices. That body
-/// is the convex hull of points within r of the first body, so it is collision-free; the other
-/// rules hold along the motion because they hold at both ends and each is convex in the state.
-/// In free space one grown query replaces a whole 0.2 m tree extension of 20 plain checks.
+/// clearance_m) on every sample would — with far fewer collision queries. A query of the body
+/// grown by a margin G at one sample (the anchor) certifies every other sample whose own grown
+/// body (grown by clearance_m) lies inside the anchor's: the anchor's grown body is
+/// collision-free, so theirs is too. Containment is tested on the sample's vertices against
+/// the anchor's support lines (both bodies are convex). The other rules hold along the motion
+/// because they hold at both ends and each is convex in the state. In free space one grown
+/// query replaces most of a 0.2 m tree extension of 20 plain checks.
 ///
 /// With clearance_m > 0 a sample is valid only when it keeps that clearance
 /// (Scene::CheckWithMargin): with half the resolution, no body between two samples can touch an
@@ -69,8 +71,12 @@ class MotionChecker {
   double ClearanceFor(int k) const;
   /// The first invalid sample in [lo, hi] (0 when none), `ordered`: the lowest such index.
   int Decide(int lo, int hi, bool ordered, bool may_grow, StateRule* rule);
-  /// Largest distance between corresponding body vertices of `state` and anchor_.
-  double VertexShift(const FormationState& state);
+  /// Makes sample `mid` the anchor the overhangs are measured against; false without a body.
+  bool SetAnchor(int mid);
+  /// The least margin g ≥ 0 such that sample k's body, grown by its clearance, lies in the
+  /// anchor's body grown by g (support lines pushed out by g, thickness by g on each side) — or,
+  /// when a cheaper vertex-distance bound is already below `below`, that bound.
+  double Overhang(int k, double below);
 
   const Scene& scene_;
   double resolution_m_;
@@ -82,7 +88,14 @@ class MotionChecker {
   int n_ = 0;
   FormationState exempt_ = FormationState::Zero();
   bool has_exempt_ = false, end_exempt_ = false;
-  std::vector<Eigen::Vector3d> anchor_, probe_;
+  std::vector<double> anchor_support_;
+  std::vector<Eigen::Vector2d> anchor_normal_;
+  Eigen::Vector3d anchor_centre_ = Eigen::Vector3d::Zero();
+  double anchor_cos_yaw_ = 1, anchor_sin_yaw_ = 0;
+  std::vector<Eigen::Vector3d> anchor_vertices_;  // grown by anchor_clearance_
+  double anchor_clearance_ = 0;
+  std::vector<Eigen::Vector3d> probe_;  // a sample's body vertices
+  Eigen::ArrayXd u_, w_, over_;         // ... in the anchor's frame, and their overhangs
 };
 
 }  // namespace tetherplan

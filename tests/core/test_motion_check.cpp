@@ -1,6 +1,7 @@
 // Tests for core/motion_check: the sampling of straight motions (SegmentCount, Interpolate) and
-// the MotionChecker, whose verdict must equal a plain Scene::Check of every sample in order —
-// the brute-force oracle — on random motions through the shipped scenarios.
+// the MotionChecker, whose verdict must equal Scene::CheckWithMargin of every sample in order
+// (plain, and with a clearance) — the brute-force oracle — on random motions through the
+// shipped scenarios.
 
 #include "core/motion_check.h"
 
