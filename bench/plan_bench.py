@@ -29,7 +29,9 @@ import platform
 import sys
 import time
 
-import numpy as np
+# numpy's OpenBLAS threads would spin beside the planner being timed (2 cores here).
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+import numpy as np  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path[:0] = [str(ROOT / "python"), str(ROOT / "tests" / "python")]

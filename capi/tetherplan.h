@@ -228,8 +228,8 @@ typedef struct tp_path tp_path;
 TP_API int tp_plan(const tp_scene* scene, const tp_plan_options* opts, tp_path** out_path);
 TP_API void tp_path_free(tp_path* path);
 /** A solved path from given formation waypoints formation[n][6] (e.g. a path JSON read back),
- *  after a dense re-check at motion_resolution (m); TP_ERR_INVALID_ARGUMENT names the first
- *  waypoint or segment that breaks a rule. */
+ *  after a dense re-check at half of motion_resolution (m), as tp_plan re-checks its own paths;
+ *  TP_ERR_INVALID_ARGUMENT names the first waypoint or segment that breaks a rule. */
 TP_API int tp_path_from_formation(const tp_scene* scene, const double* formation, size_t n,
                                   double motion_resolution, tp_path** out_path);
 

@@ -178,7 +178,8 @@ class Path(_ll._Handle):
     @classmethod
     def from_formation(cls, scene: Scene, formation, motion_resolution: float = 0.01) -> "Path":
         """A solved path through given formation waypoints (N, 6), e.g. read back from a path
-        JSON, after a dense re-check in ``scene``; TetherplanError names the first waypoint or
+        JSON, after a dense re-check in ``scene`` at half of ``motion_resolution`` (m), as
+        ``Scene.plan`` re-checks its own paths; TetherplanError names the first waypoint or
         segment that breaks a rule."""
         formation = _ll.as_float64(formation, (-1, 6), "formation")
         handle = c_void_p()
