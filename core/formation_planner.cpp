@@ -234,6 +234,15 @@ class CentreProjection : public ob::ProjectionEvaluator {
 /// (OMPL's own resolution is a fraction of the extent, which means nothing here).
 class FormationSpace : public ob::CompoundStateSpace {
  public:
+  struct StateBlock : ob::CompoundState {
+    ob::State* parts[3];
+    ob::RealVectorStateSpace::StateType centre;
+    ob::SO2StateSpace::StateType yaw;
+    ob::RealVectorStateSpace::StateType shape;
+    double centre_values[3];
+    double shape_values[2];
+  };
+
   explicit FormationSpace(const SpaceParams& params) : p_(params) {
     setName("Formation");
     auto centre = std::make_shared<ob::RealVectorStateSpace>(3);
@@ -270,6 +279,23 @@ class FormationSpace : public ob::CompoundStateSpace {
                                      cb->as<ob::SO2StateSpace::StateType>(1)->value);
     return std::sqrt(dx * dx + dy * dy + dz * dz) + HalfDmax() * (yaw + std::abs(sb[1] - sa[1])) +
            p_.distance_weight * std::abs(sb[0] - sa[0]);
+  }
+
+  /// One allocation per state instead of OMPL's seven (the compound, its component array, and
+  /// each component with its values): the nearest-neighbour search reads states by the
+  /// thousand, and scattered components cost it a cache miss each.
+  ob::State* allocState() const override {
+    auto* block = new StateBlock();
+    block->components = block->parts;
+    block->parts[0] = &block->centre;
+    block->parts[1] = &block->yaw;
+    block->parts[2] = &block->shape;
+    block->centre.values = block->centre_values;
+    block->shape.values = block->shape_values;
+    return block;
+  }
+  void freeState(ob::State* state) const override {
+    delete static_cast<StateBlock*>(state->as<ob::CompoundState>());
   }
 
   double getMaximumExtent() const override {

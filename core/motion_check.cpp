@@ -185,8 +185,12 @@ int MotionChecker::Decide(int lo, int hi, bool ordered, bool may_grow, StateRule
   const FormationState anchor = Sample(mid);
   double radius = 0;
   bool grow_below = may_grow;
+  // The ends' overhangs, kept for the sweep below (which would compute them again).
+  double need_lo = -1, need_hi = -1;
   if (may_grow && hi - lo + 1 >= kMinGrowSamples && SetAnchor(mid)) {
-    const double need = std::max(Overhang(lo, 0.0), Overhang(hi, 0.0));
+    need_lo = Overhang(lo, 0.0);
+    need_hi = Overhang(hi, 0.0);
+    const double need = std::max(need_lo, need_hi);
     const double margin = std::max(ClearanceFor(mid),
                                    std::min(kMaxMarginM + clearance_m_, kMarginSlack * need + kMarginPadM));
     if (scene_.CheckWithMargin(anchor, margin, &scratch_) == StateRule::kValid) {
@@ -199,10 +203,12 @@ int MotionChecker::Decide(int lo, int hi, bool ordered, bool may_grow, StateRule
   if (radius > 0) {
     // The anchor set above holds until the recursion below.
     const double certified = radius * (1 - kRoundingSlack);
-    for (; left_end >= lo && Overhang(left_end, certified) < certified; --left_end) ++certified_;
-    for (; right_begin <= hi && Overhang(right_begin, certified) < certified; ++right_begin) {
-      ++certified_;
-    }
+    auto covered = [&](int k) {
+      const double known = k == lo ? need_lo : k == hi ? need_hi : -1;
+      return (known >= 0 ? known : Overhang(k, certified)) < certified;
+    };
+    for (; left_end >= lo && covered(left_end); --left_end) ++certified_;
+    for (; right_begin <= hi && covered(right_begin); ++right_begin) ++certified_;
   } else if (const StateRule r = scene_.CheckWithMargin(anchor, ClearanceFor(mid), &scratch_);
              r != StateRule::kValid) {
     if (ordered) {
