@@ -131,14 +131,14 @@ CatenaryError BodyBuilder::Supports(const FormationState& state, double* support
       if (curve.is_vertical()) {
         contact = vertical_lowest;
       } else {
-        const double slope = -n.x() / n.y();
-        const double u = curve.UWithSlope(slope);
+        const Eigen::Vector2d tangency = curve.PointWithNormal(n.x(), n.y());
+        const double u = tangency.x();
         if (u <= 0) {
           contact = rope.left_uw + lowered;
         } else if (u >= span) {
           contact = rope.right_uw + lowered;
         } else {
-          contact = Eigen::Vector2d(u - 0.5 * span, curve.HeightWithSlope(slope) - margin);
+          contact = Eigen::Vector2d(u - 0.5 * span, tangency.y() - margin);
         }
       }
       h = std::max(h, n.dot(contact));
@@ -150,30 +150,42 @@ CatenaryError BodyBuilder::Supports(const FormationState& state, double* support
 
 CatenaryError BodyBuilder::Profile(const FormationState& state, Eigen::Vector2d* profile_uw,
                                    double grow_m) const {
-  const int k_count = params_.directions;
   std::array<double, kMaxDirections> support;  // stack scratch: no allocation
-  const CatenaryError error = Supports(state, support.data(), grow_m);
+  const CatenaryError error = Supports(state, support.data());
   if (error != CatenaryError::kOk) return error;
-  const Eigen::Rotation2Dd turn(state[kTheta]);
+  ProfileFromSupports(state[kTheta], support.data(), grow_m, profile_uw);
+  return CatenaryError::kOk;
+}
+
+void BodyBuilder::ProfileFromSupports(double theta_rad, const double* support_m, double grow_m,
+                                      Eigen::Vector2d* profile_uw) const {
+  const int k_count = params_.directions;
+  const Eigen::Rotation2Dd turn(theta_rad);
   // Vertex k is where the support lines k and k + 1 meet.
   for (int k = 0; k < k_count; ++k) {
     const int next = (k + 1) % k_count;
     const Eigen::Vector2d m = turn * normals_[k];
     const Eigen::Vector2d n = turn * normals_[next];
-    profile_uw[k] = Eigen::Vector2d(support[k] * n.y() - support[next] * m.y(),
-                                    support[next] * m.x() - support[k] * n.x()) /
-                    sin_step_;
+    const double h = support_m[k] + grow_m, h_next = support_m[next] + grow_m;
+    profile_uw[k] = Eigen::Vector2d(h * n.y() - h_next * m.y(), h_next * m.x() - h * n.x()) / sin_step_;
   }
-  return CatenaryError::kOk;
 }
 
 CatenaryError BodyBuilder::Vertices(const FormationState& state, Eigen::Vector3d* vertices_world,
                                     double grow_m) const {
   if (!state.allFinite()) return CatenaryError::kNonFinite;
+  std::array<double, kMaxDirections> support;  // stack scratch: no allocation
+  const CatenaryError error = Supports(state, support.data());
+  if (error != CatenaryError::kOk) return error;
+  VerticesFromSupports(state, support.data(), grow_m, vertices_world);
+  return CatenaryError::kOk;
+}
+
+void BodyBuilder::VerticesFromSupports(const FormationState& state, const double* support_m,
+                                       double grow_m, Eigen::Vector3d* vertices_world) const {
   const int k_count = params_.directions;
   std::array<Eigen::Vector2d, kMaxDirections> profile;  // stack scratch: no allocation
-  const CatenaryError error = Profile(state, profile.data(), grow_m);
-  if (error != CatenaryError::kOk) return error;
+  ProfileFromSupports(state[kTheta], support_m, grow_m, profile.data());
   const Eigen::Vector3d centre = state.head<3>();
   const double cos_yaw = std::cos(state[kYaw]);
   const double sin_yaw = std::sin(state[kYaw]);
@@ -185,7 +197,6 @@ CatenaryError BodyBuilder::Vertices(const FormationState& state, Eigen::Vector3d
     vertices_world[k] = in_plane + across;
     vertices_world[k_count + k] = in_plane - across;
   }
-  return CatenaryError::kOk;
 }
 
 BodyMesh BodyBuilder::Mesh(const FormationState& state) const {

@@ -88,6 +88,10 @@ class BodyBuilder {
   /// polygon of Profile(state, ·, grow_m) is {q : SupportNormal(k, θ)·q ≤ support_m[k] ∀k}.
   /// Same errors as Profile(); never throws, never allocates.
   CatenaryError Supports(const FormationState& state, double* support_m, double grow_m = 0) const;
+  /// Vertices() from support values of Supports(state, ·) (ungrown), grown by grow_m: lets a
+  /// caller that needs both pay for the rope once.
+  void VerticesFromSupports(const FormationState& state, const double* support_m, double grow_m,
+                            Eigen::Vector3d* vertices_world) const;
   /// Unit normal k of the in-plane support lines, in (u, w), for elevation theta_rad.
   Eigen::Vector2d SupportNormal(int k, double theta_rad) const {
     return Eigen::Rotation2Dd(theta_rad) * normals_[k];
@@ -107,6 +111,9 @@ class BodyBuilder {
   SeedVProfile SeedV(const FormationState& state) const;
 
  private:
+  void ProfileFromSupports(double theta_rad, const double* support_m, double grow_m,
+                           Eigen::Vector2d* profile_uw) const;
+
   BodyParams params_;
   double rope_length_;
   double half_thickness_;

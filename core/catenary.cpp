@@ -333,6 +333,15 @@ double Catenary::HeightWithSlope(double slope) const {
   return z_vertex_ + a_ * slope * slope / (root + 1);  // z_vertex + a(cosh − 1)
 }
 
+Eigen::Vector2d Catenary::PointWithNormal(double n_u, double n_w) const {
+  // slope s = −n_u/n_w and sqrt(1 + s²) = 1/|n_w|, so asinh(s) = log((1 + n_u)/|n_w|), written
+  // as log(|n_w|/(1 − n_u)) for n_u < 0 to avoid the cancellation in 1 + n_u.
+  const double down = -n_w;
+  const double ratio = n_u >= 0 ? (1 + n_u) / down : down / (1 - n_u);
+  // cosh(asinh s) − 1 = s²/(sqrt(1 + s²) + 1) = n_u²/(|n_w|(1 + |n_w|)).
+  return Eigen::Vector2d(b_ + a_ * std::log(ratio), z_vertex_ + a_ * n_u * n_u / (down * (1 + down)));
+}
+
 Eigen::Vector3d Catenary::PointAt(double u_m) const {
   Eigen::Vector3d p = p1_ + u_m * e_u_;
   p.z() = vertical_ ? z_vertex_ : HeightAt(u_m);

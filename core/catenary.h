@@ -68,6 +68,10 @@ class Catenary {
   double UWithSlope(double slope) const;
   /// Height of the analytic curve where its slope is `slope`, without evaluating cosh.
   double HeightWithSlope(double slope) const;
+  /// The analytic curve's point (u, height) whose outward normal is the unit (n_u, n_w) with
+  /// n_w < 0, i.e. where the slope is −n_u/n_w: UWithSlope and HeightWithSlope with one log and
+  /// no square root. Precondition: !is_vertical(), n_u² + n_w² = 1, n_w < 0.
+  Eigen::Vector2d PointWithNormal(double n_u, double n_w) const;
   /// World point at horizontal coordinate u.
   Eigen::Vector3d PointAt(double u_m) const;
 

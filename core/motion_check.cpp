@@ -138,10 +138,10 @@ bool MotionChecker::SetAnchor(int mid) {
   const BodyBuilder& body = scene_.body();
   const FormationState anchor = Sample(mid);
   anchor_clearance_ = ClearanceFor(mid);
-  if (body.Supports(anchor, anchor_support_.data()) != CatenaryError::kOk ||
-      body.Vertices(anchor, anchor_vertices_.data(), anchor_clearance_) != CatenaryError::kOk) {
+  if (!anchor.allFinite() || body.Supports(anchor, anchor_support_.data()) != CatenaryError::kOk) {
     return false;
   }
+  body.VerticesFromSupports(anchor, anchor_support_.data(), anchor_clearance_, anchor_vertices_.data());
   for (int k = 0; k < body.params().directions; ++k) {
     anchor_normal_[k] = body.SupportNormal(k, anchor[kTheta]);
   }

@@ -280,6 +280,11 @@ TEST(Catenary, RandomRopesMountsOnCurveAndLengthL) {
         ASSERT_NEAR(rope.UWithSlope(s), u, tol);
         ASSERT_LE(std::abs(rope.HeightWithSlope(s) - rope.HeightAt(u)) / std::sqrt(1 + s * s),
                   tol);
+        // The same tangency point from the curve's downward unit normal (s, −1)/sqrt(1 + s²).
+        const double norm = std::sqrt(1 + s * s);
+        const Eigen::Vector2d tangency = rope.PointWithNormal(s / norm, -1 / norm);
+        ASSERT_NEAR(tangency.x(), u, tol) << "case " << i << " u=" << u;
+        ASSERT_LE(std::abs(tangency.y() - rope.HeightAt(u)) / norm, tol) << "case " << i;
       }
       const ld vertex_own =
           ld(c.p1.z()) - ld(rope.a()) * (std::cosh(ld(rope.b()) / rope.a()) - 1);
