@@ -234,14 +234,19 @@ class CentreProjection : public ob::ProjectionEvaluator {
 /// (OMPL's own resolution is a fraction of the extent, which means nothing here).
 class FormationSpace : public ob::CompoundStateSpace {
  public:
-  struct StateBlock : ob::CompoundState {
-    ob::State* parts[3];
-    ob::RealVectorStateSpace::StateType centre;
+  /// Every state of this space: the compound and its components in one cache-aligned block,
+  /// the six numbers together after the compound's header.
+  struct alignas(64) StateBlock : ob::CompoundState {
     ob::SO2StateSpace::StateType yaw;
-    ob::RealVectorStateSpace::StateType shape;
     double centre_values[3];
     double shape_values[2];
+    ob::RealVectorStateSpace::StateType centre;
+    ob::RealVectorStateSpace::StateType shape;
+    ob::State* parts[3];
   };
+  static const StateBlock& Block(const ob::State* state) {
+    return *static_cast<const StateBlock*>(state->as<ob::CompoundState>());
+  }
 
   explicit FormationSpace(const SpaceParams& params) : p_(params) {
     setName("Formation");
@@ -267,16 +272,17 @@ class FormationSpace : public ob::CompoundStateSpace {
     lock();
   }
 
+  // Read straight from the blocks (every state here comes from allocState below): the
+  // nearest-neighbour search calls this a few hundred times per query.
   double distance(const ob::State* a, const ob::State* b) const override {
-    const auto* ca = a->as<ob::CompoundState>();
-    const auto* cb = b->as<ob::CompoundState>();
-    const double* pa = ca->as<ob::RealVectorStateSpace::StateType>(0)->values;
-    const double* pb = cb->as<ob::RealVectorStateSpace::StateType>(0)->values;
-    const double* sa = ca->as<ob::RealVectorStateSpace::StateType>(2)->values;
-    const double* sb = cb->as<ob::RealVectorStateSpace::StateType>(2)->values;
+    const StateBlock& ba = Block(a);
+    const StateBlock& bb = Block(b);
+    const double* pa = ba.centre_values;
+    const double* pb = bb.centre_values;
+    const double* sa = ba.shape_values;
+    const double* sb = bb.shape_values;
     const double dx = pb[0] - pa[0], dy = pb[1] - pa[1], dz = pb[2] - pa[2];
-    const double yaw = AngleDistance(ca->as<ob::SO2StateSpace::StateType>(1)->value,
-                                     cb->as<ob::SO2StateSpace::StateType>(1)->value);
+    const double yaw = AngleDistance(ba.yaw.value, bb.yaw.value);
     return std::sqrt(dx * dx + dy * dy + dz * dz) + HalfDmax() * (yaw + std::abs(sb[1] - sa[1])) +
            p_.distance_weight * std::abs(sb[0] - sa[0]);
   }
