@@ -33,7 +33,6 @@ constexpr double kRoundingSlack = 1e-9;
 /// Shorter-arc difference b − a of two angles, in [−π, π].
 double AngleDiff(double a, double b) { return WrapAngle(b - a); }
 
-
 /// The rope's lowest point in the formation plane (u along the heading, w up, centre at the
 /// origin). When the rope cannot hang it returns the lower mount.
 Eigen::Vector2d LowestPointInPlane(double d, double theta, double rope_length) {
