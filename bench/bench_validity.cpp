@@ -161,16 +161,20 @@ fcl::CollisionRequest<double> Request() {
   return request;
 }
 
+// The workload of state.range(0), or nullptr after marking the benchmark skipped.
+Workload* WorkloadOrSkip(benchmark::State& state) {
+  Workload* w = GetWorkload(static_cast<int>(state.range(0)));
+  if (!w) state.SkipWithError("scenarios/tunnel/scenario.yaml not found");
+  return w;
+}
+
 void Label(benchmark::State& state, const Workload& w) {
   state.SetLabel(w.scene->scenario().name + " (" + std::to_string(w.triangles) + " triangles)");
 }
 
 void BM_SceneCheck(benchmark::State& state) {
-  Workload* w = GetWorkload(static_cast<int>(state.range(0)));
-  if (!w) {
-    state.SkipWithError("scenarios/tunnel/scenario.yaml not found");
-    return;
-  }
+  Workload* w = WorkloadOrSkip(state);
+  if (!w) return;
   CollisionScratch scratch(*w->scene);
   size_t i = 0;
   long invalid = 0, total = 0;
@@ -186,11 +190,8 @@ void BM_SceneCheck(benchmark::State& state) {
 }
 
 void BM_BareCollide(benchmark::State& state) {
-  Workload* w = GetWorkload(static_cast<int>(state.range(0)));
-  if (!w) {
-    state.SkipWithError("scenarios/tunnel/scenario.yaml not found");
-    return;
-  }
+  Workload* w = WorkloadOrSkip(state);
+  if (!w) return;
   fcl::CollisionRequest<double> request = Request();
   fcl::CollisionResult<double> result;
   size_t i = 0;
@@ -208,11 +209,8 @@ void BM_BareCollide(benchmark::State& state) {
 
 // Interleaved batches of kBatch states each: Check, then bare collide on the same states.
 void BM_CheckVsCollide(benchmark::State& state) {
-  Workload* w = GetWorkload(static_cast<int>(state.range(0)));
-  if (!w) {
-    state.SkipWithError("scenarios/tunnel/scenario.yaml not found");
-    return;
-  }
+  Workload* w = WorkloadOrSkip(state);
+  if (!w) return;
   CollisionScratch scratch(*w->scene);
   fcl::CollisionRequest<double> request = Request();
   fcl::CollisionResult<double> result;
@@ -242,11 +240,8 @@ void BM_CheckVsCollide(benchmark::State& state) {
 
 // Scene::Clearance (fcl::distance) on the same states: the price of a certified free radius.
 void BM_SceneClearance(benchmark::State& state) {
-  Workload* w = GetWorkload(static_cast<int>(state.range(0)));
-  if (!w) {
-    state.SkipWithError("scenarios/tunnel/scenario.yaml not found");
-    return;
-  }
+  Workload* w = WorkloadOrSkip(state);
+  if (!w) return;
   CollisionScratch scratch(*w->scene);
   size_t i = 0;
   for (auto _ : state) {

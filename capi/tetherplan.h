@@ -239,7 +239,7 @@ TP_API int tp_path_outcome(const tp_path* path, int* out_status, int* out_failed
 typedef struct tp_plan_stats {
   double planning_time;        /**< s */
   double simplification_time;  /**< s */
-  long long validity_checks;
+  long long validity_checks;  /**< FCL queries (plain or grown body) */
   int raw_waypoints;
   int simplification_reverted;
   double uav1_length, uav2_length;  /**< m */

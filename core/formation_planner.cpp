@@ -65,10 +65,9 @@ using Clock = std::chrono::steady_clock;
 
 // ---- tuning ---------------------------------------------------------------------------------
 
-/// Extension step of the tree planners, in the metric below (≈ metres of UAV motion). Longer
-/// steps waste checks in the narrow passages: over the shipped scenarios (bench/plan_bench.py,
-/// 20 seeds) RRT's median on inclined_hole is 292 ms at 0.2 m, 373 ms at 0.3 m, 419 ms at 0.5 m,
-/// and 0.5 m no longer solves every seed of tunnel and yaw_slot.
+/// Extension step of the tree planners, in the metric below (≈ metres of UAV and rope motion).
+/// With MotionChecker 0.3 and 0.4 m did no better: on inclined_hole (rrt) they beat 0.2 m over
+/// seeds 1–60 and lost over seeds 61–160, and yaw_slot's median rose by a third.
 constexpr double kRangeM = 0.2;
 /// Cell size of the KPIECE1 projection onto the centre (m). On the window scene 0.25 m solved in
 /// 1–9 s where 0.1 m took 9–20 s.
@@ -352,8 +351,10 @@ class FormationChecker : public ob::StateValidityChecker {
 class FormationMotionValidator : public ob::MotionValidator {
  public:
   FormationMotionValidator(ob::SpaceInformation* si, const Scene& scene, double resolution_m,
-                           double clearance_m, const FormationState& goal)
+                           double clearance_m, const FormationState& start,
+                           const FormationState& goal)
       : ob::MotionValidator(si), checker_(scene, resolution_m, clearance_m) {
+    checker_.ExemptEnd(start);
     checker_.ExemptEnd(goal);
   }
 
@@ -656,17 +657,18 @@ class TreeSearch {
     si_ = std::make_shared<ob::SpaceInformation>(space_);
     checker_ = std::make_shared<FormationChecker>(si_.get(), scene);
     si_->setStateValidityChecker(checker_);
-    // Samples keep half the resolution as clearance, so that nothing touches between them
-    // either: the dense re-check at half the resolution then passes, and flights built on
-    // the path do not graze.
-    motions_ = std::make_shared<FormationMotionValidator>(si_.get(), scene, params.resolution_m,
-                                                          0.5 * params.resolution_m, goal);
-    si_->setMotionValidator(motions_);
-    si_->setup();
-    problem_ = std::make_shared<ob::ProblemDefinition>(si_);
     ob::ScopedState<> s(space_), g(space_);
     ToOmpl(start, s.get());
     ToOmpl(goal, g.get());
+    // Samples keep half the resolution as clearance, so that nothing touches between them
+    // either: the dense re-check at half the resolution then passes, and flights built on
+    // the path do not graze. The endpoints are exempt as OMPL stores them (yaw wrapped).
+    motions_ = std::make_shared<FormationMotionValidator>(si_.get(), scene, params.resolution_m,
+                                                          0.5 * params.resolution_m,
+                                                          FromOmpl(s.get()), FromOmpl(g.get()));
+    si_->setMotionValidator(motions_);
+    si_->setup();
+    problem_ = std::make_shared<ob::ProblemDefinition>(si_);
     problem_->setStartAndGoalStates(s, g);
     handle_ = MakePlanner(algorithm, si_, seed);
     auto objective = std::make_shared<FormationObjective>(si_);

@@ -43,7 +43,9 @@ PlanRequest RequestFromScenario(const Scenario& scenario);
 struct PlanStats {
   double planning_time_s = 0;
   double simplification_time_s = 0;
-  long validity_checks = 0;         ///< states checked (planning + simplification + re-check)
+  /// FCL queries, of the plain or a grown body (planning + simplification + re-check); with
+  /// MotionChecker one query decides many motion samples.
+  long validity_checks = 0;
   int raw_waypoints = 0;            ///< before simplification
   bool simplification_reverted = false;  ///< the simplified path failed the dense re-check
   /// Raw segments that failed the dense re-check and were replaced by detours (see

@@ -113,10 +113,7 @@ MotionChecker::MotionChecker(const Scene& scene, double resolution_m, double cle
   over_.resize(scene.body().vertex_count());
 }
 
-void MotionChecker::ExemptEnd(const FormationState& state) {
-  exempt_ = state;
-  has_exempt_ = true;
-}
+void MotionChecker::ExemptEnd(const FormationState& state) { exempt_.push_back(state); }
 
 FormationState MotionChecker::Sample(int k) const {
   return k == n_ ? b_ : Interpolate(a_, b_, double(k) / n_);
@@ -130,7 +127,7 @@ void MotionChecker::Begin(const FormationState& a, const FormationState& b) {
   a_ = a;
   b_ = b;
   n_ = SegmentCount(a, b, scene_.scenario().rope_length_m, resolution_m_);
-  end_exempt_ = has_exempt_ && b == exempt_;
+  end_exempt_ = std::find(exempt_.begin(), exempt_.end(), b) != exempt_.end();
 }
 
 bool MotionChecker::SetAnchor(int mid) {

@@ -43,8 +43,9 @@ class MotionChecker {
   /// finite and ≥ 0.
   MotionChecker(const Scene& scene, double resolution_m, double clearance_m = 0);
 
-  /// Motions that end exactly at `state` (a planning goal) need only a valid end, without the
-  /// clearance: a goal close to an obstacle stays reachable.
+  /// Motions that end exactly at `state` (a planning start or goal: a planner may check a motion
+  /// toward either) need only a valid end, without the clearance, so that an endpoint close to
+  /// an obstacle stays reachable. May be called for several states.
   void ExemptEnd(const FormationState& state);
 
   struct Verdict {
@@ -86,8 +87,8 @@ class MotionChecker {
   // The motion being decided and two vertex buffers (allocated once).
   FormationState a_, b_;
   int n_ = 0;
-  FormationState exempt_ = FormationState::Zero();
-  bool has_exempt_ = false, end_exempt_ = false;
+  std::vector<FormationState> exempt_;
+  bool end_exempt_ = false;
   std::vector<double> anchor_support_;
   std::vector<Eigen::Vector2d> anchor_normal_;
   Eigen::Vector3d anchor_centre_ = Eigen::Vector3d::Zero();

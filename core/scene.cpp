@@ -70,6 +70,14 @@ void BodyBoundingVolume(const std::vector<fcl::Vector3<double>>& vertices_body,
   bv->rss.r = 0.5 * size.y();
 }
 
+// Where the body frame (centre, x along the heading) sits in the world.
+fcl::Transform3<double> BodyPose(const FormationState& state) {
+  fcl::Transform3<double> pose = fcl::Transform3<double>::Identity();
+  pose.linear() = Eigen::AngleAxisd(state[kYaw], Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  pose.translation() = state.head<3>();
+  return pose;
+}
+
 }  // namespace
 
 CollisionScratch::CollisionScratch(const Scene& scene) : impl_(std::make_unique<Impl>()) {
@@ -197,9 +205,7 @@ StateRule Scene::CheckWithMargin(const FormationState& state, double margin_m,
   const CatenaryError error = body_.Vertices(local, s.vertices->data(), margin_m);
   if (error == CatenaryError::kTaut) return StateRule::kTautRope;
   if (error != CatenaryError::kOk) return StateRule::kNonFinite;
-  fcl::Transform3<double> pose = fcl::Transform3<double>::Identity();
-  pose.linear() = Eigen::AngleAxisd(state[kYaw], Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  pose.translation() = state.head<3>();
+  const fcl::Transform3<double> pose = BodyPose(state);
   // What fcl::collide(body, obstacles) runs for a Convex against a BVHModel<OBBRSS>, with the
   // body's bounding volume supplied instead of fitted.
   const fcl::BVHModel<fcl::OBBRSS<double>>& obstacles = *collision_->obstacles;
@@ -242,10 +248,7 @@ double Scene::Clearance(const FormationState& state, CollisionScratch* scratch) 
     return std::numeric_limits<double>::quiet_NaN();
   }
   s.convex->computeLocalAABB();
-  fcl::Transform3<double> pose = fcl::Transform3<double>::Identity();
-  pose.linear() = Eigen::AngleAxisd(state[kYaw], Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  pose.translation() = state.head<3>();
-  s.object->setTransform(pose);
+  s.object->setTransform(BodyPose(state));
   s.object->computeAABB();
   fcl::DistanceRequest<double> request;
   fcl::DistanceResult<double> result;

@@ -158,7 +158,7 @@ class Scene(_ll._Handle):
 class PlanStats:
     planning_time: float        #: s
     simplification_time: float  #: s
-    validity_checks: int
+    validity_checks: int        #: FCL queries (plain or grown body); one decides many samples
     raw_waypoints: int
     simplification_reverted: bool
     uav1_length: float          #: m

@@ -111,14 +111,14 @@ PlanRequest Request(const std::string& algorithm, std::uint32_t seed, double tim
   return r;
 }
 
-// Independent dense re-check: every state of every segment at SegmentCount(…, resolution), one
-// plain Check each — the samples the planner's MotionChecker decides with fewer queries.
+// Independent dense re-check: every state of every segment at SegmentCount(…, resolution/2),
+// one plain Check each — what PlanFormationPath promises of the paths it returns.
 ::testing::AssertionResult DenseValid(const Scene& scene, const std::vector<FormationState>& path,
                                       double resolution_m) {
   if (path.size() < 2) return ::testing::AssertionFailure() << "path has " << path.size() << " states";
   CollisionScratch scratch(scene);
   for (size_t i = 0; i + 1 < path.size(); ++i) {
-    const int n = SegmentCount(path[i], path[i + 1], scene.scenario().rope_length_m, resolution_m);
+    const int n = SegmentCount(path[i], path[i + 1], scene.scenario().rope_length_m, 0.5 * resolution_m);
     for (int k = 0; k <= n; ++k) {
       const FormationState s = Interpolate(path[i], path[i + 1], double(k) / n);
       const StateRule rule = scene.Check(s, &scratch);
@@ -265,9 +265,10 @@ TEST_F(PlannerTest, ConcurrentPlansOnOneSceneMatchSequentialOnes) {
 }
 
 TEST_F(PlannerTest, CoarseResolutionPathsAreValidAtTheirResolution) {
-  // A 1 cm plate with a window, planned at a coarse 0.25 m resolution: tree motions step over
-  // the plate and shortcuts cut segments where their samples did not lie. Whatever comes back
-  // must still be valid at every sample of its own resolution, state by state.
+  // A 1 cm plate with a window, planned at a coarse 0.2 m resolution: samples that far apart
+  // would step over the plate (the body is 0.16 m thick) but for their clearance of half the
+  // resolution, and shortcuts cut segments where their samples did not lie. Whatever comes
+  // back must still be valid at every state of the half-resolution re-check.
   Scenario s = BaseScenario("thin");
   std::vector<Facet> facets;
   const double t = 0.005, w = 0.5;
@@ -283,7 +284,7 @@ TEST_F(PlannerTest, CoarseResolutionPathsAreValidAtTheirResolution) {
   for (std::uint32_t seed = 1; seed <= 8; ++seed) {
     SCOPED_TRACE(seed);
     PlanRequest request = Request("rrt", seed, 10);
-    request.motion_resolution_m = 0.25;
+    request.motion_resolution_m = 0.2;
     const PlanResult r = PlanFormationPath(scene, request);
     ASSERT_EQ(r.status, PlanStatus::kSolved);
     EXPECT_TRUE(DenseValid(scene, r.formation, request.motion_resolution_m));
@@ -350,6 +351,43 @@ TEST_F(PlannerTest, EveryPlannerNameSolvesTheEasyScene) {
     EXPECT_EQ(r.formation.front(), easy_->scenario().start);
     EXPECT_EQ(r.formation.back(), easy_->scenario().goal);
     ExpectConsistentResult(*easy_, request, r);
+  }
+}
+
+TEST_F(PlannerTest, EndpointsCloserThanTheSampleClearanceStayReachable) {
+  // Tree motions keep half the resolution (5 mm) as clearance at every sample but the start and
+  // the goal. An endpoint 0.5–3 mm above the easy scene's box, with a yaw OMPL stores wrapped
+  // (270° as −90°), stays reachable: PRM reaches it as a start and as a goal, RRT leaves it as
+  // a start. (RRT rarely reaches such a goal: its last motion must come almost straight down
+  // onto it, with yaw, d and θ already matched. Measured: not in 30 s.)
+  FormationState near = State(0, 1.5, 2.0, 270, 0.6, 0);
+  CollisionScratch scratch(*easy_);
+  double lo = 1.2, hi = 2.0;  // collides at lo, clear at hi
+  ASSERT_NE(easy_->Check(State(0, 1.5, lo, 270, 0.6, 0)), StateRule::kValid);
+  for (int i = 0; i < 60; ++i) {
+    near[kCentreZ] = 0.5 * (lo + hi);
+    const double clearance = easy_->Clearance(near, &scratch);
+    if (clearance > 0.0005 && clearance < 0.003) break;
+    (clearance <= 0.0005 ? lo : hi) = near[kCentreZ];
+  }
+  const double clearance = easy_->Clearance(near, &scratch);
+  ASSERT_GT(clearance, 0.0005);
+  ASSERT_LT(clearance, 0.003);
+  ASSERT_EQ(easy_->Check(near), StateRule::kValid);
+  for (const std::string algorithm : {"rrt", "prm"}) {
+    for (const bool near_is_start : {true, false}) {
+      if (algorithm == "rrt" && !near_is_start) continue;
+      SCOPED_TRACE(algorithm + (near_is_start ? ": from the box" : ": to the box"));
+      PlanRequest request = Request(algorithm, 4, 5);
+      request.override_endpoints = true;
+      request.start = near_is_start ? near : easy_->scenario().start;
+      request.goal = near_is_start ? easy_->scenario().goal : near;
+      const PlanResult r = PlanFormationPath(*easy_, request);
+      ASSERT_EQ(r.status, PlanStatus::kSolved) << ToString(r.status);
+      EXPECT_EQ(r.formation.front(), request.start);
+      EXPECT_EQ(r.formation.back(), request.goal);
+      ExpectConsistentResult(*easy_, request, r);
+    }
   }
 }
 

@@ -179,6 +179,7 @@ TEST(MotionChecker, VerdictEqualsSampleBySampleCheckOnTheShippedScenarios) {
       // With a clearance of half the resolution, and every fourth end exempt as a goal.
       MotionChecker kept(*scene, resolution, 0.5 * resolution);
       const bool exempt = trial % 4 == 0;
+      kept.ExemptEnd(a);  // a motion's start is never checked: exempting it changes nothing
       if (exempt) kept.ExemptEnd(b);
       const Brute want_kept = SampleBySample(*scene, a, b, resolution, &scratch, 0.5 * resolution,
                                              exempt ? 0.0 : 0.5 * resolution);
