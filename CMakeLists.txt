@@ -31,7 +31,7 @@ find_library(TETHERPLAN_OMPL_LIBRARY NAMES ompl HINTS ${OMPL_LIBRARY_DIRS} REQUI
 add_compile_options(-Wall -Wextra)
 
 # ---- core: the C++17 library (static, linked into the C ABI and the tests) ----
-file(GLOB TETHERPLAN_CORE_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/core/*.cpp)
+file(GLOB_RECURSE TETHERPLAN_CORE_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/core/*.cpp)
 add_library(tetherplan_core STATIC ${TETHERPLAN_CORE_SOURCES})
 target_include_directories(tetherplan_core PUBLIC ${PROJECT_SOURCE_DIR} ${OMPL_INCLUDE_DIRS})
 target_link_libraries(tetherplan_core PUBLIC Eigen3::Eigen fcl assimp::assimp NLopt::nlopt
@@ -56,8 +56,9 @@ if(TETHERPLAN_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   include(GoogleTest)
-  # One gtest program per concept: tests/core/test_<concept>.cpp.
-  file(GLOB TETHERPLAN_CORE_TESTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/core/test_*.cpp)
+  # One gtest program per concept: tests/core/<layer>/test_<concept>.cpp.
+  file(GLOB_RECURSE TETHERPLAN_CORE_TESTS CONFIGURE_DEPENDS
+       ${PROJECT_SOURCE_DIR}/tests/core/test_*.cpp)
   foreach(test_source ${TETHERPLAN_CORE_TESTS})
     get_filename_component(test_name ${test_source} NAME_WE)
     add_executable(${test_name} ${test_source})

@@ -9,9 +9,9 @@
 
 #include <benchmark/benchmark.h>
 
-#include "core/body.h"
-#include "core/catenary.h"
-#include "core/formation.h"
+#include "core/geometry/body.h"
+#include "core/geometry/catenary.h"
+#include "core/geometry/formation.h"
 
 namespace tetherplan {
 namespace {

@@ -7,7 +7,7 @@
 
 #include <benchmark/benchmark.h>
 
-#include "core/mpc.h"
+#include "core/execution/mpc.h"
 
 namespace tetherplan {
 namespace {

@@ -2,10 +2,10 @@
 //   build-*/bench_sim [--benchmark_filter=...]
 // Scenario directory: scenarios/ of the repository, or TETHERPLAN_SCENARIO_DIR.
 
-#include "core/flight_plan.h"
-#include "core/formation_planner.h"
-#include "core/scene.h"
-#include "core/sim.h"
+#include "core/execution/flight_plan.h"
+#include "core/planning/formation_planner.h"
+#include "core/world/scene.h"
+#include "core/execution/sim.h"
 
 #include <benchmark/benchmark.h>
 

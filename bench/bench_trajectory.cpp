@@ -6,8 +6,8 @@
 #include <random>
 #include <vector>
 
-#include "core/sync.h"
-#include "core/trajectory.h"
+#include "core/execution/sync.h"
+#include "core/execution/trajectory.h"
 
 namespace tetherplan {
 namespace {

@@ -26,7 +26,7 @@
 #include <string>
 #include <vector>
 
-#include "core/scene.h"
+#include "core/world/scene.h"
 #include "tests/core/test_support.h"
 
 namespace tetherplan {

@@ -2,9 +2,9 @@
 
 #include "capi/firewall.h"
 #include "capi/handles.h"
-#include "core/mpc.h"
-#include "core/sync.h"
-#include "core/trajectory.h"
+#include "core/execution/mpc.h"
+#include "core/execution/sync.h"
+#include "core/execution/trajectory.h"
 
 #include <algorithm>
 #include <memory>

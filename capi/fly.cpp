@@ -2,9 +2,9 @@
 
 #include "capi/firewall.h"
 #include "capi/handles.h"
-#include "core/atomic_file.h"
-#include "core/flight_plan.h"
-#include "core/sim.h"
+#include "core/util/atomic_file.h"
+#include "core/execution/flight_plan.h"
+#include "core/execution/sim.h"
 
 #include <algorithm>
 #include <cstring>

@@ -1,9 +1,9 @@
 // C entry points for the rope, the formation state and the V body.
 
 #include "capi/firewall.h"
-#include "core/body.h"
-#include "core/catenary.h"
-#include "core/formation.h"
+#include "core/geometry/body.h"
+#include "core/geometry/catenary.h"
+#include "core/geometry/formation.h"
 
 #include <Eigen/Core>
 

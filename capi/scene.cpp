@@ -2,8 +2,8 @@
 
 #include "capi/firewall.h"
 #include "capi/handles.h"
-#include "core/formation_planner.h"
-#include "core/scene.h"
+#include "core/planning/formation_planner.h"
+#include "core/world/scene.h"
 
 #include <algorithm>
 #include <cstring>

@@ -6,7 +6,7 @@
 #ifndef TETHERPLAN_TESTS_CORE_TEST_SUPPORT_H_
 #define TETHERPLAN_TESTS_CORE_TEST_SUPPORT_H_
 
-#include "core/formation.h"
+#include "core/geometry/formation.h"
 
 #include <Eigen/Core>
 

@@ -1,0 +1,253 @@
+#include "core/planning/motion_check.h"
+
+#include "core/geometry/catenary.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace tetherplan {
+namespace {
+
+/// Upper bound on SegmentCount, so that absurd inputs cannot stall a check.
+constexpr double kMaxSegments = 1e6;
+
+/// Intervals of fewer samples are checked sample by sample: a grown query there saves little.
+constexpr int kMinGrowSamples = 3;
+/// Largest growth margin tried (m) beyond the clearance: a grown query then covers about 0.2 m
+/// of motion around its sample. Larger margins reach obstacles the motion never comes near. On
+/// inclined_hole (rrt, 100 seeds) 0.1 and 0.2 m gave the same median, 0.05 m was 8 % slower.
+constexpr double kMaxMarginM = 0.1;
+/// Margin asked for: the overhang of the interval's ends over the anchor times this, plus
+/// kMarginPadM, so that interior samples (which overhang about as much) are covered as well.
+constexpr double kMarginSlack = 1.1;
+constexpr double kMarginPadM = 1e-3;
+/// After a grown query fails at a margin below this many resolutions, the sub-intervals are
+/// checked sample by sample: the motion runs that close to an obstacle.
+constexpr double kRetryMarginResolutions = 3;
+/// Relative slack for rounding: a certified overhang is below margin·(1 − kRoundingSlack).
+constexpr double kRoundingSlack = 1e-9;
+
+/// Shorter-arc difference b − a of two angles, in [−π, π].
+double AngleDiff(double a, double b) { return WrapAngle(b - a); }
+
+/// The rope's lowest point in the formation plane (u along the heading, w up, centre at the
+/// origin). When the rope cannot hang it returns the lower mount.
+Eigen::Vector2d LowestPointInPlane(double d, double theta, double rope_length) {
+  const double dh = d * std::cos(theta), dz = d * std::sin(theta);
+  Catenary curve;
+  if (Catenary::Solve(Eigen::Vector3d(0.5 * dh, 0, 0.5 * dz), Eigen::Vector3d(-0.5 * dh, 0, -0.5 * dz),
+                      rope_length, &curve) != CatenaryError::kOk) {
+    return dz < 0 ? Eigen::Vector2d(0.5 * dh, 0.5 * dz) : Eigen::Vector2d(-0.5 * dh, -0.5 * dz);
+  }
+  const Eigen::Vector3d p = curve.LowestPoint();
+  return Eigen::Vector2d(p.x(), p.z());
+}
+
+
+
+}  // namespace
+
+// The bound, per unit of the interpolation parameter (all rates are constant along it):
+//  * UAVs: p1,2 = c ± (d/2)·u(ψ, θ) with |u| = 1, so |dp| ≤ |dc| + |dd|/2 + (d/2)(cos θ|dψ| + |dθ|)
+//    ≤ |Δc| + |Δd|/2 + (d̄/2)(|Δψ| + |Δθ|) with d̄ = max(d_a, d_b) (d is linear): rigorous.
+//  * Rope: a rope point is c + Rz(ψ)·q with q in the formation plane and |q_horizontal| ≤ d/2,
+//    so centre and yaw move it no more than the UAV terms above. The change of its in-plane shape
+//    q(d, θ) is bounded by the chord's motion (the UAV terms) plus the motion of the rope's lowest
+//    point relative to the centre — the rope's extreme interior point — summed over sub-steps of
+//    the segment so that non-monotone sag changes count fully. This rope term is a heuristic
+//    bound (the interior points move between the chord and the lowest point), not a proof.
+int SegmentCount(const FormationState& a, const FormationState& b, double rope_length_m,
+                 double resolution_m) {
+  if (!(resolution_m > 0) || !std::isfinite(resolution_m)) {
+    throw std::invalid_argument("SegmentCount: resolution must be finite and > 0, got " +
+                                std::to_string(resolution_m));
+  }
+  if (!a.allFinite() || !b.allFinite()) return 1;
+  const double dd = std::abs(b[kDistance] - a[kDistance]);
+  const double dtheta = std::abs(b[kTheta] - a[kTheta]);
+  const double half_d = 0.5 * std::max(std::abs(a[kDistance]), std::abs(b[kDistance]));
+  double bound = (b.head<3>() - a.head<3>()).norm() + 0.5 * dd +
+                 half_d * (std::abs(AngleDiff(a[kYaw], b[kYaw])) + dtheta);
+  if (dd > 0 || dtheta > 0) {
+    const int steps = static_cast<int>(std::clamp(std::ceil(dd / 0.02 + dtheta / 0.05), 1.0, 64.0));
+    Eigen::Vector2d previous = LowestPointInPlane(a[kDistance], a[kTheta], rope_length_m);
+    for (int k = 1; k <= steps; ++k) {
+      const double t = double(k) / steps;
+      const Eigen::Vector2d now =
+          LowestPointInPlane(a[kDistance] + t * (b[kDistance] - a[kDistance]),
+                             a[kTheta] + t * (b[kTheta] - a[kTheta]), rope_length_m);
+      bound += (now - previous).norm();
+      previous = now;
+    }
+  }
+  if (!std::isfinite(bound)) return 1;
+  return static_cast<int>(std::clamp(std::ceil(bound / resolution_m), 1.0, kMaxSegments));
+}
+
+FormationState Interpolate(const FormationState& a, const FormationState& b, double t) {
+  FormationState s = a + t * (b - a);
+  s[kYaw] = WrapAngle(a[kYaw] + t * AngleDiff(a[kYaw], b[kYaw]));
+  return s;
+}
+
+
+MotionChecker::MotionChecker(const Scene& scene, double resolution_m, double clearance_m)
+    : scene_(scene), resolution_m_(resolution_m), clearance_m_(clearance_m), scratch_(scene) {
+  if (!(resolution_m > 0) || !std::isfinite(resolution_m)) {
+    throw std::invalid_argument("motion check: resolution must be finite and > 0, got " +
+                                std::to_string(resolution_m));
+  }
+  if (!(clearance_m >= 0) || !std::isfinite(clearance_m)) {
+    throw std::invalid_argument("motion check: clearance must be finite and >= 0, got " +
+                                std::to_string(clearance_m));
+  }
+  anchor_support_.resize(scene.body().params().directions);
+  anchor_normal_.resize(scene.body().params().directions);
+  probe_.resize(scene.body().vertex_count());
+  anchor_vertices_.resize(scene.body().vertex_count());
+  u_.resize(scene.body().vertex_count());
+  w_.resize(scene.body().vertex_count());
+  over_.resize(scene.body().vertex_count());
+}
+
+void MotionChecker::ExemptEnd(const FormationState& state) { exempt_.push_back(state); }
+
+FormationState MotionChecker::Sample(int k) const {
+  return k == n_ ? b_ : Interpolate(a_, b_, double(k) / n_);
+}
+
+double MotionChecker::ClearanceFor(int k) const {
+  return k == n_ && end_exempt_ ? 0.0 : clearance_m_;
+}
+
+void MotionChecker::Begin(const FormationState& a, const FormationState& b) {
+  a_ = a;
+  b_ = b;
+  n_ = SegmentCount(a, b, scene_.scenario().rope_length_m, resolution_m_);
+  end_exempt_ = std::find(exempt_.begin(), exempt_.end(), b) != exempt_.end();
+}
+
+bool MotionChecker::SetAnchor(int mid) {
+  const BodyBuilder& body = scene_.body();
+  const FormationState anchor = Sample(mid);
+  anchor_clearance_ = ClearanceFor(mid);
+  if (!anchor.allFinite() || body.Supports(anchor, anchor_support_.data()) != CatenaryError::kOk) {
+    return false;
+  }
+  body.VerticesFromSupports(anchor, anchor_support_.data(), anchor_clearance_, anchor_vertices_.data());
+  for (int k = 0; k < body.params().directions; ++k) {
+    anchor_normal_[k] = body.SupportNormal(k, anchor[kTheta]);
+  }
+  anchor_centre_ = anchor.head<3>();
+  anchor_cos_yaw_ = std::cos(anchor[kYaw]);
+  anchor_sin_yaw_ = std::sin(anchor[kYaw]);
+  return true;
+}
+
+double MotionChecker::Overhang(int k, double below) {
+  const BodyBuilder& body = scene_.body();
+  if (body.Vertices(Sample(k), probe_.data(), ClearanceFor(k)) != CatenaryError::kOk) {
+    return std::numeric_limits<double>::infinity();
+  }
+  // Cheap first: vertices within s of the anchor's (grown by its clearance c) lie in the
+  // anchor's body grown by c + s.
+  double shift = 0;
+  for (size_t i = 0; i < probe_.size(); ++i) {
+    shift = std::max(shift, (probe_[i] - anchor_vertices_[i]).squaredNorm());
+  }
+  shift = anchor_clearance_ + std::sqrt(shift);
+  if (shift < below) return shift;
+  // The tight value: in the anchor's body frame (u along its heading, y across its plane,
+  // w up), column-wise over the vertices so that the loop over support lines vectorises.
+  const int count = static_cast<int>(probe_.size());
+  for (int i = 0; i < count; ++i) {
+    const Eigen::Vector3d d = probe_[i] - anchor_centre_;
+    u_[i] = anchor_cos_yaw_ * d.x() + anchor_sin_yaw_ * d.y();
+    w_[i] = d.z();
+    over_[i] = std::abs(-anchor_sin_yaw_ * d.x() + anchor_cos_yaw_ * d.y()) - body.half_thickness_m();
+  }
+  for (size_t j = 0; j < anchor_support_.size(); ++j) {
+    over_ = over_.max(anchor_normal_[j].x() * u_ + anchor_normal_[j].y() * w_ - anchor_support_[j]);
+  }
+  return std::min(shift, std::max(0.0, over_.maxCoeff()));
+}
+
+int MotionChecker::Decide(int lo, int hi, bool ordered, bool may_grow, StateRule* rule) {
+  if (lo > hi) return 0;
+  const int mid = lo + (hi - lo) / 2;
+  const FormationState anchor = Sample(mid);
+  double radius = 0;
+  bool grow_below = may_grow;
+  // The ends' overhangs, kept for the sweep below (which would compute them again).
+  double need_lo = -1, need_hi = -1;
+  if (may_grow && hi - lo + 1 >= kMinGrowSamples && SetAnchor(mid)) {
+    need_lo = Overhang(lo, 0.0);
+    need_hi = Overhang(hi, 0.0);
+    const double need = std::max(need_lo, need_hi);
+    const double margin = std::max(ClearanceFor(mid),
+                                   std::min(kMaxMarginM + clearance_m_, kMarginSlack * need + kMarginPadM));
+    if (scene_.CheckWithMargin(anchor, margin, &scratch_) == StateRule::kValid) {
+      radius = margin;
+    } else if (margin < kRetryMarginResolutions * resolution_m_ + clearance_m_) {
+      grow_below = false;
+    }
+  }
+  int left_end = mid - 1, right_begin = mid + 1;
+  if (radius > 0) {
+    // The anchor set above holds until the recursion below.
+    const double certified = radius * (1 - kRoundingSlack);
+    auto covered = [&](int k) {
+      const double known = k == lo ? need_lo : k == hi ? need_hi : -1;
+      return (known >= 0 ? known : Overhang(k, certified)) < certified;
+    };
+    for (; left_end >= lo && covered(left_end); --left_end) ++certified_;
+    for (; right_begin <= hi && covered(right_begin); ++right_begin) ++certified_;
+  } else if (const StateRule r = scene_.CheckWithMargin(anchor, ClearanceFor(mid), &scratch_);
+             r != StateRule::kValid) {
+    if (ordered) {
+      if (const int earlier = Decide(lo, mid - 1, ordered, grow_below, rule)) return earlier;
+    }
+    *rule = r;
+    return mid;
+  }
+  if (const int found = Decide(lo, left_end, ordered, grow_below, rule)) return found;
+  return Decide(right_begin, hi, ordered, grow_below, rule);
+}
+
+MotionChecker::Verdict MotionChecker::FirstInvalid(const FormationState& a, const FormationState& b) {
+  Begin(a, b);
+  Verdict verdict;
+  verdict.samples = n_;
+  if (scene_.CheckRules(a) != StateRule::kValid || scene_.CheckRules(b) != StateRule::kValid) {
+    // The rules need not hold between the ends: no certification, every sample in turn.
+    for (int k = 1; k <= n_; ++k) {
+      if (const StateRule r = scene_.CheckWithMargin(Sample(k), ClearanceFor(k), &scratch_);
+          r != StateRule::kValid) {
+        verdict.first_invalid = k;
+        verdict.rule = r;
+        return verdict;
+      }
+    }
+    return verdict;
+  }
+  verdict.first_invalid = Decide(1, n_, /*ordered=*/true, /*may_grow=*/true, &verdict.rule);
+  return verdict;
+}
+
+bool MotionChecker::IsValid(const FormationState& a, const FormationState& b) {
+  Begin(a, b);
+  if (scene_.CheckWithMargin(b, ClearanceFor(n_), &scratch_) != StateRule::kValid) return false;
+  if (scene_.CheckRules(a) != StateRule::kValid) {
+    for (int k = 1; k < n_; ++k) {
+      if (scene_.CheckWithMargin(Sample(k), clearance_m_, &scratch_) != StateRule::kValid) return false;
+    }
+    return true;
+  }
+  StateRule rule;
+  return Decide(1, n_ - 1, /*ordered=*/false, /*may_grow=*/true, &rule) == 0;
+}
+
+}  // namespace tetherplan

@@ -1,0 +1,265 @@
+#include "core/world/scene.h"
+
+#include "core/geometry/point_in_mesh.h"
+
+#include <fcl/fcl.h>
+#include <fcl/narrowphase/detail/gjk_solver_libccd.h>
+#include <fcl/narrowphase/detail/traversal/collision/mesh_shape_collision_traversal_node.h>
+#include <fcl/narrowphase/detail/traversal/collision_node.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace tetherplan {
+
+struct Scene::Collision {
+  std::shared_ptr<fcl::BVHModel<fcl::OBBRSS<double>>> obstacles;
+  std::unique_ptr<fcl::CollisionObject<double>> object;
+  std::vector<PointInMesh> closed_obstacles;
+  std::shared_ptr<const std::vector<int>> body_faces;  // fcl::Convex face encoding
+};
+
+// The body lives in its own frame — origin at the formation centre, x along the heading — and
+// is placed by the collision object's transform. FCL's Convex copies nothing at query time, so
+// its vertex buffer is rewritten in place for each state; this keeps FCL's cached neighbour
+// graph (topology only, which never changes) and interior point (the origin, which is always
+// strictly inside the body because it lies between the two UAV spheres) valid.
+struct CollisionScratch::Impl {
+  std::shared_ptr<std::vector<fcl::Vector3<double>>> vertices;
+  std::shared_ptr<fcl::Convex<double>> convex;
+  std::unique_ptr<fcl::CollisionObject<double>> object;
+  fcl::CollisionRequest<double> request;
+  fcl::CollisionResult<double> result;
+  fcl::detail::GJKSolver_libccd<double> solver;
+};
+
+namespace {
+
+using BodyTraversal =
+    fcl::detail::MeshShapeCollisionTraversalNodeOBBRSS<fcl::Convex<double>,
+                                                       fcl::detail::GJKSolver_libccd<double>>;
+
+// The body's OBB and RSS from its box in the body frame (x along the heading, y across the
+// formation plane, z up), placed by `pose`. FCL would fit them numerically (a covariance
+// eigen-decomposition and an allocation per query, a fifth of a check); the prism's own axes
+// give a box at least as tight for this shape.
+void BodyBoundingVolume(const std::vector<fcl::Vector3<double>>& vertices_body,
+                        const fcl::Transform3<double>& pose, fcl::OBBRSS<double>* bv) {
+  Eigen::Vector3d lo = vertices_body.front(), hi = vertices_body.front();
+  for (const fcl::Vector3<double>& v : vertices_body) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  const Eigen::Matrix3d& rotation = pose.linear();
+  bv->obb.axis = rotation;
+  bv->obb.To = pose * (0.5 * (lo + hi));
+  bv->obb.extent = 0.5 * (hi - lo);
+  // RSS: the rectangle through the middle of the thin (y) direction, swept by half the
+  // thickness; FCL wants the longer rectangle side first.
+  const Eigen::Vector3d size = hi - lo;
+  const int first = size.x() >= size.z() ? 0 : 2, second = 2 - first;
+  bv->rss.axis.col(0) = rotation.col(first);
+  bv->rss.axis.col(1) = rotation.col(second);
+  bv->rss.axis.col(2) = rotation.col(first).cross(rotation.col(second));
+  Eigen::Vector3d corner = lo;
+  corner.y() = 0.5 * (lo.y() + hi.y());
+  bv->rss.To = pose * corner;
+  bv->rss.l[0] = size[first];
+  bv->rss.l[1] = size[second];
+  bv->rss.r = 0.5 * size.y();
+}
+
+// Where the body frame (centre, x along the heading) sits in the world.
+fcl::Transform3<double> BodyPose(const FormationState& state) {
+  fcl::Transform3<double> pose = fcl::Transform3<double>::Identity();
+  pose.linear() = Eigen::AngleAxisd(state[kYaw], Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  pose.translation() = state.head<3>();
+  return pose;
+}
+
+}  // namespace
+
+CollisionScratch::CollisionScratch(const Scene& scene) : impl_(std::make_unique<Impl>()) {
+  const BodyBuilder& body = scene.body();
+  impl_->vertices = std::make_shared<std::vector<fcl::Vector3<double>>>(body.vertex_count());
+  // FCL takes the mean of the construction-time vertices as the interior point: build from a
+  // body centred on the origin so that point is the origin.
+  FormationState reference = FormationState::Zero();
+  reference[kDistance] = 0.5 * (scene.scenario().limits.distance_min_m +
+                                scene.scenario().limits.distance_max_m);
+  body.Vertices(reference, impl_->vertices->data());
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& v : *impl_->vertices) mean += v;
+  mean /= impl_->vertices->size();
+  for (auto& v : *impl_->vertices) v -= mean;
+  impl_->convex = std::make_shared<fcl::Convex<double>>(
+      impl_->vertices, body.triangle_count(), scene.collision().body_faces);
+  impl_->object = std::make_unique<fcl::CollisionObject<double>>(impl_->convex);
+  impl_->request.num_max_contacts = 1;
+  impl_->request.enable_contact = false;
+  impl_->solver.collision_tolerance = impl_->request.gjk_tolerance;
+}
+
+CollisionScratch::~CollisionScratch() = default;
+
+const char* ToString(StateRule rule) {
+  switch (rule) {
+    case StateRule::kValid: return "valid";
+    case StateRule::kNonFinite: return "a state component is not finite";
+    case StateRule::kOutOfBounds: return "the centre is outside the bounds";
+    case StateRule::kDistanceBelowMin: return "distance d below its minimum";
+    case StateRule::kDistanceAboveMax: return "distance d above its maximum";
+    case StateRule::kThetaBelowMin: return "elevation theta below its minimum";
+    case StateRule::kThetaAboveMax: return "elevation theta above its maximum";
+    case StateRule::kTautRope: return "the rope would be taut (d >= rope length)";
+    case StateRule::kCollision: return "the V body collides with an obstacle";
+    case StateRule::kInsideObstacle: return "the V body lies inside a closed obstacle";
+  }
+  return "unknown rule";
+}
+
+Scene::Scene(Scenario scenario)
+    : scenario_(std::move(scenario)),
+      body_(scenario_.body, scenario_.rope_length_m),
+      collision_(std::make_unique<Collision>()) {
+  ValidateScenario(scenario_);
+  std::vector<fcl::Vector3<double>> all_vertices;
+  std::vector<fcl::Triangle> all_triangles;
+  for (size_t i = 0; i < scenario_.obstacles.size(); ++i) {
+    const ObstacleSpec& spec = scenario_.obstacles[i];
+    TriangleMesh mesh;
+    try {
+      mesh = LoadTriangleMesh(
+          spec.mesh_path, spec.scale,
+          RotationFromRollPitchYaw(spec.rpy_rad.x(), spec.rpy_rad.y(), spec.rpy_rad.z()),
+          spec.position_m);
+    } catch (const std::runtime_error& e) {
+      throw ScenarioError(ScenarioError::Kind::kInvalid,
+                          "scenario '" + scenario_.source_path + "': key 'obstacles[" +
+                              std::to_string(i) + "].mesh': " + e.what());
+    }
+    const int base = static_cast<int>(all_vertices.size());
+    for (const Eigen::Vector3d& v : mesh.vertices) all_vertices.push_back(v);
+    for (const Eigen::Vector3i& t : mesh.triangles) {
+      all_triangles.emplace_back(base + t[0], base + t[1], base + t[2]);
+    }
+    const bool closed = IsClosed(mesh);
+    closed_.push_back(closed);
+    if (closed) collision_->closed_obstacles.emplace_back(mesh);
+    meshes_.push_back(std::move(mesh));
+  }
+  if (!all_triangles.empty()) {
+    collision_->obstacles = std::make_shared<fcl::BVHModel<fcl::OBBRSS<double>>>();
+    collision_->obstacles->beginModel(all_triangles.size(), all_vertices.size());
+    collision_->obstacles->addSubModel(all_vertices, all_triangles);
+    collision_->obstacles->endModel();
+    collision_->object = std::make_unique<fcl::CollisionObject<double>>(collision_->obstacles);
+  }
+  auto faces = std::make_shared<std::vector<int>>();
+  faces->reserve(4 * body_.triangle_count());
+  for (const Eigen::Vector3i& t : body_.triangles()) {
+    faces->insert(faces->end(), {3, t[0], t[1], t[2]});
+  }
+  collision_->body_faces = faces;
+}
+
+Scene::~Scene() = default;
+
+std::shared_ptr<const Scene> Scene::Load(const std::string& path) {
+  return std::make_shared<const Scene>(LoadScenario(path));
+}
+
+StateRule Scene::Check(const FormationState& state, CollisionScratch* scratch) const {
+  return CheckWithMargin(state, 0.0, scratch);
+}
+
+StateRule Scene::CheckRules(const FormationState& state) const {
+  if (!state.allFinite()) return StateRule::kNonFinite;
+  if ((state.head<3>().array() < scenario_.bounds_min_m.array()).any() ||
+      (state.head<3>().array() > scenario_.bounds_max_m.array()).any()) {
+    return StateRule::kOutOfBounds;
+  }
+  switch (CheckLimits(scenario_.limits, state)) {
+    case LimitViolation::kNone: break;
+    case LimitViolation::kNonFinite: return StateRule::kNonFinite;
+    case LimitViolation::kDistanceBelowMin: return StateRule::kDistanceBelowMin;
+    case LimitViolation::kDistanceAboveMax: return StateRule::kDistanceAboveMax;
+    case LimitViolation::kThetaBelowMin: return StateRule::kThetaBelowMin;
+    case LimitViolation::kThetaAboveMax: return StateRule::kThetaAboveMax;
+  }
+  if (!(state[kDistance] < scenario_.rope_length_m)) return StateRule::kTautRope;
+  return StateRule::kValid;
+}
+
+StateRule Scene::CheckWithMargin(const FormationState& state, double margin_m,
+                                 CollisionScratch* scratch) const {
+  ++scratch->checks_;
+  if (!(margin_m >= 0) || !std::isfinite(margin_m)) return StateRule::kNonFinite;
+  if (const StateRule rule = CheckRules(state); rule != StateRule::kValid) return rule;
+  if (!collision_->object) return StateRule::kValid;
+
+  CollisionScratch::Impl& s = *scratch->impl_;
+  FormationState local = state;
+  local.head<4>().setZero();  // centre and yaw go into the transform
+  const CatenaryError error = body_.Vertices(local, s.vertices->data(), margin_m);
+  if (error == CatenaryError::kTaut) return StateRule::kTautRope;
+  if (error != CatenaryError::kOk) return StateRule::kNonFinite;
+  const fcl::Transform3<double> pose = BodyPose(state);
+  // What fcl::collide(body, obstacles) runs for a Convex against a BVHModel<OBBRSS>, with the
+  // body's bounding volume supplied instead of fitted.
+  const fcl::BVHModel<fcl::OBBRSS<double>>& obstacles = *collision_->obstacles;
+  BodyTraversal node;
+  node.model1 = &obstacles;
+  node.tf1 = collision_->object->getTransform();
+  node.model2 = s.convex.get();
+  node.tf2 = pose;
+  node.nsolver = &s.solver;
+  BodyBoundingVolume(*s.vertices, pose, &node.model2_bv);
+  node.vertices = obstacles.vertices;
+  node.tri_indices = obstacles.tri_indices;
+  node.request = s.request;
+  s.result.clear();
+  node.result = &s.result;
+  node.cost_density = obstacles.cost_density * s.convex->cost_density;
+  fcl::detail::collide(&node);
+  if (s.result.isCollision()) return StateRule::kCollision;
+  // No surface contact: the body is wholly inside or wholly outside each closed obstacle, and
+  // its centre (strictly inside the body) tells which.
+  for (const PointInMesh& closed : collision_->closed_obstacles) {
+    if (closed.Contains(state.head<3>())) return StateRule::kInsideObstacle;
+  }
+  return StateRule::kValid;
+}
+
+StateRule Scene::Check(const FormationState& state) const {
+  CollisionScratch scratch(*this);
+  return Check(state, &scratch);
+}
+
+double Scene::Clearance(const FormationState& state, CollisionScratch* scratch) const {
+  if (!state.allFinite()) return std::numeric_limits<double>::quiet_NaN();
+  if (!collision_->object) return std::numeric_limits<double>::infinity();
+  // The same body, frame and pose as Check.
+  CollisionScratch::Impl& s = *scratch->impl_;
+  FormationState local = state;
+  local.head<4>().setZero();
+  if (body_.Vertices(local, s.vertices->data()) != CatenaryError::kOk) {
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+  s.convex->computeLocalAABB();
+  s.object->setTransform(BodyPose(state));
+  s.object->computeAABB();
+  fcl::DistanceRequest<double> request;
+  fcl::DistanceResult<double> result;
+  // Obstacles (BVH) first: FCL's table holds mesh-versus-convex distances.
+  fcl::distance(collision_->object.get(), s.object.get(), request, result);
+  const double distance = result.min_distance;
+  if (!(distance > 0)) return std::min(0.0, distance);
+  for (const PointInMesh& closed : collision_->closed_obstacles) {
+    if (closed.Contains(state.head<3>())) return -distance;
+  }
+  return distance;
+}
+
+}  // namespace tetherplan

@@ -1,0 +1,101 @@
+#pragma once
+// A loaded scenario: obstacles in FCL, the V-body builder, and the state validity check.
+
+#include "core/geometry/body.h"
+#include "core/geometry/formation.h"
+#include "core/world/scenario.h"
+#include "core/geometry/triangle_mesh.h"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace tetherplan {
+
+/// The first rule a formation state breaks, cheapest rules first.
+enum class StateRule {
+  kValid = 0,
+  kNonFinite,
+  kOutOfBounds,        ///< the centre leaves the scenario's bounds
+  kDistanceBelowMin,
+  kDistanceAboveMax,
+  kThetaBelowMin,
+  kThetaAboveMax,
+  kTautRope,           ///< d >= rope length
+  kCollision,          ///< the V body touches an obstacle's surface
+  kInsideObstacle,     ///< the V body lies wholly inside a closed obstacle
+};
+
+const char* ToString(StateRule rule);
+
+class Scene;
+
+/// Per-thread working memory for Scene::Check: the body's collision geometry, refitted in place
+/// for every state so that a check allocates nothing. Not thread-safe; use one per thread.
+class CollisionScratch {
+ public:
+  explicit CollisionScratch(const Scene& scene);
+  ~CollisionScratch();
+  CollisionScratch(const CollisionScratch&) = delete;
+  CollisionScratch& operator=(const CollisionScratch&) = delete;
+
+  /// How many states went through Scene::Check with this scratch.
+  long checks() const { return checks_; }
+
+ private:
+  friend class Scene;
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  long checks_ = 0;
+};
+
+/// Immutable after construction; Check() is thread-safe given one CollisionScratch per thread.
+class Scene {
+ public:
+  /// Loads the meshes of `scenario` (throws ScenarioError naming the obstacle on failure).
+  explicit Scene(Scenario scenario);
+  /// LoadScenario(path) then Scene(...).
+  static std::shared_ptr<const Scene> Load(const std::string& path);
+  ~Scene();
+
+  const Scenario& scenario() const { return scenario_; }
+  const BodyBuilder& body() const { return body_; }
+  /// Obstacle meshes in the world frame, in scenario order.
+  const std::vector<TriangleMesh>& obstacle_meshes() const { return meshes_; }
+  /// Whether obstacle i is closed (and so also tested for the body lying inside it).
+  bool obstacle_is_closed(int i) const { return closed_[i]; }
+
+  /// Decides a state: bounds, limits, rope, then one FCL collide of the V body against all
+  /// obstacles, then (for closed obstacles) whether the body lies inside one.
+  StateRule Check(const FormationState& state, CollisionScratch* scratch) const;
+  /// Convenience form that allocates its own scratch (slower).
+  StateRule Check(const FormationState& state) const;
+  /// Every rule of Check() but the obstacles: finite, bounds, d and θ limits, slack rope.
+  /// Cheap (no collision query); not counted in CollisionScratch::checks().
+  StateRule CheckRules(const FormationState& state) const;
+  /// Check() of the V body grown by `margin_m` ≥ 0 (BodyBuilder::Vertices): kValid certifies
+  /// that nothing within margin_m (m) of the state's body touches or lies inside an obstacle,
+  /// so any body wholly within that distance is collision-free too. Costs one FCL collide.
+  StateRule CheckWithMargin(const FormationState& state, double margin_m,
+                            CollisionScratch* scratch) const;
+
+  /// Minimum distance (m) between the V body of `state` and the obstacles (fcl::distance on
+  /// the geometry Check uses; the bounds are not obstacles). 0 or negative when the body
+  /// touches an obstacle, minus the distance to its surface when the body lies wholly inside a
+  /// closed obstacle, +inf without obstacles, NaN when the body cannot be built (non-finite
+  /// state, taut rope). Never throws; thread-safe given one scratch per thread.
+  double Clearance(const FormationState& state, CollisionScratch* scratch) const;
+
+  /// Opaque FCL data, used by CollisionScratch.
+  struct Collision;
+  const Collision& collision() const { return *collision_; }
+
+ private:
+  Scenario scenario_;
+  BodyBuilder body_;
+  std::vector<TriangleMesh> meshes_;
+  std::vector<bool> closed_;
+  std::unique_ptr<Collision> collision_;
+};
+
+}  // namespace tetherplan

@@ -1,0 +1,414 @@
+#include "core/execution/mpc.h"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <ostream>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+namespace tetherplan {
+namespace {
+
+constexpr double kSimStepS = 0.002;    // 500 Hz plant
+constexpr int kSimStepsPerSolve = 25;  // MPC at 20 Hz = 1/MpcOptions::step_s
+
+Vector8d StateAt(double x, double y, double z) {
+  Vector8d state = Vector8d::Zero();
+  state.head<3>() << x, y, z;
+  return state;
+}
+
+Eigen::VectorXd RandomInputs(const Mpc& mpc, std::mt19937* rng) {
+  std::uniform_real_distribution<double> unit(0.05, 0.95);
+  Eigen::VectorXd inputs(mpc.lower_bounds().size());
+  for (int i = 0; i < inputs.size(); ++i) {
+    inputs[i] =
+        mpc.lower_bounds()[i] + unit(*rng) * (mpc.upper_bounds()[i] - mpc.lower_bounds()[i]);
+  }
+  return inputs;
+}
+
+// Central differences of mpc.Cost with a step relative to each variable's bound range.
+Eigen::VectorXd FiniteDifferenceGradient(const std::function<double(const Eigen::VectorXd&)>& cost,
+                                         const Eigen::VectorXd& inputs) {
+  Eigen::VectorXd gradient(inputs.size());
+  for (int i = 0; i < inputs.size(); ++i) {
+    const double h = 1e-6 * std::max(1.0, std::abs(inputs[i]));
+    Eigen::VectorXd plus = inputs, minus = inputs;
+    plus[i] += h;
+    minus[i] -= h;
+    gradient[i] = (cost(plus) - cost(minus)) / (2 * h);
+  }
+  return gradient;
+}
+
+struct GradientCase {
+  MpcOptions options;
+  bool with_other_uav;
+};
+
+void PrintTo(const GradientCase& c, std::ostream* os) {
+  *os << "N = " << c.options.horizon_steps << (c.with_other_uav ? ", with other UAV" : "");
+}
+
+class MpcGradient : public ::testing::TestWithParam<GradientCase> {};
+
+TEST_P(MpcGradient, MatchesCentralFiniteDifferences) {
+  const QuadrotorModel model;
+  const MpcOptions options = GetParam().options;
+  Mpc mpc(model, options);
+  const int n = options.horizon_steps;
+  std::mt19937 rng(42);
+  std::normal_distribution<double> normal;
+  for (int trial = 0; trial < 3; ++trial) {
+    Vector8d x0;
+    for (int i = 0; i < 8; ++i) x0[i] = 0.3 * normal(rng);
+    std::vector<Vector8d> reference(n + 1);
+    for (int k = 0; k <= n; ++k) {
+      reference[k] = StateAt(0.05 * k, -0.02 * k, 1.0 + 0.01 * k);
+      reference[k].segment<3>(3) << 1.0, -0.4, 0.2;
+    }
+    // The other UAV's reference sweeps from 0.2 m to 3 m away so that both sides of the
+    // separation band are active along the horizon.
+    std::vector<Eigen::Vector3d> other(n + 1);
+    for (int k = 0; k <= n; ++k) {
+      other[k] = x0.head<3>() + Eigen::Vector3d(0.2 + 2.8 * k / n, 0.1, 0.0);
+    }
+    const std::vector<Eigen::Vector3d>* other_ptr = GetParam().with_other_uav ? &other : nullptr;
+    const Eigen::Vector3d previous_input(10.5, 0.1, -0.2);
+    const Eigen::VectorXd inputs = RandomInputs(mpc, &rng);
+
+    const Eigen::VectorXd analytic = mpc.Gradient(x0, reference, other_ptr, previous_input, inputs);
+    const Eigen::VectorXd numeric = FiniteDifferenceGradient(
+        [&](const Eigen::VectorXd& u) {
+          return mpc.Cost(x0, reference, other_ptr, previous_input, u);
+        },
+        inputs);
+    EXPECT_LT((analytic - numeric).norm(), 1e-5 * numeric.norm()) << "trial " << trial;
+    for (int i = 0; i < inputs.size(); ++i) {
+      EXPECT_NEAR(analytic[i], numeric[i], 1e-5 * std::max(1.0, std::abs(numeric[i])))
+          << "trial " << trial << " variable " << i;
+    }
+
+    if (other_ptr != nullptr) {
+      // The penalty must actually be active on both sides.
+      const double without = mpc.Cost(x0, reference, nullptr, previous_input, inputs);
+      EXPECT_GT(mpc.Cost(x0, reference, other_ptr, previous_input, inputs), without);
+      Vector8d x = x0;
+      bool too_close = false, too_far = false;
+      for (int k = 0; k <= n; ++k) {
+        const double distance = (x.head<3>() - other[k]).norm();
+        too_close |= distance < options.separation_min_m;
+        too_far |= distance > options.separation_max_m;
+        if (k < n) x = model.EulerStep(x, inputs.segment<3>(3 * k), options.step_s);
+      }
+      EXPECT_TRUE(too_close && too_far);
+    }
+  }
+}
+
+MpcOptions GradientOptions(bool full_weights) {
+  MpcOptions options;
+  options.horizon_steps = 15;
+  options.separation_min_m = 0.8;
+  options.separation_max_m = 1.6;
+  if (full_weights) {
+    // Random symmetric positive definite weights exercise the non-diagonal path.
+    std::mt19937 rng(9);
+    std::normal_distribution<double> normal;
+    Matrix8d m8;
+    Eigen::Matrix3d m3, r3;
+    for (int i = 0; i < 64; ++i) m8(i) = normal(rng);
+    for (int i = 0; i < 9; ++i) m3(i) = normal(rng);
+    for (int i = 0; i < 9; ++i) r3(i) = normal(rng);
+    options.state_weight = m8 * m8.transpose() + Matrix8d::Identity();
+    options.terminal_state_weight = 3.0 * options.state_weight;
+    options.input_weight = m3 * m3.transpose();
+    options.input_rate_weight = r3 * r3.transpose();
+  }
+  return options;
+}
+
+INSTANTIATE_TEST_SUITE_P(Weights, MpcGradient,
+                         ::testing::Values(GradientCase{GradientOptions(false), false},
+                                           GradientCase{GradientOptions(false), true},
+                                           GradientCase{GradientOptions(true), true}),
+                         [](const ::testing::TestParamInfo<GradientCase>& info) {
+                           return std::string(info.index == 2 ? "Full" : "Diagonal") +
+                                  (info.param.with_other_uav ? "WithSeparation" : "");
+                         });
+
+TEST(Mpc, OptimumSatisfiesBoundConstrainedFirstOrderConditions) {
+  const QuadrotorModel model;
+  MpcOptions options;
+  options.horizon_steps = 20;
+  options.ftol_rel = 1e-14;
+  options.xtol_rel = 1e-14;
+  options.max_evaluations = 20000;
+  Mpc mpc(model, options);
+  // A 3 m climb and 3 m sideways jump saturate thrust and tilt early in the horizon.
+  const Vector8d x0 = StateAt(0.0, 0.0, 1.0);
+  const Vector8d goal = StateAt(3.0, -3.0, 4.0);
+  const Mpc::Solution solution = mpc.SolveToWaypoint(x0, goal);
+  ASSERT_GT(solution.nlopt_result, 0) << "nlopt result " << solution.nlopt_result;
+
+  Eigen::VectorXd inputs(3 * options.horizon_steps);
+  for (int k = 0; k < options.horizon_steps; ++k) inputs.segment<3>(3 * k) = solution.inputs[k];
+  const std::vector<Vector8d> reference(options.horizon_steps + 1, goal);
+  // Tolerance scale: the gradient at the hover guess.
+  const Eigen::VectorXd hover_inputs = model.HoverInput().replicate(options.horizon_steps, 1);
+  const Eigen::VectorXd initial_gradient =
+      mpc.Gradient(x0, reference, nullptr, model.HoverInput(), hover_inputs);
+  const Eigen::VectorXd gradient = mpc.Gradient(x0, reference, nullptr, model.HoverInput(), inputs);
+  const double tolerance = 1e-4 * initial_gradient.cwiseAbs().maxCoeff();
+
+  int active = 0;
+  for (int i = 0; i < inputs.size(); ++i) {
+    const double range = mpc.upper_bounds()[i] - mpc.lower_bounds()[i];
+    const bool at_lower = inputs[i] <= mpc.lower_bounds()[i] + 1e-9 * range;
+    const bool at_upper = inputs[i] >= mpc.upper_bounds()[i] - 1e-9 * range;
+    if (at_lower) {
+      EXPECT_GT(gradient[i], -tolerance) << "variable " << i << " at its lower bound";
+    } else if (at_upper) {
+      EXPECT_LT(gradient[i], tolerance) << "variable " << i << " at its upper bound";
+    } else {
+      EXPECT_NEAR(gradient[i], 0.0, tolerance) << "interior variable " << i;
+    }
+    active += at_lower || at_upper;
+  }
+  EXPECT_GT(active, 0) << "the case should exercise the bounds";
+}
+
+// Closed loop: Rk4Step plant at 500 Hz, MPC at 20 Hz, input held in between. Returns the
+// plant states after every plant step.
+std::vector<Vector8d> SimulateToWaypoint(Mpc* mpc, const Vector8d& x0, const Vector8d& goal,
+                                         double duration_s) {
+  const int steps = static_cast<int>(std::round(duration_s / kSimStepS));
+  std::vector<Vector8d> states;
+  Vector8d x = x0;
+  Eigen::Vector3d u = Eigen::Vector3d::Zero();
+  for (int i = 0; i < steps; ++i) {
+    if (i % kSimStepsPerSolve == 0) u = mpc->SolveToWaypoint(x, goal).u0;
+    x = mpc->model().Rk4Step(x, u, kSimStepS);
+    states.push_back(x);
+  }
+  return states;
+}
+
+TEST(Mpc, HoverAtReferenceStaysWithinOneMillimetre) {
+  Mpc mpc{QuadrotorModel(), MpcOptions()};
+  const Vector8d hover = StateAt(0.5, -1.0, 1.5);
+  for (const Vector8d& x : SimulateToWaypoint(&mpc, hover, hover, 5.0)) {
+    ASSERT_LT((x.head<3>() - hover.head<3>()).norm(), 1e-3);
+  }
+}
+
+// 1 m steps settle to < 2 cm within 4 s with < 5 % overshoot (the defaults give ≈ 2 s and no
+// measurable overshoot) and little cross-axis motion.
+class MpcStep : public ::testing::TestWithParam<int> {};
+
+TEST_P(MpcStep, SettlesWithBoundedOvershoot) {
+  const int axis = GetParam();
+  Mpc mpc{QuadrotorModel(), MpcOptions()};
+  const Vector8d start = StateAt(0.0, 0.0, 1.0);
+  Vector8d goal = start;
+  goal[axis] += 1.0;
+  const std::vector<Vector8d> states = SimulateToWaypoint(&mpc, start, goal, 8.0);
+  double overshoot = 0.0, cross_axis = 0.0;
+  for (size_t i = 0; i < states.size(); ++i) {
+    const Eigen::Vector3d error = states[i].head<3>() - goal.head<3>();
+    overshoot = std::max(overshoot, error[axis]);
+    for (int j = 0; j < 3; ++j) {
+      if (j != axis) cross_axis = std::max(cross_axis, std::abs(error[j]));
+    }
+    if ((i + 1) * kSimStepS >= 4.0) {
+      ASSERT_LT(error.norm(), 0.02) << "t = " << (i + 1) * kSimStepS << " s";
+    }
+  }
+  EXPECT_LT(overshoot, 0.05);
+  EXPECT_LT(cross_axis, 0.05);
+}
+
+INSTANTIATE_TEST_SUITE_P(Axes, MpcStep, ::testing::Values(0, 2),
+                         [](const ::testing::TestParamInfo<int>& info) {
+                           return std::string(info.param == 0 ? "X" : "Z");
+                         });
+
+TEST(Mpc, WarmStartReducesEvaluations) {
+  const QuadrotorModel model;
+  const Vector8d start = StateAt(0.0, 0.0, 1.0);
+  const Vector8d goal = StateAt(1.0, 0.0, 1.5);
+  Mpc warm(model, MpcOptions());
+  const Mpc::Solution first = warm.SolveToWaypoint(start, goal);
+  Vector8d x = start;
+  for (int i = 0; i < kSimStepsPerSolve; ++i) x = model.Rk4Step(x, first.u0, kSimStepS);
+  const Mpc::Solution second = warm.SolveToWaypoint(x, goal);
+
+  Mpc cold(model, MpcOptions());
+  const Mpc::Solution cold_second = cold.SolveToWaypoint(x, goal);
+  EXPECT_LT(second.evaluations, first.evaluations);
+  EXPECT_LT(second.evaluations, cold_second.evaluations);
+}
+
+TEST(Mpc, ResetRestoresTheColdStart) {
+  Mpc mpc{QuadrotorModel(), MpcOptions()};
+  const Vector8d start = StateAt(0.0, 0.0, 1.0);
+  const Vector8d goal = StateAt(0.0, 1.0, 1.0);
+  const Mpc::Solution cold = mpc.SolveToWaypoint(start, goal);
+  EXPECT_EQ(mpc.previous_input(), cold.u0);
+  mpc.SolveToWaypoint(start, goal);
+  mpc.Reset();
+  EXPECT_EQ(mpc.previous_input(), QuadrotorModel().HoverInput());
+  const Mpc::Solution again = mpc.SolveToWaypoint(start, goal);
+  EXPECT_EQ(again.evaluations, cold.evaluations);
+  EXPECT_EQ(again.u0, cold.u0);
+}
+
+TEST(Mpc, SolutionIsConsistent) {
+  const QuadrotorModel model;
+  const MpcOptions options;
+  Mpc mpc(model, options);
+  const Vector8d start = StateAt(0.0, 0.0, 1.0);
+  const Vector8d goal = StateAt(0.7, -0.3, 1.2);
+  const Mpc::Solution solution = mpc.SolveToWaypoint(start, goal);
+  ASSERT_EQ(solution.inputs.size(), static_cast<size_t>(options.horizon_steps));
+  ASSERT_EQ(solution.predicted.size(), static_cast<size_t>(options.horizon_steps) + 1);
+  EXPECT_EQ(solution.u0, solution.inputs.front());
+  EXPECT_EQ(solution.predicted.front(), start);
+  Eigen::VectorXd inputs(3 * options.horizon_steps);
+  for (int k = 0; k < options.horizon_steps; ++k) {
+    inputs.segment<3>(3 * k) = solution.inputs[k];
+    EXPECT_EQ(solution.predicted[k + 1],
+              model.EulerStep(solution.predicted[k], solution.inputs[k], options.step_s));
+    EXPECT_TRUE((solution.inputs[k].array() >= mpc.lower_bounds().segment<3>(3 * k).array()).all());
+    EXPECT_TRUE((solution.inputs[k].array() <= mpc.upper_bounds().segment<3>(3 * k).array()).all());
+  }
+  const std::vector<Vector8d> reference(options.horizon_steps + 1, goal);
+  EXPECT_DOUBLE_EQ(solution.cost, mpc.Cost(start, reference, nullptr, model.HoverInput(), inputs));
+  EXPECT_GT(solution.nlopt_result, 0);
+  EXPECT_GT(solution.evaluations, 0);
+  EXPECT_GE(solution.solve_time_s, 0.0);
+  // The predicted end state approaches the goal.
+  EXPECT_LT((solution.predicted.back().head<3>() - goal.head<3>()).norm(),
+            (start.head<3>() - goal.head<3>()).norm());
+}
+
+TEST(Mpc, AllAlgorithmsReachSimilarCosts) {
+  const QuadrotorModel model;
+  const Vector8d start = StateAt(0.0, 0.0, 1.0);
+  const Vector8d goal = StateAt(1.0, 0.5, 1.5);
+  std::vector<double> costs;
+  for (MpcAlgorithm algorithm :
+       {MpcAlgorithm::kLbfgs, MpcAlgorithm::kTruncatedNewton, MpcAlgorithm::kSlsqp}) {
+    MpcOptions options;
+    options.horizon_steps = 15;
+    options.algorithm = algorithm;
+    options.ftol_rel = 1e-10;
+    options.max_evaluations = 2000;
+    Mpc mpc(model, options);
+    const Mpc::Solution solution = mpc.SolveToWaypoint(start, goal);
+    EXPECT_GT(solution.nlopt_result, 0) << "algorithm " << static_cast<int>(algorithm);
+    costs.push_back(solution.cost);
+  }
+  const double best = *std::min_element(costs.begin(), costs.end());
+  for (double cost : costs) EXPECT_LT(cost, best * (1.0 + 1e-3));
+}
+
+TEST(Mpc, SeparationPenaltyKeepsUavsApartAndTethered) {
+  const QuadrotorModel model;
+  MpcOptions options;
+  options.separation_min_m = 0.5;
+  options.separation_max_m = 1.5;
+  const double duration_s = 10.0;
+  const auto fly = [&](const Vector8d& goal, const Eigen::Vector3d& other_position, double* closest,
+                       double* farthest) {
+    Mpc mpc(model, options);
+    const std::vector<Eigen::Vector3d> other(options.horizon_steps + 1, other_position);
+    Vector8d x = StateAt(0.0, 0.0, 1.0);
+    Eigen::Vector3d u;
+    *closest = std::numeric_limits<double>::infinity();
+    *farthest = 0.0;
+    for (int i = 0; i < static_cast<int>(duration_s / kSimStepS); ++i) {
+      if (i % kSimStepsPerSolve == 0) u = mpc.SolveToWaypoint(x, goal, &other).u0;
+      x = model.Rk4Step(x, u, kSimStepS);
+      const double distance = (x.head<3>() - other_position).norm();
+      *closest = std::min(*closest, distance);
+      *farthest = std::max(*farthest, distance);
+    }
+    return x;
+  };
+  double closest = 0.0, farthest = 0.0;
+  // The other UAV hovers next to the straight path: pass it with most of d_min kept.
+  Vector8d end = fly(StateAt(2.0, 0.0, 1.0), Eigen::Vector3d(1.0, 0.1, 1.0), &closest, &farthest);
+  EXPECT_GT(closest, 0.4);
+  EXPECT_LT((end.head<3>() - Eigen::Vector3d(2.0, 0.0, 1.0)).norm(), 0.02);
+  // A waypoint 3 m from the other UAV: stop near d_max = 1.5 m instead.
+  end = fly(StateAt(3.0, 0.0, 1.0), Eigen::Vector3d(0.0, 0.0, 1.0), &closest, &farthest);
+  EXPECT_LT(farthest, 1.6);
+  EXPECT_GT(end[0], 1.4);
+}
+
+TEST(Mpc, InvalidOptionsThrowNamingTheField) {
+  const auto expect_field = [](const MpcOptions& options, const std::string& field) {
+    try {
+      Mpc(QuadrotorModel(), options);
+      ADD_FAILURE() << "no throw for " << field;
+    } catch (const std::invalid_argument& error) {
+      EXPECT_NE(std::string(error.what()).find(field), std::string::npos) << error.what();
+    }
+  };
+  const auto with = [](const std::function<void(MpcOptions*)>& change) {
+    MpcOptions options;
+    change(&options);
+    return options;
+  };
+  expect_field(with([](MpcOptions* o) { o->horizon_steps = 0; }), "horizon_steps");
+  expect_field(with([](MpcOptions* o) { o->step_s = 0.0; }), "step_s");
+  expect_field(with([](MpcOptions* o) { o->step_s = 0.25; }), "step_s");  // >= 2·τ
+  expect_field(with([](MpcOptions* o) { o->state_weight(2, 2) = std::nan(""); }), "state_weight");
+  expect_field(with([](MpcOptions* o) { o->terminal_state_weight(0, 1) = 1.0; }),
+               "terminal_state_weight");  // not symmetric
+  expect_field(with([](MpcOptions* o) { o->input_weight(1, 1) = -1.0; }), "input_weight");
+  expect_field(with([](MpcOptions* o) { o->input_rate_weight(0, 0) = INFINITY; }),
+               "input_rate_weight");
+  expect_field(with([](MpcOptions* o) { o->thrust_max_mps2 = o->thrust_min_mps2; }),
+               "thrust_max_mps2");
+  expect_field(with([](MpcOptions* o) { o->thrust_min_mps2 = -1.0; }), "thrust_min_mps2");
+  expect_field(with([](MpcOptions* o) { o->roll_ref_max_rad = 0.0; }), "roll_ref_max_rad");
+  expect_field(with([](MpcOptions* o) { o->pitch_ref_max_rad = 2.0; }), "pitch_ref_max_rad");
+  expect_field(with([](MpcOptions* o) { o->separation_weight = -1.0; }), "separation_weight");
+  expect_field(with([](MpcOptions* o) { o->separation_min_m = std::nan(""); }), "separation_min_m");
+  expect_field(with([](MpcOptions* o) { o->separation_max_m = 0.1; }), "separation_max_m");
+  expect_field(with([](MpcOptions* o) { o->ftol_rel = -1.0; }), "ftol_rel");
+  expect_field(with([](MpcOptions* o) { o->xtol_rel = std::nan(""); }), "xtol_rel");
+  expect_field(with([](MpcOptions* o) { o->max_evaluations = 0; }), "max_evaluations");
+  expect_field(with([](MpcOptions* o) { o->max_time_s = -1.0; }), "max_time_s");
+
+  QuadrotorModel bad_model;
+  bad_model.tau_pitch_s = -0.1;
+  EXPECT_THROW(Mpc(bad_model, MpcOptions()), std::invalid_argument);
+}
+
+TEST(Mpc, BadProblemSizesThrow) {
+  Mpc mpc{QuadrotorModel(), MpcOptions()};
+  const Vector8d x0 = StateAt(0.0, 0.0, 1.0);
+  const std::vector<Vector8d> short_reference(10, x0);
+  EXPECT_THROW(mpc.Solve(x0, short_reference), std::invalid_argument);
+  const std::vector<Vector8d> reference(mpc.options().horizon_steps + 1, x0);
+  const std::vector<Eigen::Vector3d> short_other(3, Eigen::Vector3d::Zero());
+  EXPECT_THROW(mpc.Solve(x0, reference, &short_other), std::invalid_argument);
+  Vector8d bad = x0;
+  bad[4] = std::nan("");
+  EXPECT_THROW(mpc.Solve(bad, reference), std::invalid_argument);
+  EXPECT_THROW(mpc.Cost(x0, reference, nullptr, Eigen::Vector3d::Zero(), Eigen::VectorXd(5)),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace tetherplan

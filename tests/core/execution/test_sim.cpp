@@ -1,0 +1,477 @@
+#include "core/execution/sim.h"
+
+#include "core/execution/flight_plan.h"
+#include "core/planning/formation_planner.h"
+#include "core/world/scenario.h"
+#include "core/world/scene.h"
+#include "tests/core/test_support.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace tetherplan {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+using testing::ScenarioDir;
+using testing::ScenarioFile;
+using testing::ShippedScenarios;
+using testing::WriteBoxStl;
+using testing::StateRad;  // yaw and theta in radians
+
+Scenario FreeScenario() {
+  Scenario s;
+  s.name = "free";
+  s.bounds_min_m = Eigen::Vector3d(-5, -5, 0);
+  s.bounds_max_m = Eigen::Vector3d(5, 5, 5);
+  s.start = StateRad(0, 0, 1, 0, 0.5, 0);
+  s.goal = s.start;
+  return s;
+}
+
+// Straight synchronised flight of a formation from `a` to `b` (no obstacles needed).
+SynchronizedTrajectories Straight(const FormationState& a, const FormationState& b) {
+  const UavPositions pa = Decompose(a), pb = Decompose(b);
+  return PlanSynchronized({{pa.p1_world, pb.p1_world}, {pa.p2_world, pb.p2_world}},
+                          TrajectoryLimits{});
+}
+
+// ---- CSV read-back ----
+
+struct Csv {
+  std::vector<std::string> columns;
+  std::vector<std::vector<double>> rows;
+  int Column(const std::string& name) const {
+    const auto it = std::find(columns.begin(), columns.end(), name);
+    return it == columns.end() ? -1 : static_cast<int>(it - columns.begin());
+  }
+  double At(size_t row, const std::string& name) const { return rows[row][Column(name)]; }
+  Eigen::Vector3d Vec(size_t row, const std::string& x, const std::string& y,
+                      const std::string& z) const {
+    return {At(row, x), At(row, y), At(row, z)};
+  }
+};
+
+Csv ParseCsv(const std::string& text, std::string* header) {
+  Csv csv;
+  std::istringstream in(text);
+  std::string line;
+  std::getline(in, line);
+  *header = line;
+  std::stringstream hs(line);
+  for (std::string cell; std::getline(hs, cell, ',');) csv.columns.push_back(cell);
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    std::stringstream ls(line);
+    for (std::string cell; std::getline(ls, cell, ',');) {
+      char* end = nullptr;
+      row.push_back(std::strtod(cell.c_str(), &end));
+      EXPECT_EQ(*end, '\0') << "cell '" << cell << "'";
+    }
+    EXPECT_EQ(row.size(), csv.columns.size());
+    csv.rows.push_back(row);
+  }
+  return csv;
+}
+
+// What the CSV itself says about a run, recomputed from positions with the scene.
+struct CsvFigures {
+  double rms[2] = {0, 0};
+  double max[2] = {0, 0};
+  double rms_overall = 0;
+  double d_error_max = 0;
+  double yaw_error_max = 0;
+  int collisions = 0;
+  int taut = 0;
+};
+
+CsvFigures Recheck(const Scene& scene, const Csv& csv) {
+  CsvFigures f;
+  CollisionScratch scratch(scene);
+  double sq[2] = {0, 0};
+  for (size_t i = 0; i < csv.rows.size(); ++i) {
+    const Eigen::Vector3d p1 = csv.Vec(i, "x1", "y1", "z1");
+    const Eigen::Vector3d p2 = csv.Vec(i, "x2", "y2", "z2");
+    const Eigen::Vector3d r1 = csv.Vec(i, "rx1", "ry1", "rz1");
+    const Eigen::Vector3d r2 = csv.Vec(i, "rx2", "ry2", "rz2");
+    const double e[2] = {(p1 - r1).norm(), (p2 - r2).norm()};
+    for (int j = 0; j < 2; ++j) {
+      sq[j] += e[j] * e[j];
+      f.max[j] = std::max(f.max[j], e[j]);
+    }
+    const FormationState actual = Compose(p1, p2);
+    const FormationState planned = Compose(r1, r2);
+    // The logged formation columns agree with the logged positions.
+    EXPECT_NEAR(csv.At(i, "d"), actual[kDistance], 1e-6);
+    EXPECT_NEAR(csv.At(i, "d_ref"), planned[kDistance], 1e-6);
+    f.d_error_max = std::max(f.d_error_max, std::abs(actual[kDistance] - planned[kDistance]));
+    f.yaw_error_max =
+        std::max(f.yaw_error_max, std::abs(WrapAngle(csv.At(i, "yaw") - csv.At(i, "yaw_ref"))));
+    const StateRule rule = scene.Check(actual, &scratch);
+    if (rule == StateRule::kCollision || rule == StateRule::kInsideObstacle) ++f.collisions;
+    if ((p1 - p2).norm() >= scene.scenario().rope_length_m) ++f.taut;
+  }
+  const double n = std::max<size_t>(1, csv.rows.size());
+  f.rms[0] = std::sqrt(sq[0] / n);
+  f.rms[1] = std::sqrt(sq[1] / n);
+  f.rms_overall = std::sqrt((sq[0] + sq[1]) / (2 * n));
+  return f;
+}
+
+void Print(const std::string& name, const char* what, const SimSummary& s) {
+  std::cout << "[ sim      ] " << name << " (" << what << "): T " << s.flight_time_s
+            << " s, RMS " << 1e3 * s.position_error_rms_m[0] << "/"
+            << 1e3 * s.position_error_rms_m[1] << " mm, max " << 1e3 * s.position_error_max_m[0]
+            << "/" << 1e3 * s.position_error_max_m[1] << " mm, |d err| "
+            << 1e3 * s.distance_error_max_m << " mm, |yaw err| " << s.yaw_error_max_rad
+            << " rad, |theta err| " << s.theta_error_max_rad << " rad, collisions "
+            << s.collisions << ", taut " << s.taut_samples << ", min clearance "
+            << 1e3 * s.min_clearance_m << " mm, MPC p50/p99 " << s.mpc_ms_median << "/"
+            << s.mpc_ms_p99 << " ms, sync err max " << s.sync_error_max_s << " s, RTF "
+            << s.real_time_factor << "\n";
+}
+
+// ---- Shipped scenarios: plan (RRT, seed 1, 10 s), PlanFlight, then fly ----
+
+// Path and flight are planned with a 2 cm tracking margin on the V body (WithTrackingMargin):
+// against the nominal body the planner's paths graze obstacles (well under 1 mm clearance), so
+// any tracking error would count as a collision. Flight and monitor use the nominal scene.
+constexpr double kTrackingMargin_m = 0.02;
+
+struct Flight {
+  std::shared_ptr<const Scene> scene;           // nominal: simulated and monitored
+  std::shared_ptr<const Scene> planning_scene;  // body grown by kTrackingMargin_m
+  PlanResult path;
+  FlightPlan plan;
+};
+
+const Flight& FlightFor(const std::string& name) {
+  static std::map<std::string, Flight> cache;
+  auto it = cache.find(name);
+  if (it != cache.end()) return it->second;
+  Flight f;
+  f.scene = Scene::Load(ScenarioFile(name));
+  f.planning_scene =
+      std::make_shared<const Scene>(WithTrackingMargin(f.scene->scenario(), kTrackingMargin_m));
+  PlanRequest request = RequestFromScenario(f.scene->scenario());
+  request.algorithm = "rrt";
+  request.seed = 1;
+  request.time_limit_s = 10;
+  f.path = PlanFormationPath(*f.planning_scene, request);
+  std::cout << "[ planner  ] " << name << " (+" << 1e3 * kTrackingMargin_m
+            << " mm margin): " << ToString(f.path.status) << ", " << f.path.formation.size()
+            << " waypoints\n";
+  if (f.path.formation.size() >= 2) {
+    f.plan = PlanFlight(*f.planning_scene, f.path.formation,
+                        LimitsFromScenario(f.scene->scenario()));
+  }
+  return cache.emplace(name, std::move(f)).first->second;
+}
+
+class ShippedScenario : public ::testing::TestWithParam<std::string> {
+ protected:
+  // Flies the scenario's flight plan; checks the summary against the CSV read back.
+  void Fly(const SimOptions& options, SimSummary* summary, CsvFigures* figures) {
+    ASSERT_TRUE(std::filesystem::exists(ScenarioFile(GetParam())))
+        << ScenarioFile(GetParam())
+        << " is missing: generate it with scripts/make_scenarios.py (or set "
+           "TETHERPLAN_SCENARIO_DIR)";
+    const Flight& f = FlightFor(GetParam());
+    ASSERT_GE(f.path.formation.size(), 2u) << ToString(f.path.status);
+    ASSERT_TRUE(f.plan.valid) << f.plan.problem;
+    const SimResult result = Simulate(*f.scene, f.plan.trajectories, options);
+    *summary = result.summary;
+    std::ostringstream csv_text;
+    WriteSimCsv(result, csv_text);
+    std::string header;
+    const Csv csv = ParseCsv(csv_text.str(), &header);
+    const std::string required =
+        "t,x1,y1,z1,x2,y2,z2,rx1,ry1,rz1,rx2,ry2,rz2,yaw,d,theta,yaw_ref,d_ref,theta_ref";
+    EXPECT_EQ(header.rfind(required, 0), 0u) << header;
+    ASSERT_EQ(csv.rows.size(), result.rows.size());
+    ASSERT_EQ(static_cast<int>(csv.rows.size()), summary->samples);
+    // Logged at log_rate_hz from 0 through the hover after the flight.
+    EXPECT_NEAR(csv.rows.back()[0], summary->flight_time_s + options.hover_after_s,
+                1.0 / options.log_rate_hz + 1e-9);
+    *figures = Recheck(*f.scene, csv);
+    // The summary agrees with the CSV.
+    EXPECT_EQ(figures->collisions, summary->collisions);
+    EXPECT_EQ(figures->taut, summary->taut_samples);
+    for (int j = 0; j < 2; ++j) {
+      EXPECT_NEAR(figures->rms[j], summary->position_error_rms_m[j], 1e-6);
+      EXPECT_NEAR(figures->max[j], summary->position_error_max_m[j], 1e-6);
+    }
+    EXPECT_NEAR(figures->d_error_max, summary->distance_error_max_m, 1e-6);
+    EXPECT_NEAR(figures->yaw_error_max, summary->yaw_error_max_rad, 1e-6);
+  }
+};
+
+TEST_P(ShippedScenario, TracksWithoutCollisionUndisturbed) {
+  SimSummary s;
+  CsvFigures csv;
+  Fly(SimOptions(), &s, &csv);
+  if (HasFatalFailure()) return;
+  Print(GetParam(), "undisturbed", s);
+  EXPECT_EQ(csv.collisions, 0);
+  EXPECT_EQ(csv.taut, 0);
+  EXPECT_EQ(s.rule_violations, 0);
+  EXPECT_LE(csv.rms[0], 0.03);
+  EXPECT_LE(csv.rms[1], 0.03);
+  EXPECT_LE(csv.max[0], 0.10);
+  EXPECT_LE(csv.max[1], 0.10);
+  EXPECT_LE(csv.d_error_max, 0.05);
+  EXPECT_GT(s.min_clearance_m, 0);
+  EXPECT_EQ(s.mpc_failures, 0);
+  EXPECT_LT(s.sync_error_max_s, 1e-3);
+}
+
+TEST_P(ShippedScenario, NoCollisionUnderDefaultDisturbance) {
+  SimSummary s;
+  CsvFigures csv;
+  Fly(DefaultDisturbance(), &s, &csv);
+  if (HasFatalFailure()) return;
+  Print(GetParam(), "DefaultDisturbance", s);
+  EXPECT_EQ(csv.collisions, 0);
+  EXPECT_EQ(csv.taut, 0);
+  EXPECT_GT(s.min_clearance_m, 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenarios, ShippedScenario, ::testing::ValuesIn(ShippedScenarios()),
+                         [](const auto& info) { return info.param; });
+
+// ---- Free space ----
+
+TEST(Simulate, HoversInPlaceWithoutError) {
+  const Scene scene(FreeScenario());
+  const FormationState s = StateRad(0, 0, 1, 0, 0.5, 0);
+  SimOptions options;
+  options.hover_after_s = 2.0;
+  const SimResult r = Simulate(scene, Straight(s, s), options);
+  EXPECT_LT(r.summary.position_error_max_overall_m, 1e-6);
+  EXPECT_TRUE(std::isinf(r.summary.min_clearance_m));
+  EXPECT_EQ(r.summary.collisions, 0);
+}
+
+TEST(Simulate, YawErrorIsWrappedAcrossPi) {
+  const Scene scene(FreeScenario());
+  // The heading turns from 3.0 rad through π to −3.0 rad (UAV1 passing −x of UAV2).
+  const SimResult r =
+      Simulate(scene, Straight(StateRad(0, 0, 1, 3.0, 0.5, 0), StateRad(0, 1, 1.5, -3.0, 0.5, 0)));
+  bool crossed = false;
+  for (const SimRow& row : r.rows) crossed |= row.yaw < 0;
+  EXPECT_TRUE(crossed) << "the test should exercise the ±π seam";
+  EXPECT_LT(r.summary.yaw_error_max_rad, 0.05);
+  for (const SimRow& row : r.rows) {
+    EXPECT_GT(row.yaw, -kPi - 1e-12);
+    EXPECT_LE(row.yaw, kPi + 1e-12);
+  }
+}
+
+TEST(Simulate, SameSeedSameRunOtherSeedOtherRun) {
+  const Scene scene(FreeScenario());
+  const auto tr = Straight(StateRad(0, 0, 1, 0, 0.5, 0), StateRad(1, 1, 1.5, 0.5, 0.7, 0.2));
+  SimOptions options = DefaultDisturbance();
+  options.hover_after_s = 0.2;
+  const SimResult a = Simulate(scene, tr, options);
+  const SimResult b = Simulate(scene, tr, options);
+  options.seed = 2;
+  const SimResult c = Simulate(scene, tr, options);
+  ASSERT_EQ(a.rows.size(), b.rows.size());
+  ASSERT_EQ(a.rows.size(), c.rows.size());
+  double ab = 0, ac = 0;
+  for (size_t i = 0; i < a.rows.size(); ++i) {
+    ab = std::max(ab, (a.rows[i].p1 - b.rows[i].p1).norm());
+    ac = std::max(ac, (a.rows[i].p1 - c.rows[i].p1).norm());
+  }
+  EXPECT_EQ(ab, 0.0);
+  EXPECT_GT(ac, 1e-4);
+}
+
+TEST(Simulate, DisturbanceObserverRemovesTheWindOffset) {
+  const Scene scene(FreeScenario());
+  const auto tr = Straight(StateRad(0, 0, 1, 0, 0.5, 0), StateRad(2, 0, 1, 0, 0.5, 0));
+  SimOptions options;
+  options.wind_mps2 = Eigen::Vector3d(0.3, -0.2, 0.1);
+  options.hover_after_s = 3.0;
+  const SimResult with = Simulate(scene, tr, options);
+  options.disturbance_observer = false;
+  const SimResult without = Simulate(scene, tr, options);
+  const double final_with = (with.rows.back().p1 - with.rows.back().r1).norm();
+  const double final_without = (without.rows.back().p1 - without.rows.back().r1).norm();
+  std::cout << "[ observer ] final offset " << 1e3 * final_with << " mm with, "
+            << 1e3 * final_without << " mm without; RMS "
+            << 1e3 * with.summary.position_error_rms_overall_m << " / "
+            << 1e3 * without.summary.position_error_rms_overall_m << " mm\n";
+  EXPECT_LT(final_with, 3e-3);  // the MPC's stopping tolerance leaves a fraction of a mm
+  EXPECT_GT(final_without, 0.02);
+  EXPECT_GT(final_without, 10 * final_with);
+  EXPECT_LT(with.summary.position_error_rms_overall_m,
+            0.5 * without.summary.position_error_rms_overall_m);
+}
+
+TEST(Simulate, ObserverIsInertWithoutDisturbance) {
+  const Scene scene(FreeScenario());
+  const auto tr = Straight(StateRad(0, 0, 1, 0, 0.5, 0), StateRad(1.5, -1, 2, 1.0, 0.8, -0.3));
+  SimOptions options;
+  options.hover_after_s = 0.2;
+  const SimResult with = Simulate(scene, tr, options);
+  options.disturbance_observer = false;
+  const SimResult without = Simulate(scene, tr, options);
+  ASSERT_EQ(with.rows.size(), without.rows.size());
+  for (size_t i = 0; i < with.rows.size(); ++i) {
+    ASSERT_LT((with.rows[i].p1 - without.rows[i].p1).norm(), 1e-9) << i;
+    ASSERT_LT((with.rows[i].p2 - without.rows[i].p2).norm(), 1e-9) << i;
+  }
+}
+
+TEST(Simulate, CommandDelayAndSlowPublishingStayStable) {
+  const Scene scene(FreeScenario());
+  const auto tr = Straight(StateRad(0, 0, 1, 0, 0.5, 0), StateRad(2, 1, 1.5, 0.5, 0.7, 0.2));
+  SimOptions options;
+  options.command_delay_s = 0.04;
+  options.publish_period_s = 0.2;  // UAV2 extrapolates its recovered time between messages
+  const SimResult r = Simulate(scene, tr, options);
+  Print("free", "delay 40 ms, publish 5 Hz", r.summary);
+  EXPECT_LT(r.summary.position_error_max_overall_m, 0.10);
+  EXPECT_EQ(r.summary.taut_samples, 0);
+  EXPECT_EQ(r.summary.sync_lookups, static_cast<int>(r.summary.simulated_time_s / 0.2) + 1);
+  EXPECT_LT(r.summary.sync_error_max_s, 1e-3);
+}
+
+TEST(Simulate, ConcurrentRunsMatchSerialRuns) {
+  const Scene scene(FreeScenario());
+  const auto tr = Straight(StateRad(0, 0, 1, 0, 0.5, 0), StateRad(1, 1, 1.5, 0.5, 0.7, 0.2));
+  SimOptions options = DefaultDisturbance();
+  options.hover_after_s = 0.2;
+  SimOptions other = options;
+  other.seed = 7;
+  const SimResult serial_a = Simulate(scene, tr, options);
+  const SimResult serial_b = Simulate(scene, tr, other);
+  SimResult a, b;
+  std::thread ta([&] { a = Simulate(scene, tr, options); });
+  std::thread tb([&] { b = Simulate(scene, tr, other); });
+  ta.join();
+  tb.join();
+  ASSERT_EQ(a.rows.size(), serial_a.rows.size());
+  ASSERT_EQ(b.rows.size(), serial_b.rows.size());
+  for (size_t i = 0; i < a.rows.size(); ++i) {
+    ASSERT_EQ(a.rows[i].p1, serial_a.rows[i].p1) << i;
+    ASSERT_EQ(b.rows[i].p2, serial_b.rows[i].p2) << i;
+  }
+}
+
+TEST(Simulate, ProgressIsMonotoneAndEndsAtOne) {
+  const Scene scene(FreeScenario());
+  const auto tr = Straight(StateRad(0, 0, 1, 0, 0.5, 0), StateRad(1, 0, 1, 0, 0.5, 0));
+  std::vector<double> calls;
+  SimOptions options;
+  options.hover_after_s = 0.1;
+  Simulate(scene, tr, options, [&](double f) { calls.push_back(f); });
+  ASSERT_GE(calls.size(), 10u);
+  EXPECT_TRUE(std::is_sorted(calls.begin(), calls.end()));
+  EXPECT_GE(calls.front(), 0.0);
+  EXPECT_EQ(calls.back(), 1.0);
+}
+
+TEST(Simulate, RowsAtLogRate) {
+  const Scene scene(FreeScenario());
+  const auto tr = Straight(StateRad(0, 0, 1, 0, 0.5, 0), StateRad(1, 0, 1, 0, 0.5, 0));
+  SimOptions options;
+  options.log_rate_hz = 50;
+  options.hover_after_s = 0.5;
+  const SimResult r = Simulate(scene, tr, options);
+  ASSERT_GE(r.rows.size(), 2u);
+  for (size_t i = 1; i < r.rows.size(); ++i) {
+    EXPECT_NEAR(r.rows[i].t_s - r.rows[i - 1].t_s, 0.02, 1e-9);
+  }
+  EXPECT_NEAR(r.rows.back().t_s, r.summary.simulated_time_s, 0.02);
+  EXPECT_EQ(r.summary.mpc_solves % 2, 0);
+}
+
+TEST(Simulate, InvalidInputThrows) {
+  const Scene scene(FreeScenario());
+  const auto tr = Straight(StateRad(0, 0, 1, 0, 0.5, 0), StateRad(1, 0, 1, 0, 0.5, 0));
+  SimOptions options;
+  options.control_rate_hz = 25;  // not 1 / mpc.step_s
+  EXPECT_THROW(Simulate(scene, tr, options), std::invalid_argument);
+  options = SimOptions();
+  options.log_rate_hz = 300;  // not a whole number of 2 ms physics steps
+  EXPECT_THROW(Simulate(scene, tr, options), std::invalid_argument);
+  options = SimOptions();
+  options.position_noise_m = -1;
+  EXPECT_THROW(ValidateSimOptions(options), std::invalid_argument);
+  options = SimOptions();
+  options.observer_gain = 0;
+  EXPECT_THROW(ValidateSimOptions(options), std::invalid_argument);
+  SynchronizedTrajectories one = tr;
+  one.uav.pop_back();
+  EXPECT_THROW(Simulate(scene, one), std::invalid_argument);
+}
+
+TEST(Simulate, CsvHeaderAndNonFiniteCells) {
+  SimResult r;
+  SimRow row;
+  row.p1 = row.p2 = row.r1 = row.r2 = Eigen::Vector3d::Zero();
+  row.clearance_m = std::numeric_limits<double>::infinity();
+  row.rope_low_z = std::numeric_limits<double>::quiet_NaN();
+  r.rows.push_back(row);
+  std::ostringstream out;
+  WriteSimCsv(r, out);
+  std::string header;
+  const Csv csv = ParseCsv(out.str(), &header);
+  EXPECT_EQ(header, SimCsvHeader());
+  ASSERT_EQ(csv.rows.size(), 1u);
+  EXPECT_TRUE(std::isinf(csv.At(0, "clearance")));
+  EXPECT_TRUE(std::isnan(csv.At(0, "rope_low_z")));
+}
+
+// ---- Scene::Clearance ----
+
+TEST(Clearance, MatchesTheGapToABox) {
+  const std::string stl = ::testing::TempDir() + "/tetherplan_clearance_box.stl";
+  WriteBoxStl(stl, {0, 0, 0}, {2, 2, 3});
+  Scenario s = FreeScenario();
+  ObstacleSpec box;
+  box.mesh_path = stl;
+  s.obstacles.push_back(box);
+  const Scene scene(s);
+  CollisionScratch scratch(scene);
+  // At yaw 0 the body spans ±0.08 m across the formation plane (y): its face is `gap` from
+  // the box's y = 0 face.
+  for (double gap : {0.01, 0.05, 0.2}) {
+    const FormationState state = StateRad(1, -0.08 - gap, 1.5, 0, 0.5, 0);
+    EXPECT_EQ(scene.Check(state, &scratch), StateRule::kValid);
+    EXPECT_NEAR(scene.Clearance(state, &scratch), gap, 2e-3) << gap;
+  }
+  const FormationState touching = StateRad(1, -0.05, 1.5, 0, 0.5, 0);
+  EXPECT_EQ(scene.Check(touching, &scratch), StateRule::kCollision);
+  EXPECT_LE(scene.Clearance(touching, &scratch), 0.0);
+  const FormationState inside = StateRad(1, 1, 1.5, 0, 0.5, 0);
+  EXPECT_EQ(scene.Check(inside, &scratch), StateRule::kInsideObstacle);
+  EXPECT_LT(scene.Clearance(inside, &scratch), 0.0);
+  FormationState taut = StateRad(1, -1, 1.5, 0, 1.3, 0);
+  EXPECT_TRUE(std::isnan(scene.Clearance(taut, &scratch)));
+}
+
+TEST(Clearance, InfiniteWithoutObstacles) {
+  const Scene scene(FreeScenario());
+  CollisionScratch scratch(scene);
+  EXPECT_TRUE(std::isinf(scene.Clearance(StateRad(0, 0, 1, 0, 0.5, 0), &scratch)));
+}
+
+}  // namespace
+}  // namespace tetherplan
