@@ -36,7 +36,9 @@ std::vector<RopeInput> MakeRopes(RopeMix mix, uint64_t seed) {
     const double L = 0.5 + 2.0 * unit(rng);
     double fraction = 0, rho = 0;  // dz/L and r − 1
     switch (kind) {
-      case RopeMix::kLevel: rho = std::pow(10.0, -3 + 4 * unit(rng)); break;
+      case RopeMix::kLevel:
+        rho = std::pow(10.0, -3 + 4 * unit(rng));
+        break;
       case RopeMix::kSlanted:
         fraction = -0.8 + 1.6 * unit(rng);
         rho = std::pow(10.0, -3 + 4 * unit(rng));
@@ -54,8 +56,8 @@ std::vector<RopeInput> MakeRopes(RopeMix mix, uint64_t seed) {
     const double dh = std::sqrt((L - dz) * (L + dz)) / (1 + rho);
     const double azimuth = 2 * M_PI * unit(rng);
     const Eigen::Vector3d p1(-5 + 10 * unit(rng), -5 + 10 * unit(rng), 1 + 3 * unit(rng));
-    const Eigen::Vector3d p2 = p1 + Eigen::Vector3d(dh * std::cos(azimuth),
-                                                    dh * std::sin(azimuth), dz);
+    const Eigen::Vector3d p2 =
+        p1 + Eigen::Vector3d(dh * std::cos(azimuth), dh * std::sin(azimuth), dz);
     Catenary check;
     if (Catenary::Solve(p1, p2, L, &check) != CatenaryError::kOk) continue;
     ropes.push_back({p1, p2, L});

@@ -3,9 +3,9 @@
 // Scenario directory: scenarios/ of the repository, or TETHERPLAN_SCENARIO_DIR.
 
 #include "core/execution/flight_plan.h"
+#include "core/execution/sim.h"
 #include "core/planning/formation_planner.h"
 #include "core/world/scene.h"
-#include "core/execution/sim.h"
 
 #include <benchmark/benchmark.h>
 
@@ -123,11 +123,7 @@ void BM_MonitorSample(benchmark::State& state) {
     }
   }
 }
-BENCHMARK(BM_MonitorSample)
-    ->Arg(0)
-    ->Arg(1)
-    ->ArgNames({"clearance"})
-    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MonitorSample)->Arg(0)->Arg(1)->ArgNames({"clearance"})->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace tetherplan

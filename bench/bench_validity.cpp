@@ -46,7 +46,8 @@ double ThreadCpuSeconds() {
 
 // 256 random boxes (0.1–0.5 m) in [−3, 3]² × [0, 3], as one closed mesh.
 std::shared_ptr<const Scene> SyntheticScene() {
-  const fs::path dir = fs::temp_directory_path() / ("tetherplan_bench_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("tetherplan_bench_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> unit(0, 1);
@@ -77,7 +78,8 @@ std::shared_ptr<const Scene> SyntheticScene() {
 
 // The repository's tunnel scenario, found from this source file's location.
 std::shared_ptr<const Scene> TunnelScene() {
-  const fs::path path = fs::path(__FILE__).parent_path().parent_path() / "scenarios" / "tunnel" / "scenario.yaml";
+  const fs::path path =
+      fs::path(__FILE__).parent_path().parent_path() / "scenarios" / "tunnel" / "scenario.yaml";
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) return nullptr;
   return Scene::Load(path.string());
@@ -106,10 +108,13 @@ Workload* GetWorkload(int which) {
   std::uniform_real_distribution<double> unit(0, 1);
   for (int i = 0; i < kStates; ++i) {
     FormationState s;
-    for (int k = 0; k < 3; ++k) s[k] = sc.bounds_min_m[k] + (sc.bounds_max_m[k] - sc.bounds_min_m[k]) * unit(rng);
+    for (int k = 0; k < 3; ++k)
+      s[k] = sc.bounds_min_m[k] + (sc.bounds_max_m[k] - sc.bounds_min_m[k]) * unit(rng);
     s[kYaw] = -M_PI + 2 * M_PI * unit(rng);
-    s[kDistance] = sc.limits.distance_min_m + (sc.limits.distance_max_m - sc.limits.distance_min_m) * unit(rng);
-    s[kTheta] = sc.limits.theta_min_rad + (sc.limits.theta_max_rad - sc.limits.theta_min_rad) * unit(rng);
+    s[kDistance] = sc.limits.distance_min_m +
+                   (sc.limits.distance_max_m - sc.limits.distance_min_m) * unit(rng);
+    s[kTheta] =
+        sc.limits.theta_min_rad + (sc.limits.theta_max_rad - sc.limits.theta_min_rad) * unit(rng);
     w->states.push_back(s);
   }
 
@@ -118,7 +123,8 @@ Workload* GetWorkload(int which) {
   for (const TriangleMesh& mesh : w->scene->obstacle_meshes()) {
     const int base = static_cast<int>(vertices.size());
     for (const Vec3& v : mesh.vertices) vertices.push_back(v);
-    for (const Eigen::Vector3i& t : mesh.triangles) triangles.emplace_back(base + t[0], base + t[1], base + t[2]);
+    for (const Eigen::Vector3i& t : mesh.triangles)
+      triangles.emplace_back(base + t[0], base + t[1], base + t[2]);
   }
   w->triangles = static_cast<int>(triangles.size());
   w->obstacles = std::make_shared<fcl::BVHModel<fcl::OBBRSS<double>>>();
@@ -133,7 +139,8 @@ Workload* GetWorkload(int which) {
   auto body_vertices = std::make_shared<std::vector<fcl::Vector3<double>>>(body.vertex_count());
   body.Vertices(reference, body_vertices->data());
   auto faces = std::make_shared<std::vector<int>>();
-  for (const Eigen::Vector3i& t : body.triangles()) faces->insert(faces->end(), {3, t[0], t[1], t[2]});
+  for (const Eigen::Vector3i& t : body.triangles())
+    faces->insert(faces->end(), {3, t[0], t[1], t[2]});
   w->convex = std::make_shared<fcl::Convex<double>>(body_vertices, body.triangle_count(), faces);
   w->convex->computeLocalAABB();
   w->body_object = std::make_unique<fcl::CollisionObject<double>>(w->convex);
@@ -220,11 +227,13 @@ void BM_CheckVsCollide(benchmark::State& state) {
   for (auto _ : state) {
     const double t0 = ThreadCpuSeconds();
     for (int k = 0; k < kBatch; ++k) {
-      benchmark::DoNotOptimize(w->scene->Check(w->states[(offset + k) % w->states.size()], &scratch));
+      benchmark::DoNotOptimize(
+          w->scene->Check(w->states[(offset + k) % w->states.size()], &scratch));
     }
     const double t1 = ThreadCpuSeconds();
     for (int k = 0; k < kBatch; ++k) {
-      benchmark::DoNotOptimize(BareCollide(*w, w->states[(offset + k) % w->states.size()], request, result));
+      benchmark::DoNotOptimize(
+          BareCollide(*w, w->states[(offset + k) % w->states.size()], request, result));
     }
     const double t2 = ThreadCpuSeconds();
     check_s += t1 - t0;

@@ -69,9 +69,8 @@ inline void RequireCapacity(std::size_t needed, std::size_t capacity, std::size_
                             const char* name) {
   if (required != nullptr) *required = needed;
   if (capacity < needed) {
-    throw Error(TP_ERR_BUFFER_TOO_SMALL, std::string(name) + " holds " +
-                                             std::to_string(capacity) + " entries, " +
-                                             std::to_string(needed) + " needed");
+    throw Error(TP_ERR_BUFFER_TOO_SMALL, std::string(name) + " holds " + std::to_string(capacity) +
+                                             " entries, " + std::to_string(needed) + " needed");
   }
 }
 

@@ -33,7 +33,8 @@ std::vector<Eigen::Vector3d> Points(const double* xyz, size_t n, const char* nam
   RequireNonNull(xyz, name);
   RequireFinite(xyz, 3 * n, name);
   std::vector<Eigen::Vector3d> points(n);
-  for (size_t i = 0; i < n; ++i) points[i] = Eigen::Vector3d(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
+  for (size_t i = 0; i < n; ++i)
+    points[i] = Eigen::Vector3d(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
   return points;
 }
 
@@ -60,7 +61,9 @@ TP_API int tp_trajectory_create(tp_trajectory** out, const double* waypoints, si
   return Guard(__func__, [&] {
     RequireNonNull(out, "out");
     *out = nullptr;
-    if (n < 2) throw Error(TP_ERR_INVALID_ARGUMENT, "at least 2 waypoints are needed, got " + std::to_string(n));
+    if (n < 2)
+      throw Error(TP_ERR_INVALID_ARGUMENT,
+                  "at least 2 waypoints are needed, got " + std::to_string(n));
     const std::vector<Eigen::Vector3d> points = Points(waypoints, n, "waypoints");
     RequireNonNull(durations, "durations");
     const std::vector<double> times(durations, durations + n - 1);
@@ -111,13 +114,15 @@ TP_API int tp_trajectory_durations(const tp_trajectory* trajectory, double* out,
 }
 
 TP_API int tp_trajectory_pair_create(tp_trajectory** out_uav1, tp_trajectory** out_uav2,
-                                     const double* waypoints1, const double* waypoints2,
-                                     size_t n, double v_max, double a_max) {
+                                     const double* waypoints1, const double* waypoints2, size_t n,
+                                     double v_max, double a_max) {
   return Guard(__func__, [&] {
     RequireNonNull(out_uav1, "out_uav1");
     RequireNonNull(out_uav2, "out_uav2");
     *out_uav1 = *out_uav2 = nullptr;
-    if (n < 2) throw Error(TP_ERR_INVALID_ARGUMENT, "at least 2 waypoints are needed, got " + std::to_string(n));
+    if (n < 2)
+      throw Error(TP_ERR_INVALID_ARGUMENT,
+                  "at least 2 waypoints are needed, got " + std::to_string(n));
     const tetherplan::SynchronizedTrajectories pair = tetherplan::PlanSynchronized(
         {Points(waypoints1, n, "waypoints1"), Points(waypoints2, n, "waypoints2")},
         tetherplan::TrajectoryLimits{v_max, a_max});
@@ -129,18 +134,22 @@ TP_API int tp_trajectory_pair_create(tp_trajectory** out_uav1, tp_trajectory** o
   });
 }
 
-TP_API int tp_sync_create(tp_sync** out, const tp_trajectory* leader,
-                          const tp_trajectory* follower, double tolerance) {
+TP_API int tp_sync_create(tp_sync** out, const tp_trajectory* leader, const tp_trajectory* follower,
+                          double tolerance) {
   return Guard(__func__, [&] {
     RequireNonNull(out, "out");
     *out = nullptr;
     auto handle = std::make_unique<tp_sync>();
-    handle->leader = std::make_unique<tetherplan::PiecewisePolynomial>(Polynomial(leader, "leader"));
-    handle->follower = std::make_unique<tetherplan::PiecewisePolynomial>(Polynomial(follower, "follower"));
+    handle->leader =
+        std::make_unique<tetherplan::PiecewisePolynomial>(Polynomial(leader, "leader"));
+    handle->follower =
+        std::make_unique<tetherplan::PiecewisePolynomial>(Polynomial(follower, "follower"));
     if (!std::isfinite(tolerance) || !(tolerance > 0)) {
-      throw Error(TP_ERR_INVALID_ARGUMENT, "tolerance must be finite and > 0, got " + std::to_string(tolerance));
+      throw Error(TP_ERR_INVALID_ARGUMENT,
+                  "tolerance must be finite and > 0, got " + std::to_string(tolerance));
     }
-    handle->sync = std::make_unique<tetherplan::SyncFollower>(*handle->leader, *handle->follower, tolerance);
+    handle->sync =
+        std::make_unique<tetherplan::SyncFollower>(*handle->leader, *handle->follower, tolerance);
     *out = handle.release();
     return TP_OK;
   });
@@ -230,8 +239,8 @@ TP_API int tp_mpc_create(tp_mpc** out, const tp_mpc_options* opts) {
     o.separation_min_m = opts->separation_min;
     o.separation_max_m = opts->separation_max;
     if (opts->algorithm < TP_MPC_LBFGS || opts->algorithm > TP_MPC_SLSQP) {
-      throw Error(TP_ERR_INVALID_ARGUMENT, "algorithm must be a tp_mpc_algorithm, got " +
-                                               std::to_string(opts->algorithm));
+      throw Error(TP_ERR_INVALID_ARGUMENT,
+                  "algorithm must be a tp_mpc_algorithm, got " + std::to_string(opts->algorithm));
     }
     o.algorithm = static_cast<tetherplan::MpcAlgorithm>(opts->algorithm);
     o.ftol_rel = opts->ftol_rel;
@@ -265,7 +274,8 @@ TP_API int tp_mpc_solve(tp_mpc* mpc, const double x0[8], const double* reference
     RequireFinite(x0, 8, "x0");
     RequireFinite(reference, 8 * steps, "reference");
     std::vector<tetherplan::Vector8d> ref(steps);
-    for (size_t k = 0; k < steps; ++k) ref[k] = Eigen::Map<const tetherplan::Vector8d>(reference + 8 * k);
+    for (size_t k = 0; k < steps; ++k)
+      ref[k] = Eigen::Map<const tetherplan::Vector8d>(reference + 8 * k);
     std::vector<Eigen::Vector3d> other;
     if (other_uav != nullptr) other = Points(other_uav, steps, "other_uav");
     const tetherplan::Mpc::Solution solution = mpc->mpc.Solve(

@@ -2,9 +2,9 @@
 
 #include "capi/firewall.h"
 #include "capi/handles.h"
-#include "core/util/atomic_file.h"
 #include "core/execution/flight_plan.h"
 #include "core/execution/sim.h"
+#include "core/util/atomic_file.h"
 
 #include <algorithm>
 #include <cstring>
@@ -232,8 +232,8 @@ TP_API int tp_flight_trajectory(const tp_flight* flight, int uav, tp_trajectory*
       throw Error(TP_ERR_INVALID_ARGUMENT, "uav must be 1 or 2, got " + std::to_string(uav));
     }
     if (!flight->plan.valid) {
-      throw Error(TP_ERR_INVALID_ARGUMENT, "the flight has no valid trajectories: " +
-                                               flight->plan.problem);
+      throw Error(TP_ERR_INVALID_ARGUMENT,
+                  "the flight has no valid trajectories: " + flight->plan.problem);
     }
     *out = new tp_trajectory{flight->plan.trajectories.uav[uav - 1]};
     return TP_OK;
@@ -242,8 +242,8 @@ TP_API int tp_flight_trajectory(const tp_flight* flight, int uav, tp_trajectory*
 
 TP_API const char* tp_flight_log_header(void) { return tetherplan::SimCsvHeader(); }
 
-TP_API int tp_flight_log(const tp_flight* flight, double* out, size_t capacity_rows,
-                         size_t* rows, size_t* columns) {
+TP_API int tp_flight_log(const tp_flight* flight, double* out, size_t capacity_rows, size_t* rows,
+                         size_t* columns) {
   return Guard(__func__, [&] {
     RequireNonNull(flight, "flight");
     if (columns != nullptr) *columns = kLogColumns;
@@ -252,12 +252,32 @@ TP_API int tp_flight_log(const tp_flight* flight, double* out, size_t capacity_r
     if (!log.empty()) RequireNonNull(out, "out");
     for (size_t i = 0; i < log.size(); ++i) {
       const tetherplan::SimRow& r = log[i];
-      const double values[kLogColumns] = {
-          r.t_s, r.p1.x(), r.p1.y(), r.p1.z(), r.p2.x(), r.p2.y(), r.p2.z(),
-          r.r1.x(), r.r1.y(), r.r1.z(), r.r2.x(), r.r2.y(), r.r2.z(),
-          r.yaw, r.d, r.theta, r.yaw_ref, r.d_ref, r.theta_ref,
-          r.sync_error_s, r.mpc_ms1, r.mpc_ms2, r.clearance_m,
-          static_cast<double>(static_cast<int>(r.rule)), r.taut ? 1.0 : 0.0, r.rope_low_z};
+      const double values[kLogColumns] = {r.t_s,
+                                          r.p1.x(),
+                                          r.p1.y(),
+                                          r.p1.z(),
+                                          r.p2.x(),
+                                          r.p2.y(),
+                                          r.p2.z(),
+                                          r.r1.x(),
+                                          r.r1.y(),
+                                          r.r1.z(),
+                                          r.r2.x(),
+                                          r.r2.y(),
+                                          r.r2.z(),
+                                          r.yaw,
+                                          r.d,
+                                          r.theta,
+                                          r.yaw_ref,
+                                          r.d_ref,
+                                          r.theta_ref,
+                                          r.sync_error_s,
+                                          r.mpc_ms1,
+                                          r.mpc_ms2,
+                                          r.clearance_m,
+                                          static_cast<double>(static_cast<int>(r.rule)),
+                                          r.taut ? 1.0 : 0.0,
+                                          r.rope_low_z};
       std::copy(values, values + kLogColumns, out + kLogColumns * i);
     }
     return TP_OK;

@@ -23,9 +23,12 @@ void Write(const Eigen::Vector3d& v, double* out) { std::copy(v.data(), v.data()
 
 int StatusOf(tetherplan::CatenaryError error) {
   switch (error) {
-    case tetherplan::CatenaryError::kOk: return TP_OK;
-    case tetherplan::CatenaryError::kTaut: return TP_ERR_TAUT_ROPE;
-    default: return TP_ERR_INVALID_ARGUMENT;
+    case tetherplan::CatenaryError::kOk:
+      return TP_OK;
+    case tetherplan::CatenaryError::kTaut:
+      return TP_ERR_TAUT_ROPE;
+    default:
+      return TP_ERR_INVALID_ARGUMENT;
   }
 }
 
@@ -81,16 +84,26 @@ TP_API int tp_version_number(void) { return TP_VERSION_NUMBER; }
 
 TP_API const char* tp_status_string(int status) {
   switch (status) {
-    case TP_OK: return "ok";
-    case TP_ERR_NULL_POINTER: return "null pointer";
-    case TP_ERR_INVALID_ARGUMENT: return "invalid argument";
-    case TP_ERR_TAUT_ROPE: return "taut rope";
-    case TP_ERR_BUFFER_TOO_SMALL: return "buffer too small";
-    case TP_ERR_VERSION: return "unsupported options version";
-    case TP_ERR_IO: return "i/o error";
-    case TP_ERR_PARSE: return "parse error";
-    case TP_ERR_INTERNAL: return "internal error";
-    default: return "unknown status";
+    case TP_OK:
+      return "ok";
+    case TP_ERR_NULL_POINTER:
+      return "null pointer";
+    case TP_ERR_INVALID_ARGUMENT:
+      return "invalid argument";
+    case TP_ERR_TAUT_ROPE:
+      return "taut rope";
+    case TP_ERR_BUFFER_TOO_SMALL:
+      return "buffer too small";
+    case TP_ERR_VERSION:
+      return "unsupported options version";
+    case TP_ERR_IO:
+      return "i/o error";
+    case TP_ERR_PARSE:
+      return "parse error";
+    case TP_ERR_INTERNAL:
+      return "internal error";
+    default:
+      return "unknown status";
   }
 }
 
@@ -161,8 +174,8 @@ TP_API int tp_formation_check_limits(const tp_formation_limits* limits, double r
     const tetherplan::FormationLimits core_limits{limits->distance_min, limits->distance_max,
                                                   limits->theta_min, limits->theta_max};
     tetherplan::ValidateLimits(core_limits, rope_length);
-    *out_rule = static_cast<int>(tetherplan::CheckLimits(
-        core_limits, Eigen::Map<const tetherplan::FormationState>(state)));
+    *out_rule = static_cast<int>(
+        tetherplan::CheckLimits(core_limits, Eigen::Map<const tetherplan::FormationState>(state)));
     return TP_OK;
   });
 }
@@ -203,8 +216,8 @@ TP_API int tp_body_mesh(const double state[6], double rope_length, const tp_body
     const tetherplan::CatenaryError error = builder.Vertices(s, vertices.data());
     if (error != tetherplan::CatenaryError::kOk) {
       throw Error(StatusOf(error), std::string("no rope for this state: ") +
-                                       tetherplan::ToString(error) + " (d = " +
-                                       std::to_string(s[tetherplan::kDistance]) +
+                                       tetherplan::ToString(error) +
+                                       " (d = " + std::to_string(s[tetherplan::kDistance]) +
                                        " m, rope length = " + std::to_string(rope_length) + " m)");
     }
     for (size_t i = 0; i < vertices_needed; ++i) Write(vertices[i], vertices_xyz + 3 * i);

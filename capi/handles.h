@@ -1,9 +1,9 @@
 #pragma once
 // The C handles: each wraps the core object it names.
 
+#include "core/execution/trajectory.h"
 #include "core/planning/formation_planner.h"
 #include "core/world/scene.h"
-#include "core/execution/trajectory.h"
 
 #include <memory>
 #include <string>

@@ -1,9 +1,9 @@
 // C entry points for scenes, state validity and planning.
 
+#include "core/world/scene.h"
 #include "capi/firewall.h"
 #include "capi/handles.h"
 #include "core/planning/formation_planner.h"
-#include "core/world/scene.h"
 
 #include <algorithm>
 #include <cstring>
@@ -20,9 +20,12 @@ namespace {
 
 int StatusOf(tetherplan::ScenarioError::Kind kind) {
   switch (kind) {
-    case tetherplan::ScenarioError::Kind::kIo: return TP_ERR_IO;
-    case tetherplan::ScenarioError::Kind::kParse: return TP_ERR_PARSE;
-    case tetherplan::ScenarioError::Kind::kInvalid: return TP_ERR_INVALID_ARGUMENT;
+    case tetherplan::ScenarioError::Kind::kIo:
+      return TP_ERR_IO;
+    case tetherplan::ScenarioError::Kind::kParse:
+      return TP_ERR_PARSE;
+    case tetherplan::ScenarioError::Kind::kInvalid:
+      return TP_ERR_INVALID_ARGUMENT;
   }
   return TP_ERR_INTERNAL;
 }
@@ -156,9 +159,8 @@ TP_API int tp_scene_name(const tp_scene* scene, char* name, size_t capacity, siz
 }
 
 TP_API int tp_scene_obstacle_mesh(const tp_scene* scene, size_t index, double* vertices_xyz,
-                                  size_t vertex_capacity, size_t* vertex_count,
-                                  int32_t* triangles, size_t triangle_capacity,
-                                  size_t* triangle_count) {
+                                  size_t vertex_capacity, size_t* vertex_count, int32_t* triangles,
+                                  size_t triangle_capacity, size_t* triangle_count) {
   return Guard(__func__, [&] {
     const tetherplan::Scene& s = SceneOf(scene);
     if (index >= s.obstacle_meshes().size()) {
@@ -277,9 +279,10 @@ TP_API int tp_path_stats(const tp_path* path, tp_plan_stats* out) {
     RequireNonNull(path, "path");
     RequireNonNull(out, "out");
     const tetherplan::PlanStats& s = path->result.stats;
-    *out = tp_plan_stats{s.planning_time_s, s.simplification_time_s, s.validity_checks,
-                         s.raw_waypoints, s.simplification_reverted ? 1 : 0,
-                         s.uav1_path_length_m, s.uav2_path_length_m};
+    *out =
+        tp_plan_stats{s.planning_time_s,   s.simplification_time_s,           s.validity_checks,
+                      s.raw_waypoints,     s.simplification_reverted ? 1 : 0, s.uav1_path_length_m,
+                      s.uav2_path_length_m};
     return TP_OK;
   });
 }
@@ -295,8 +298,7 @@ TP_API int tp_path_formation(const tp_path* path, double* out, size_t capacity, 
   });
 }
 
-TP_API int tp_path_uav(const tp_path* path, int uav, double* out, size_t capacity,
-                       size_t* count) {
+TP_API int tp_path_uav(const tp_path* path, int uav, double* out, size_t capacity, size_t* count) {
   return Guard(__func__, [&] {
     RequireNonNull(path, "path");
     if (uav != 1 && uav != 2) {

@@ -63,10 +63,10 @@ TP_API const char* tp_status_string(int status);
  *  a·cosh((u − b)/a) + c. For vertically aligned mounts `vertical` is 1 and a = 0. */
 typedef struct tp_catenary {
   double a, b, c;
-  double horizontal_span;  /**< dh, m */
-  double direction[3];     /**< unit horizontal direction from p1 to p2 */
-  double lowest_point[3];  /**< the vertex if inside the span, else the lower mount */
-  double sag;              /**< largest vertical chord-to-rope distance, m */
+  double horizontal_span; /**< dh, m */
+  double direction[3];    /**< unit horizontal direction from p1 to p2 */
+  double lowest_point[3]; /**< the vertex if inside the span, else the lower mount */
+  double sag;             /**< largest vertical chord-to-rope distance, m */
   int vertical;
 } tp_catenary;
 
@@ -169,12 +169,12 @@ TP_API int tp_scene_check_many(const tp_scene* scene, const double* states, size
 /** What a scene holds (angles in radians). */
 typedef struct tp_scene_info {
   double rope_length;
-  tp_body_options body;     /**< version TP_BODY_OPTIONS_VERSION */
+  tp_body_options body; /**< version TP_BODY_OPTIONS_VERSION */
   double bounds_min[3], bounds_max[3];
   tp_formation_limits limits;
   double start[6], goal[6];
   size_t obstacle_count;
-  double v_max, a_max;      /**< flight limits, m/s and m/s² */
+  double v_max, a_max; /**< flight limits, m/s and m/s² */
 } tp_scene_info;
 
 TP_API int tp_scene_get_info(const tp_scene* scene, tp_scene_info* out);
@@ -182,9 +182,8 @@ TP_API int tp_scene_get_info(const tp_scene* scene, tp_scene_info* out);
 TP_API int tp_scene_name(const tp_scene* scene, char* name, size_t capacity, size_t* required);
 /** Obstacle `index` in the world frame, with the buffer protocol of tp_body_mesh. */
 TP_API int tp_scene_obstacle_mesh(const tp_scene* scene, size_t index, double* vertices_xyz,
-                                  size_t vertex_capacity, size_t* vertex_count,
-                                  int32_t* triangles, size_t triangle_capacity,
-                                  size_t* triangle_count);
+                                  size_t vertex_capacity, size_t* vertex_count, int32_t* triangles,
+                                  size_t triangle_capacity, size_t* triangle_count);
 
 /* ---- planning ------------------------------------------------------------------------------- */
 
@@ -237,20 +236,19 @@ TP_API int tp_path_from_formation(const tp_scene* scene, const double* formation
 TP_API int tp_path_outcome(const tp_path* path, int* out_status, int* out_failed_rule);
 
 typedef struct tp_plan_stats {
-  double planning_time;        /**< s */
-  double simplification_time;  /**< s */
+  double planning_time;       /**< s */
+  double simplification_time; /**< s */
   long long validity_checks;  /**< FCL queries (plain or grown body) */
   int raw_waypoints;
   int simplification_reverted;
-  double uav1_length, uav2_length;  /**< m */
+  double uav1_length, uav2_length; /**< m */
 } tp_plan_stats;
 
 TP_API int tp_path_stats(const tp_path* path, tp_plan_stats* out);
 /** Waypoints: formation states into out[capacity][6]; *count gets the number of waypoints. */
 TP_API int tp_path_formation(const tp_path* path, double* out, size_t capacity, size_t* count);
 /** Waypoints of UAV 1 or 2 into out[capacity][3]. */
-TP_API int tp_path_uav(const tp_path* path, int uav, double* out, size_t capacity,
-                       size_t* count);
+TP_API int tp_path_uav(const tp_path* path, int uav, double* out, size_t capacity, size_t* count);
 /** Writes the path JSON atomically (the file appears complete or not at all). */
 TP_API int tp_path_save_json(const tp_path* path, const char* file);
 
@@ -275,22 +273,23 @@ TP_API int tp_trajectory_durations(const tp_trajectory* trajectory, double* out,
 /** Two trajectories on one shared time line, from waypoint lists of equal length n, with
  *  durations allocated from v_max (m/s) and a_max (m/s²) and stretched until both respect them. */
 TP_API int tp_trajectory_pair_create(tp_trajectory** out_uav1, tp_trajectory** out_uav2,
-                                     const double* waypoints1, const double* waypoints2,
-                                     size_t n, double v_max, double a_max);
+                                     const double* waypoints1, const double* waypoints2, size_t n,
+                                     double v_max, double a_max);
 
 /** UAV2's side of the seed's synchronized execution: finds t with leader(t) = wp1. Keeps the
  *  previous answer as state: one per follower, not shared between threads. */
 typedef struct tp_sync tp_sync;
 
-TP_API int tp_sync_create(tp_sync** out, const tp_trajectory* leader,
-                          const tp_trajectory* follower, double tolerance);
+TP_API int tp_sync_create(tp_sync** out, const tp_trajectory* leader, const tp_trajectory* follower,
+                          double tolerance);
 TP_API void tp_sync_free(tp_sync* sync);
 /** *out_time = the t found, out_command = follower(t), *out_exact = 1 if a common root was found
  *  (0: the closest point in time was used, e.g. for a noisy wp1). */
 TP_API int tp_sync_lookup(tp_sync* sync, const double leader_waypoint[3], double* out_time,
                           double out_command[3], int* out_exact);
 
-/* ---- model predictive control ----------------------------------------------------------------- */
+/* ---- model predictive control -----------------------------------------------------------------
+ */
 
 #define TP_MPC_OPTIONS_VERSION 1
 
@@ -303,18 +302,18 @@ typedef enum tp_mpc_algorithm {
 /** One UAV's nonlinear MPC. State x = [p(3), v(3), roll, pitch], input u = [T (m/s²),
  *  roll_ref, pitch_ref]. Weights are the diagonals of Q_x, Q_N, Q_u, Q_Δu. */
 typedef struct tp_mpc_options {
-  unsigned int version;  /**< TP_MPC_OPTIONS_VERSION */
-  int horizon_steps;     /**< N, default 40 */
-  double step;           /**< dt, s, default 0.05 */
+  unsigned int version; /**< TP_MPC_OPTIONS_VERSION */
+  int horizon_steps;    /**< N, default 40 */
+  double step;          /**< dt, s, default 0.05 */
   double state_weight[8], terminal_state_weight[8];
   double input_weight[3], input_rate_weight[3];
-  double thrust_min, thrust_max;       /**< m/s² */
-  double roll_ref_max, pitch_ref_max;  /**< rad */
+  double thrust_min, thrust_max;                            /**< m/s² */
+  double roll_ref_max, pitch_ref_max;                       /**< rad */
   double separation_weight, separation_min, separation_max; /**< 1/m², m, m (max may be inf) */
-  int algorithm;                       /**< tp_mpc_algorithm */
+  int algorithm;                                            /**< tp_mpc_algorithm */
   double ftol_rel, xtol_rel;
   int max_evaluations;
-  double max_time;                     /**< s per solve, 0 = none */
+  double max_time; /**< s per solve, 0 = none */
   /* the model */
   double gravity, drag[3], gain_roll, gain_pitch, tau_roll, tau_pitch;
 } tp_mpc_options;
@@ -330,7 +329,7 @@ typedef struct tp_mpc_solution {
   double cost;
   int evaluations;
   int nlopt_result;
-  double solve_time;  /**< s */
+  double solve_time; /**< s */
 } tp_mpc_solution;
 
 /** One solve from x0[8] tracking reference[N + 1][8]; other_uav[N + 1][3] (may be NULL) switches
@@ -350,19 +349,19 @@ TP_API int tp_scene_with_margin(const tp_scene* scene, double margin, tp_scene**
 typedef void (*tp_progress_fn)(double fraction, void* user);
 
 typedef struct tp_fly_options {
-  unsigned int version;     /**< TP_FLY_OPTIONS_VERSION */
-  double v_max, a_max;      /**< m/s, m/s²; tp_scene_fly_options takes the scenario's */
-  double tracking_margin;   /**< m: the flight plan is checked with the body grown by this;
-                                 default 0.02 */
-  double physics_rate, control_rate, publish_period, log_rate;  /**< Hz, Hz, s, Hz */
-  double position_noise;    /**< m, std dev on measured positions */
-  double wind[3];           /**< m/s², constant */
-  double wind_gust;         /**< m/s², std dev of gusts */
-  double command_delay;     /**< s */
+  unsigned int version;   /**< TP_FLY_OPTIONS_VERSION */
+  double v_max, a_max;    /**< m/s, m/s²; tp_scene_fly_options takes the scenario's */
+  double tracking_margin; /**< m: the flight plan is checked with the body grown by this;
+                               default 0.02 */
+  double physics_rate, control_rate, publish_period, log_rate; /**< Hz, Hz, s, Hz */
+  double position_noise; /**< m, std dev on measured positions */
+  double wind[3];        /**< m/s², constant */
+  double wind_gust;      /**< m/s², std dev of gusts */
+  double command_delay;  /**< s */
   uint32_t seed;
-  double hover_after;       /**< s held at the goal after the trajectory ends */
-  int monitor_clearance;    /**< non-zero: log the body's clearance (fcl distance) */
-  tp_progress_fn progress;  /**< may be NULL; called with the completed fraction */
+  double hover_after;      /**< s held at the goal after the trajectory ends */
+  int monitor_clearance;   /**< non-zero: log the body's clearance (fcl distance) */
+  tp_progress_fn progress; /**< may be NULL; called with the completed fraction */
   void* progress_user;
 } tp_fly_options;
 
@@ -386,18 +385,18 @@ TP_API int tp_fly(const tp_scene* scene, const tp_path* path, const tp_fly_optio
 TP_API void tp_flight_free(tp_flight* flight);
 
 typedef struct tp_flight_summary {
-  int valid;                       /**< the trajectories passed the dense check and were flown */
+  int valid; /**< the trajectories passed the dense check and were flown */
   int refinements, waypoints;
-  double flight_time, simulated_time;   /**< s */
+  double flight_time, simulated_time; /**< s */
   int samples;
-  double position_error_max[2], position_error_rms[2];   /**< m per UAV */
+  double position_error_max[2], position_error_rms[2]; /**< m per UAV */
   double position_error_max_overall, position_error_rms_overall;
-  double yaw_error_max, distance_error_max, theta_error_max;  /**< rad, m, rad */
+  double yaw_error_max, distance_error_max, theta_error_max; /**< rad, m, rad */
   int collisions, taut_samples, rule_violations;
-  double min_clearance;            /**< m */
+  double min_clearance; /**< m */
   int mpc_solves, mpc_failures;
   double mpc_ms_median, mpc_ms_p99, mpc_ms_max;
-  double sync_error_max, sync_error_mean;  /**< s */
+  double sync_error_max, sync_error_mean; /**< s */
   double sync_lookup_us_mean;
   double wall_time, real_time_factor;
 } tp_flight_summary;
@@ -411,8 +410,8 @@ TP_API int tp_flight_trajectory(const tp_flight* flight, int uav, tp_trajectory*
 /** The columns of a log row, comma-separated (the sim.csv header). */
 TP_API const char* tp_flight_log_header(void);
 /** The log at log_rate into out[capacity_rows][columns]; *rows and *columns get the sizes. */
-TP_API int tp_flight_log(const tp_flight* flight, double* out, size_t capacity_rows,
-                         size_t* rows, size_t* columns);
+TP_API int tp_flight_log(const tp_flight* flight, double* out, size_t capacity_rows, size_t* rows,
+                         size_t* columns);
 /** Writes sim.csv and trajectory.csv (100 Hz) atomically; either path may be NULL. */
 TP_API int tp_flight_write_csv(const tp_flight* flight, const char* sim_csv,
                                const char* trajectory_csv);

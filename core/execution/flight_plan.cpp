@@ -241,9 +241,8 @@ FlightPlan PlanFlight(const Scene& scene, const std::vector<FormationState>& for
       return out.str();
     };
     if (round >= options.max_refinements) {
-      plan.problem = describe("not repaired after " + std::to_string(round) +
-                              " refinements (" + std::to_string(knots.states.size()) +
-                              " waypoints)");
+      plan.problem = describe("not repaired after " + std::to_string(round) + " refinements (" +
+                              std::to_string(knots.states.size()) + " waypoints)");
       return plan;
     }
     // Split failing segments, last first so that indices stay valid.
@@ -261,10 +260,10 @@ FlightPlan PlanFlight(const Scene& scene, const std::vector<FormationState>& for
     }
     if (split == 0) {
       plan.problem = describe(
-          too_short ? "the failing segment is already shorter than min_segment_length_m (" +
-                          std::to_string(options.min_segment_length_m) + " m)"
-                    : "the waypoint budget (" + std::to_string(options.max_waypoints) +
-                          ") is used up");
+          too_short
+              ? "the failing segment is already shorter than min_segment_length_m (" +
+                    std::to_string(options.min_segment_length_m) + " m)"
+              : "the waypoint budget (" + std::to_string(options.max_waypoints) + ") is used up");
       return plan;
     }
     BalanceDurations(limits, options, &knots);

@@ -1,9 +1,9 @@
 #pragma once
 // From a formation path to two synchronised, collision-checked UAV trajectories.
 
+#include "core/execution/trajectory.h"
 #include "core/geometry/formation.h"
 #include "core/world/scene.h"
-#include "core/execution/trajectory.h"
 
 #include <limits>
 #include <string>

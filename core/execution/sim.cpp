@@ -1,7 +1,7 @@
 #include "core/execution/sim.h"
 
-#include "core/geometry/catenary.h"
 #include "core/execution/sync.h"
+#include "core/geometry/catenary.h"
 
 #include <algorithm>
 #include <chrono>
@@ -66,10 +66,9 @@ Eigen::Vector3d Compensate(const Eigen::Vector3d& u, const Eigen::Vector3d& w_ha
   if (std::abs(model.gain_roll) < 1e-9 || std::abs(model.gain_pitch) < 1e-9) return u;
   const double phi = model.gain_roll * u[1];
   const double theta = model.gain_pitch * u[2];
-  const Eigen::Vector3d a =
-      u[0] * Eigen::Vector3d(std::cos(phi) * std::sin(theta), -std::sin(phi),
-                             std::cos(phi) * std::cos(theta)) -
-      w_hat;
+  const Eigen::Vector3d a = u[0] * Eigen::Vector3d(std::cos(phi) * std::sin(theta), -std::sin(phi),
+                                                   std::cos(phi) * std::cos(theta)) -
+                            w_hat;
   const double thrust = a.norm();
   if (!(thrust > 1e-9)) return u;
   return Eigen::Vector3d(
@@ -177,8 +176,8 @@ SimResult Simulate(const Scene& scene, const SynchronizedTrajectories& trajector
   if (options.separation_from_scene) {
     mpc_options.separation_min_m =
         std::max(0.0, scenario.limits.distance_min_m - options.separation_margin_m);
-    mpc_options.separation_max_m = std::max(mpc_options.separation_min_m + 1e-3,
-                                            rope_length - options.separation_margin_m);
+    mpc_options.separation_max_m =
+        std::max(mpc_options.separation_min_m + 1e-3, rope_length - options.separation_margin_m);
   }
   Mpc mpc1(model, mpc_options);
   Mpc mpc2(model, mpc_options);
@@ -336,7 +335,7 @@ SimResult Simulate(const Scene& scene, const SynchronizedTrajectories& trajector
                                                     : std::numeric_limits<double>::quiet_NaN();
       } else {
         row.rule = row.p1.allFinite() && row.p2.allFinite() ? StateRule::kDistanceBelowMin
-                                                              : StateRule::kNonFinite;
+                                                            : StateRule::kNonFinite;
         row.d = distance;
         row.clearance_m = std::numeric_limits<double>::quiet_NaN();
       }
@@ -344,8 +343,8 @@ SimResult Simulate(const Scene& scene, const SynchronizedTrajectories& trajector
       row.yaw_ref = planned[kYaw];
       row.d_ref = planned[kDistance];
       row.theta_ref = planned[kTheta];
-      row.sync_error_s = std::min(sync_t_s + (t - sync_pub_t_s), tr1.duration_s()) -
-                         std::min(t, tr1.duration_s());
+      row.sync_error_s =
+          std::min(sync_t_s + (t - sync_pub_t_s), tr1.duration_s()) - std::min(t, tr1.duration_s());
       row.mpc_ms1 = mpc_ms[0];
       row.mpc_ms2 = mpc_ms[1];
       Catenary rope;
@@ -431,10 +430,10 @@ void WriteSimCsv(const SimResult& result, std::ostream& out) {
     for (const Eigen::Vector3d* v : {&r.p1, &r.p2, &r.r1, &r.r2}) {
       out << ',' << (*v)[0] << ',' << (*v)[1] << ',' << (*v)[2];
     }
-    out << ',' << r.yaw << ',' << r.d << ',' << r.theta << ',' << r.yaw_ref << ',' << r.d_ref
-        << ',' << r.theta_ref << ',' << r.sync_error_s << ',' << r.mpc_ms1 << ',' << r.mpc_ms2
-        << ',' << r.clearance_m << ',' << static_cast<int>(r.rule) << ',' << (r.taut ? 1 : 0)
-        << ',' << r.rope_low_z << '\n';
+    out << ',' << r.yaw << ',' << r.d << ',' << r.theta << ',' << r.yaw_ref << ',' << r.d_ref << ','
+        << r.theta_ref << ',' << r.sync_error_s << ',' << r.mpc_ms1 << ',' << r.mpc_ms2 << ','
+        << r.clearance_m << ',' << static_cast<int>(r.rule) << ',' << (r.taut ? 1 : 0) << ','
+        << r.rope_low_z << '\n';
   }
   out.precision(precision);
   out.flags(flags);

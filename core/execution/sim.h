@@ -2,11 +2,11 @@
 // Closed-loop simulation of the two tethered UAVs: one MPC per UAV on the quadrotor model,
 // leader/follower synchronisation, disturbances, and an execution monitor on the real states.
 
-#include "core/geometry/formation.h"
 #include "core/execution/mpc.h"
 #include "core/execution/quadrotor.h"
-#include "core/world/scene.h"
 #include "core/execution/trajectory.h"
+#include "core/geometry/formation.h"
+#include "core/world/scene.h"
 
 #include <Eigen/Core>
 
@@ -27,14 +27,14 @@ MpcOptions DefaultSimMpcOptions();
 
 /// Settings of Simulate. Rates must be integer fractions of physics_rate_hz.
 struct SimOptions {
-  double physics_rate_hz = 500;   ///< RK4 integration rate of both UAVs (Hz), > 0.
+  double physics_rate_hz = 500;  ///< RK4 integration rate of both UAVs (Hz), > 0.
   /// MPC solve rate (Hz); must equal 1 / mpc.step_s (the MPC's warm start and the reference
   /// sampling assume it).
   double control_rate_hz = 20;
   /// UAV1 publishes its set-point wp1 = tr1(t1) at t1 = i·publish_period_s (s), > 0; UAV2
   /// recovers the time by SyncFollower::Lookup and advances it by the time since publication.
   double publish_period_s = 0.05;
-  double log_rate_hz = 100;       ///< Rows of the log and monitor samples (Hz), > 0.
+  double log_rate_hz = 100;  ///< Rows of the log and monitor samples (Hz), > 0.
   /// Standard deviation (m) of the white Gaussian noise on each measured position coordinate
   /// fed to the MPC (the true state drives the physics and the monitor), >= 0.
   double position_noise_m = 0;
@@ -46,7 +46,7 @@ struct SimOptions {
   double gust_time_constant_s = 1.0;  ///< > 0.
   /// Time (s, >= 0) from an MPC solve to the application of its input (rounded to physics steps).
   double command_delay_s = 0;
-  std::uint32_t seed = 1;         ///< Seeds the per-run noise and gust generator.
+  std::uint32_t seed = 1;  ///< Seeds the per-run noise and gust generator.
   /// Simulated time after the trajectories end, holding the final set-points (s), >= 0.
   double hover_after_s = 1.0;
   /// When true (default) the MPC separation band becomes
@@ -64,8 +64,8 @@ struct SimOptions {
   /// the attitude without the compensation's share, so it keeps seeing its nominal model.
   /// Without disturbances the estimate stays exactly zero.
   bool disturbance_observer = true;
-  double observer_gain = 0.5;            ///< in (0, 1]
-  double observer_limit_mps2 = 3.0;      ///< |ŵ| bound (m/s²), > 0
+  double observer_gain = 0.5;        ///< in (0, 1]
+  double observer_limit_mps2 = 3.0;  ///< |ŵ| bound (m/s²), > 0
   /// When true (default) every logged sample also gets Scene::Clearance (fcl::distance).
   bool monitor_clearance = true;
   MpcOptions mpc = DefaultSimMpcOptions();
@@ -82,16 +82,16 @@ void ValidateSimOptions(const SimOptions& options);
 /// One logged sample. Positions in m, angles in rad, times in s.
 struct SimRow {
   double t_s = 0;
-  Eigen::Vector3d p1, p2;    ///< actual positions
-  Eigen::Vector3d r1, r2;    ///< planned positions tr1(t), tr2(t) on the true time line
-  double yaw = 0, d = 0, theta = 0;              ///< Compose(p1, p2)
+  Eigen::Vector3d p1, p2;            ///< actual positions
+  Eigen::Vector3d r1, r2;            ///< planned positions tr1(t), tr2(t) on the true time line
+  double yaw = 0, d = 0, theta = 0;  ///< Compose(p1, p2)
   double yaw_ref = 0, d_ref = 0, theta_ref = 0;  ///< Compose(r1, r2)
-  double sync_error_s = 0;   ///< UAV2's recovered time minus the true time
-  double mpc_ms1 = 0, mpc_ms2 = 0;  ///< last solve time of each MPC (ms)
-  double clearance_m = 0;    ///< Scene::Clearance of the actual formation (NaN if not built)
+  double sync_error_s = 0;                       ///< UAV2's recovered time minus the true time
+  double mpc_ms1 = 0, mpc_ms2 = 0;               ///< last solve time of each MPC (ms)
+  double clearance_m = 0;  ///< Scene::Clearance of the actual formation (NaN if not built)
   StateRule rule = StateRule::kValid;  ///< Scene::Check of the actual formation
-  bool taut = false;         ///< |p1 − p2| >= rope length
-  double rope_low_z = 0;     ///< height of the rope's lowest point (NaN when taut)
+  bool taut = false;                   ///< |p1 − p2| >= rope length
+  double rope_low_z = 0;               ///< height of the rope's lowest point (NaN when taut)
 };
 
 struct SimSummary {
@@ -103,24 +103,24 @@ struct SimSummary {
   std::array<double, 2> position_error_rms_m{{0, 0}};
   double position_error_max_overall_m = 0;
   double position_error_rms_overall_m = 0;
-  double yaw_error_max_rad = 0;    ///< max |wrap(yaw − yaw_ref)|
+  double yaw_error_max_rad = 0;  ///< max |wrap(yaw − yaw_ref)|
   double distance_error_max_m = 0;
   double theta_error_max_rad = 0;
-  int collisions = 0;        ///< samples with kCollision or kInsideObstacle
-  int taut_samples = 0;      ///< samples with |p1 − p2| >= rope length
-  int rule_violations = 0;   ///< samples breaking another rule (bounds, d or θ limits)
-  double min_clearance_m = 0;  ///< min Clearance over the samples (+inf without obstacles)
-  int mpc_solves = 0;        ///< both UAVs
-  int mpc_failures = 0;      ///< solves with a negative nlopt_result
+  int collisions = 0;               ///< samples with kCollision or kInsideObstacle
+  int taut_samples = 0;             ///< samples with |p1 − p2| >= rope length
+  int rule_violations = 0;          ///< samples breaking another rule (bounds, d or θ limits)
+  double min_clearance_m = 0;       ///< min Clearance over the samples (+inf without obstacles)
+  int mpc_solves = 0;               ///< both UAVs
+  int mpc_failures = 0;             ///< solves with a negative nlopt_result
   double mpc_evaluations_mean = 0;  ///< cost+gradient evaluations per solve
   double mpc_ms_median = 0, mpc_ms_p99 = 0, mpc_ms_max = 0;
   double sync_error_max_s = 0;   ///< max |recovered − true time| at publication
   double sync_error_mean_s = 0;  ///< mean |recovered − true time| at publication
   int sync_lookups = 0;
-  int sync_inexact = 0;          ///< lookups that fell back to the closest point
+  int sync_inexact = 0;            ///< lookups that fell back to the closest point
   double sync_lookup_us_mean = 0;  ///< wall-clock cost of one lookup (µs)
   double wall_time_s = 0;
-  double real_time_factor = 0;   ///< simulated_time_s / wall_time_s
+  double real_time_factor = 0;  ///< simulated_time_s / wall_time_s
 };
 
 struct SimResult {

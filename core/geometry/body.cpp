@@ -42,7 +42,10 @@ double BracketedNewton(F&& value_and_derivative, double lo, double hi) {
     double f;
     value_and_derivative(t, &f, &df);
     if (f == 0) return t;
-    if ((f < 0) == (f_lo < 0)) lo = t; else hi = t;
+    if ((f < 0) == (f_lo < 0))
+      lo = t;
+    else
+      hi = t;
     double next = t - f / df;
     if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
     if (std::abs(next - t) <= 1e-14 * (1 + std::abs(t))) return next;
@@ -98,7 +101,8 @@ BodyBuilder::BodyBuilder(const BodyParams& params, double rope_length_m)
   // left-handed frame, so the +normal cap runs against the profile's counter-clockwise order.
   triangles_.reserve(triangle_count());
   for (int k = 1; k + 1 < k_count; ++k) triangles_.emplace_back(0, k + 1, k);
-  for (int k = 1; k + 1 < k_count; ++k) triangles_.emplace_back(k_count, k_count + k, k_count + k + 1);
+  for (int k = 1; k + 1 < k_count; ++k)
+    triangles_.emplace_back(k_count, k_count + k, k_count + k + 1);
   for (int k = 0; k < k_count; ++k) {
     const int next = (k + 1) % k_count;
     triangles_.emplace_back(k, next, k_count + k);
@@ -167,7 +171,8 @@ void BodyBuilder::ProfileFromSupports(double theta_rad, const double* support_m,
     const Eigen::Vector2d m = turn * normals_[k];
     const Eigen::Vector2d n = turn * normals_[next];
     const double h = support_m[k] + grow_m, h_next = support_m[next] + grow_m;
-    profile_uw[k] = Eigen::Vector2d(h * n.y() - h_next * m.y(), h_next * m.x() - h * n.x()) / sin_step_;
+    profile_uw[k] =
+        Eigen::Vector2d(h * n.y() - h_next * m.y(), h_next * m.x() - h * n.x()) / sin_step_;
   }
 }
 
@@ -192,8 +197,8 @@ void BodyBuilder::VerticesFromSupports(const FormationState& state, const double
   const Eigen::Vector3d e_u(cos_yaw, sin_yaw, 0);
   const Eigen::Vector3d across = (half_thickness_ + grow_m) * Eigen::Vector3d(-sin_yaw, cos_yaw, 0);
   for (int k = 0; k < k_count; ++k) {
-    const Eigen::Vector3d in_plane = centre + profile[k].x() * e_u +
-                                     Eigen::Vector3d(0, 0, profile[k].y());
+    const Eigen::Vector3d in_plane =
+        centre + profile[k].x() * e_u + Eigen::Vector3d(0, 0, profile[k].y());
     vertices_world[k] = in_plane + across;
     vertices_world[k_count + k] = in_plane - across;
   }

@@ -11,8 +11,7 @@ UavPositions Decompose(const FormationState& state) {
   const double half = 0.5 * state[kDistance];
   const double cos_theta = std::cos(state[kTheta]);
   const Eigen::Vector3d h(half * cos_theta * std::cos(state[kYaw]),
-                          half * cos_theta * std::sin(state[kYaw]),
-                          half * std::sin(state[kTheta]));
+                          half * cos_theta * std::sin(state[kYaw]), half * std::sin(state[kTheta]));
   return {centre + h, centre - h};
 }
 
@@ -41,12 +40,18 @@ double WrapAngle(double angle_rad) {
 
 const char* ToString(LimitViolation violation) {
   switch (violation) {
-    case LimitViolation::kNone: return "within limits";
-    case LimitViolation::kNonFinite: return "a state component is not finite";
-    case LimitViolation::kDistanceBelowMin: return "distance d below its minimum";
-    case LimitViolation::kDistanceAboveMax: return "distance d above its maximum";
-    case LimitViolation::kThetaBelowMin: return "elevation theta below its minimum";
-    case LimitViolation::kThetaAboveMax: return "elevation theta above its maximum";
+    case LimitViolation::kNone:
+      return "within limits";
+    case LimitViolation::kNonFinite:
+      return "a state component is not finite";
+    case LimitViolation::kDistanceBelowMin:
+      return "distance d below its minimum";
+    case LimitViolation::kDistanceAboveMax:
+      return "distance d above its maximum";
+    case LimitViolation::kThetaBelowMin:
+      return "elevation theta below its minimum";
+    case LimitViolation::kThetaAboveMax:
+      return "elevation theta above its maximum";
   }
   return "unknown limit violation";
 }
@@ -73,8 +78,8 @@ void ValidateLimits(const FormationLimits& limits, double rope_length_m) {
     problem << "distance min " << limits.distance_min_m << " m exceeds max "
             << limits.distance_max_m << " m";
   } else if (!(limits.distance_max_m < rope_length_m)) {
-    problem << "distance max " << limits.distance_max_m
-            << " m must be below the rope length " << rope_length_m << " m";
+    problem << "distance max " << limits.distance_max_m << " m must be below the rope length "
+            << rope_length_m << " m";
   } else if (!(limits.theta_min_rad > -half_pi) || !(limits.theta_max_rad < half_pi)) {
     problem << "theta limits must lie strictly within (-90, 90) deg";
   } else if (limits.theta_min_rad > limits.theta_max_rad) {

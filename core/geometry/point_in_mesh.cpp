@@ -18,7 +18,7 @@ int PerturbedOrientation(Eigen::Vector2d a, Eigen::Vector2d b, const Eigen::Vect
   const double det = (b.x() - a.x()) * (p.y() - a.y()) - (b.y() - a.y()) * (p.x() - a.x());
   if (det != 0) return flip * (det > 0 ? 1 : -1);
   if (b.y() != a.y()) return flip * (b.y() > a.y() ? -1 : 1);  // the ε term: −(by − ay)
-  return flip * (b.x() > a.x() ? 1 : -1);                       // the ε² term: bx − ax
+  return flip * (b.x() > a.x() ? 1 : -1);                      // the ε² term: bx − ax
 }
 
 }  // namespace
@@ -36,8 +36,9 @@ PointInMesh::PointInMesh(const TriangleMesh& mesh) {
   }
   const Eigen::Vector2d extent = (box_max_ - box_min_).head<2>().cwiseMax(1e-9);
   // About two triangles per cell on average, at most 512 cells a side.
-  const double cell = std::max(std::sqrt(extent.prod() * 2 / std::max<size_t>(1, triangles_.size())),
-                               extent.maxCoeff() / 512);
+  const double cell =
+      std::max(std::sqrt(extent.prod() * 2 / std::max<size_t>(1, triangles_.size())),
+               extent.maxCoeff() / 512);
   origin_ = box_min_.head<2>();
   inverse_cell_ = 1 / cell;
   cells_x_ = std::max(1, static_cast<int>(std::ceil(extent.x() * inverse_cell_)));
@@ -75,8 +76,10 @@ bool PointInMesh::Contains(const Eigen::Vector3d& p) const {
   if ((p.array() <= box_min_.array()).any() || (p.array() >= box_max_.array()).any()) {
     return false;
   }
-  const int ix = std::clamp(static_cast<int>((p.x() - origin_.x()) * inverse_cell_), 0, cells_x_ - 1);
-  const int iy = std::clamp(static_cast<int>((p.y() - origin_.y()) * inverse_cell_), 0, cells_y_ - 1);
+  const int ix =
+      std::clamp(static_cast<int>((p.x() - origin_.x()) * inverse_cell_), 0, cells_x_ - 1);
+  const int iy =
+      std::clamp(static_cast<int>((p.y() - origin_.y()) * inverse_cell_), 0, cells_y_ - 1);
   const int cell = CellIndex(ix, iy);
   const Eigen::Vector2d q = p.head<2>();
   bool inside = false;
@@ -96,4 +99,3 @@ bool PointInMesh::Contains(const Eigen::Vector3d& p) const {
 }
 
 }  // namespace tetherplan
-

@@ -32,7 +32,7 @@ class PointInMesh {
   double inverse_cell_ = 1;
   int cells_x_ = 1, cells_y_ = 1;
   Eigen::Vector3d box_min_, box_max_;
-  std::vector<int> cell_start_;     // CSR offsets into cell_triangles_
+  std::vector<int> cell_start_;  // CSR offsets into cell_triangles_
   std::vector<int> cell_triangles_;
 };
 

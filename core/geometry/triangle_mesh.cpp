@@ -1,9 +1,9 @@
 #include "core/geometry/triangle_mesh.h"
 
-#include <assimp/Importer.hpp>
 #include <assimp/config.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
+#include <assimp/Importer.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -40,15 +40,14 @@ void AppendNode(const aiScene* scene, const aiNode* node, const aiMatrix4x4& par
 }  // namespace
 
 TriangleMesh LoadTriangleMesh(const std::string& path, const Eigen::Vector3d& scale,
-                              const Eigen::Matrix3d& rotation,
-                              const Eigen::Vector3d& translation) {
+                              const Eigen::Matrix3d& rotation, const Eigen::Vector3d& translation) {
   Assimp::Importer importer;
   // STL stores a normal per facet; with normals present JoinIdenticalVertices cannot weld the
   // facets' corners, and the mesh would not be closed.
   importer.SetPropertyInteger(AI_CONFIG_PP_RVC_FLAGS, aiComponent_NORMALS);
-  const aiScene* scene = importer.ReadFile(
-      path, aiProcess_RemoveComponent | aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
-                aiProcess_SortByPType);
+  const aiScene* scene =
+      importer.ReadFile(path, aiProcess_RemoveComponent | aiProcess_Triangulate |
+                                  aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
   if (scene == nullptr || scene->mRootNode == nullptr) {
     throw std::runtime_error("mesh '" + path + "': cannot be read: " + importer.GetErrorString());
   }

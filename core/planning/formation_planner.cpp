@@ -16,8 +16,8 @@
 
 #include "core/planning/formation_planner.h"
 
-#include "core/util/atomic_file.h"
 #include "core/geometry/catenary.h"
+#include "core/util/atomic_file.h"
 
 #include <ompl/base/MotionValidator.h>
 #include <ompl/base/PlannerTerminationCondition.h>
@@ -42,7 +42,6 @@
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
 #include <ompl/geometric/planners/rrt/RRTstar.h>
 #include <ompl/util/Console.h>
-
 
 #include <algorithm>
 #include <atomic>
@@ -133,8 +132,8 @@ struct SpaceParams {
 double DistanceWeight(const FormationLimits& limits, double rope_length_m) {
   auto sag = [rope_length_m](double d) {
     Catenary curve;
-    if (Catenary::Solve(Eigen::Vector3d(-0.5 * d, 0, 0), Eigen::Vector3d(0.5 * d, 0, 0), rope_length_m,
-                        &curve) != CatenaryError::kOk) {
+    if (Catenary::Solve(Eigen::Vector3d(-0.5 * d, 0, 0), Eigen::Vector3d(0.5 * d, 0, 0),
+                        rope_length_m, &curve) != CatenaryError::kOk) {
       return 0.0;
     }
     return -curve.LowestPoint().z();
@@ -218,7 +217,8 @@ class CentreProjection : public ob::ProjectionEvaluator {
   unsigned int getDimension() const override { return 3; }
   void defaultCellSizes() override { cellSizes_.assign(3, kProjectionCellM); }
   void project(const ob::State* state, Eigen::Ref<Eigen::VectorXd> projection) const override {
-    const double* c = state->as<ob::CompoundState>()->as<ob::RealVectorStateSpace::StateType>(0)->values;
+    const double* c =
+        state->as<ob::CompoundState>()->as<ob::RealVectorStateSpace::StateType>(0)->values;
     projection[0] = c[0];
     projection[1] = c[1];
     projection[2] = c[2];
@@ -336,7 +336,9 @@ class FormationSpace : public ob::CompoundStateSpace {
 class FormationChecker : public ob::StateValidityChecker {
  public:
   FormationChecker(ob::SpaceInformation* si, const Scene& scene)
-      : ob::StateValidityChecker(si), scene_(scene), scratch_(std::make_unique<CollisionScratch>(scene)) {}
+      : ob::StateValidityChecker(si),
+        scene_(scene),
+        scratch_(std::make_unique<CollisionScratch>(scene)) {}
   bool isValid(const ob::State* state) const override {
     return scene_.Check(FromOmpl(state), scratch_.get()) == StateRule::kValid;
   }
@@ -418,10 +420,12 @@ class SlicedPrm : public Seeded<og::PRM> {
   ob::PlannerStatus solve(const ob::PlannerTerminationCondition& ptc) override {
     checkValidity();
     if (!isSetup()) setup();
-    while (const ob::State* st = pis_.nextStart()) startM_.push_back(addMilestone(si_->cloneState(st)));
+    while (const ob::State* st = pis_.nextStart())
+      startM_.push_back(addMilestone(si_->cloneState(st)));
     if (startM_.empty()) return ob::PlannerStatus::INVALID_START;
     if (goalM_.empty()) {
-      if (const ob::State* st = pis_.nextGoal(ptc)) goalM_.push_back(addMilestone(si_->cloneState(st)));
+      if (const ob::State* st = pis_.nextGoal(ptc))
+        goalM_.push_back(addMilestone(si_->cloneState(st)));
     }
     if (goalM_.empty()) return ob::PlannerStatus::INVALID_GOAL;
     bool grow = true;
@@ -435,7 +439,10 @@ class SlicedPrm : public Seeded<og::PRM> {
       long budget = grow ? 2 * kPrmSliceChecks : kPrmSliceChecks;
       const ob::PlannerTerminationCondition slice(
           [&ptc, &budget] { return --budget < 0 || ptc(); });
-      if (grow) growRoadmap(slice); else expandRoadmap(slice);
+      if (grow)
+        growRoadmap(slice);
+      else
+        expandRoadmap(slice);
       grow = !grow;
     }
     return ob::PlannerStatus::TIMEOUT;
@@ -527,10 +534,11 @@ void ValidateRequest(const PlanRequest& r) {
                                 "' (known: " + known + ")");
   }
   auto require = [](bool ok, const std::string& what, double value) {
-    if (!ok) throw std::invalid_argument("formation planner: " + what + ", got " + std::to_string(value));
+    if (!ok)
+      throw std::invalid_argument("formation planner: " + what + ", got " + std::to_string(value));
   };
-  require(std::isfinite(r.time_limit_s) && r.time_limit_s > 0, "time_limit_s must be finite and > 0",
-          r.time_limit_s);
+  require(std::isfinite(r.time_limit_s) && r.time_limit_s > 0,
+          "time_limit_s must be finite and > 0", r.time_limit_s);
   require(std::isfinite(r.motion_resolution_m) && r.motion_resolution_m > 0,
           "motion_resolution_m must be finite and > 0", r.motion_resolution_m);
   require(std::isfinite(r.simplify_time_s) && r.simplify_time_s >= 0,
@@ -575,7 +583,8 @@ bool DenseCheck(const Scene& scene, const std::vector<FormationState>& path, Mot
     if (verdict.first_invalid != 0) return fail(i, verdict.rule);
     for (int k = 1; k <= verdict.samples; ++k) {
       const UavPositions now = Decompose(
-          k == verdict.samples ? path[i] : Interpolate(path[i - 1], path[i], double(k) / verdict.samples));
+          k == verdict.samples ? path[i]
+                               : Interpolate(path[i - 1], path[i], double(k) / verdict.samples));
       l1 += (now.p1_world - previous.p1_world).norm();
       l2 += (now.p2_world - previous.p2_world).norm();
       previous = now;
@@ -602,8 +611,8 @@ std::vector<FormationState> ToStates(const og::PathGeometric& path) {
 void Simplify(const ob::SpaceInformationPtr& si, std::uint32_t seed, double budget_s,
               og::PathGeometric* path) {
   SeededSimplifier simplifier(si, MixSeed(seed, 0x51000000u));
-  const Clock::time_point deadline =
-      Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(budget_s));
+  const Clock::time_point deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                                        std::chrono::duration<double>(budget_s));
   auto time_left = [&] { return Clock::now() < deadline; };
   if (!time_left()) return;
   simplifier.reduceVertices(*path);
@@ -621,15 +630,19 @@ void Simplify(const ob::SpaceInformationPtr& si, std::uint32_t seed, double budg
 
 const char* ToString(PlanStatus status) {
   switch (status) {
-    case PlanStatus::kSolved: return "solved";
-    case PlanStatus::kApproximate: return "approximate";
-    case PlanStatus::kTimeout: return "timeout";
-    case PlanStatus::kInvalidStart: return "invalid_start";
-    case PlanStatus::kInvalidGoal: return "invalid_goal";
+    case PlanStatus::kSolved:
+      return "solved";
+    case PlanStatus::kApproximate:
+      return "approximate";
+    case PlanStatus::kTimeout:
+      return "timeout";
+    case PlanStatus::kInvalidStart:
+      return "invalid_start";
+    case PlanStatus::kInvalidGoal:
+      return "invalid_goal";
   }
   return "unknown";
 }
-
 
 PlanRequest RequestFromScenario(const Scenario& scenario) {
   PlanRequest r;
@@ -760,8 +773,8 @@ PlanResult PlanFormationPath(const Scene& scene, const PlanRequest& request) {
   params.distance_weight = DistanceWeight(scenario.limits, scenario.rope_length_m);
 
   const Clock::time_point t0 = Clock::now();
-  const Clock::time_point deadline =
-      t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(request.time_limit_s));
+  const Clock::time_point deadline = t0 + std::chrono::duration_cast<Clock::duration>(
+                                              std::chrono::duration<double>(request.time_limit_s));
   TreeSearch search(scene, params, start, goal, request.algorithm, request.seed);
   search.Solve(deadline);
   result.stats.planning_time_s = Seconds(Clock::now() - t0);
@@ -853,16 +866,26 @@ namespace {
 
 const char* RuleName(StateRule rule) {
   switch (rule) {
-    case StateRule::kValid: return "valid";
-    case StateRule::kNonFinite: return "non_finite";
-    case StateRule::kOutOfBounds: return "out_of_bounds";
-    case StateRule::kDistanceBelowMin: return "distance_below_min";
-    case StateRule::kDistanceAboveMax: return "distance_above_max";
-    case StateRule::kThetaBelowMin: return "theta_below_min";
-    case StateRule::kThetaAboveMax: return "theta_above_max";
-    case StateRule::kTautRope: return "taut_rope";
-    case StateRule::kCollision: return "collision";
-    case StateRule::kInsideObstacle: return "inside_obstacle";
+    case StateRule::kValid:
+      return "valid";
+    case StateRule::kNonFinite:
+      return "non_finite";
+    case StateRule::kOutOfBounds:
+      return "out_of_bounds";
+    case StateRule::kDistanceBelowMin:
+      return "distance_below_min";
+    case StateRule::kDistanceAboveMax:
+      return "distance_above_max";
+    case StateRule::kThetaBelowMin:
+      return "theta_below_min";
+    case StateRule::kThetaAboveMax:
+      return "theta_above_max";
+    case StateRule::kTautRope:
+      return "taut_rope";
+    case StateRule::kCollision:
+      return "collision";
+    case StateRule::kInsideObstacle:
+      return "inside_obstacle";
   }
   return "unknown";
 }
@@ -874,7 +897,8 @@ class JsonWriter {
 
   void Number(double value, const char* field) {
     if (!std::isfinite(value)) {
-      throw std::runtime_error("WritePathJson: '" + file_ + "': field '" + field + "' is not finite");
+      throw std::runtime_error("WritePathJson: '" + file_ + "': field '" + field +
+                               "' is not finite");
     }
     char buffer[32];
     std::snprintf(buffer, sizeof buffer, "%.17g", value);
@@ -885,11 +909,21 @@ class JsonWriter {
     out_ += '"';
     for (const unsigned char c : value) {
       switch (c) {
-        case '"': out_ += "\\\""; break;
-        case '\\': out_ += "\\\\"; break;
-        case '\n': out_ += "\\n"; break;
-        case '\r': out_ += "\\r"; break;
-        case '\t': out_ += "\\t"; break;
+        case '"':
+          out_ += "\\\"";
+          break;
+        case '\\':
+          out_ += "\\\\";
+          break;
+        case '\n':
+          out_ += "\\n";
+          break;
+        case '\r':
+          out_ += "\\r";
+          break;
+        case '\t':
+          out_ += "\\t";
+          break;
         default:
           if (c < 0x20) {
             char buffer[8];

@@ -16,10 +16,10 @@ namespace tetherplan {
 /// The outcome of a planning request (not an error: errors throw).
 enum class PlanStatus {
   kSolved = 0,
-  kApproximate,    ///< the planner ran out of time holding a path that ends short of the goal
-  kTimeout,        ///< no path within the time limit
-  kInvalidStart,   ///< see PlanResult::failed_rule
-  kInvalidGoal,    ///< see PlanResult::failed_rule
+  kApproximate,   ///< the planner ran out of time holding a path that ends short of the goal
+  kTimeout,       ///< no path within the time limit
+  kInvalidStart,  ///< see PlanResult::failed_rule
+  kInvalidGoal,   ///< see PlanResult::failed_rule
 };
 
 const char* ToString(PlanStatus status);
@@ -46,7 +46,7 @@ struct PlanStats {
   /// FCL queries, of the plain or a grown body (planning + simplification + re-check); with
   /// MotionChecker one query decides many motion samples.
   long validity_checks = 0;
-  int raw_waypoints = 0;            ///< before simplification
+  int raw_waypoints = 0;                 ///< before simplification
   bool simplification_reverted = false;  ///< the simplified path failed the dense re-check
   /// Raw segments that failed the dense re-check and were replaced by detours (see
   /// PlanFormationPath).
@@ -71,15 +71,16 @@ struct PlanResult {
 PlanResult PlanFormationPath(const Scene& scene, const PlanRequest& request);
 
 /// A path given as formation waypoints (e.g. read back from a path JSON), re-checked densely at
-/// half of `resolution_m`, as PlanFormationPath re-checks its paths: a kSolved result with UAV waypoints and lengths. Throws std::invalid_argument
-/// naming the first waypoint or segment that breaks a rule, and which rule.
+/// half of `resolution_m`, as PlanFormationPath re-checks its paths: a kSolved result with UAV
+/// waypoints and lengths. Throws std::invalid_argument naming the first waypoint or segment that
+/// breaks a rule, and which rule.
 PlanResult CheckedPath(const Scene& scene, const std::vector<FormationState>& formation,
                        double resolution_m = 0.01);
 
 /// Writes the path as JSON (keys: scenario, rope_length, status, formation, uav1, uav2, stats)
 /// to `path` atomically (a temporary file in the same directory, then rename).
 /// Throws std::runtime_error naming the file on failure.
-void WritePathJson(const std::string& path, const std::string& scenario_name,
-                   double rope_length_m, const PlanResult& result);
+void WritePathJson(const std::string& path, const std::string& scenario_name, double rope_length_m,
+                   const PlanResult& result);
 
 }  // namespace tetherplan

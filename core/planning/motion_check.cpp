@@ -38,15 +38,14 @@ double AngleDiff(double a, double b) { return WrapAngle(b - a); }
 Eigen::Vector2d LowestPointInPlane(double d, double theta, double rope_length) {
   const double dh = d * std::cos(theta), dz = d * std::sin(theta);
   Catenary curve;
-  if (Catenary::Solve(Eigen::Vector3d(0.5 * dh, 0, 0.5 * dz), Eigen::Vector3d(-0.5 * dh, 0, -0.5 * dz),
-                      rope_length, &curve) != CatenaryError::kOk) {
+  if (Catenary::Solve(Eigen::Vector3d(0.5 * dh, 0, 0.5 * dz),
+                      Eigen::Vector3d(-0.5 * dh, 0, -0.5 * dz), rope_length,
+                      &curve) != CatenaryError::kOk) {
     return dz < 0 ? Eigen::Vector2d(0.5 * dh, 0.5 * dz) : Eigen::Vector2d(-0.5 * dh, -0.5 * dz);
   }
   const Eigen::Vector3d p = curve.LowestPoint();
   return Eigen::Vector2d(p.x(), p.z());
 }
-
-
 
 }  // namespace
 
@@ -93,7 +92,6 @@ FormationState Interpolate(const FormationState& a, const FormationState& b, dou
   return s;
 }
 
-
 MotionChecker::MotionChecker(const Scene& scene, double resolution_m, double clearance_m)
     : scene_(scene), resolution_m_(resolution_m), clearance_m_(clearance_m), scratch_(scene) {
   if (!(resolution_m > 0) || !std::isfinite(resolution_m)) {
@@ -137,7 +135,8 @@ bool MotionChecker::SetAnchor(int mid) {
   if (!anchor.allFinite() || body.Supports(anchor, anchor_support_.data()) != CatenaryError::kOk) {
     return false;
   }
-  body.VerticesFromSupports(anchor, anchor_support_.data(), anchor_clearance_, anchor_vertices_.data());
+  body.VerticesFromSupports(anchor, anchor_support_.data(), anchor_clearance_,
+                            anchor_vertices_.data());
   for (int k = 0; k < body.params().directions; ++k) {
     anchor_normal_[k] = body.SupportNormal(k, anchor[kTheta]);
   }
@@ -167,7 +166,8 @@ double MotionChecker::Overhang(int k, double below) {
     const Eigen::Vector3d d = probe_[i] - anchor_centre_;
     u_[i] = anchor_cos_yaw_ * d.x() + anchor_sin_yaw_ * d.y();
     w_[i] = d.z();
-    over_[i] = std::abs(-anchor_sin_yaw_ * d.x() + anchor_cos_yaw_ * d.y()) - body.half_thickness_m();
+    over_[i] =
+        std::abs(-anchor_sin_yaw_ * d.x() + anchor_cos_yaw_ * d.y()) - body.half_thickness_m();
   }
   for (size_t j = 0; j < anchor_support_.size(); ++j) {
     over_ = over_.max(anchor_normal_[j].x() * u_ + anchor_normal_[j].y() * w_ - anchor_support_[j]);
@@ -187,8 +187,8 @@ int MotionChecker::Decide(int lo, int hi, bool ordered, bool may_grow, StateRule
     need_lo = Overhang(lo, 0.0);
     need_hi = Overhang(hi, 0.0);
     const double need = std::max(need_lo, need_hi);
-    const double margin = std::max(ClearanceFor(mid),
-                                   std::min(kMaxMarginM + clearance_m_, kMarginSlack * need + kMarginPadM));
+    const double margin = std::max(
+        ClearanceFor(mid), std::min(kMaxMarginM + clearance_m_, kMarginSlack * need + kMarginPadM));
     if (scene_.CheckWithMargin(anchor, margin, &scratch_) == StateRule::kValid) {
       radius = margin;
     } else if (margin < kRetryMarginResolutions * resolution_m_ + clearance_m_) {
@@ -217,7 +217,8 @@ int MotionChecker::Decide(int lo, int hi, bool ordered, bool may_grow, StateRule
   return Decide(right_begin, hi, ordered, grow_below, rule);
 }
 
-MotionChecker::Verdict MotionChecker::FirstInvalid(const FormationState& a, const FormationState& b) {
+MotionChecker::Verdict MotionChecker::FirstInvalid(const FormationState& a,
+                                                   const FormationState& b) {
   Begin(a, b);
   Verdict verdict;
   verdict.samples = n_;
@@ -242,7 +243,8 @@ bool MotionChecker::IsValid(const FormationState& a, const FormationState& b) {
   if (scene_.CheckWithMargin(b, ClearanceFor(n_), &scratch_) != StateRule::kValid) return false;
   if (scene_.CheckRules(a) != StateRule::kValid) {
     for (int k = 1; k < n_; ++k) {
-      if (scene_.CheckWithMargin(Sample(k), clearance_m_, &scratch_) != StateRule::kValid) return false;
+      if (scene_.CheckWithMargin(Sample(k), clearance_m_, &scratch_) != StateRule::kValid)
+        return false;
     }
     return true;
   }

@@ -1,13 +1,13 @@
 #include "core/util/atomic_file.h"
 
+#include <fcntl.h>
+#include <unistd.h>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
-#include <fcntl.h>
 #include <random>
 #include <sstream>
 #include <stdexcept>
-#include <unistd.h>
 
 namespace tetherplan {
 namespace {
@@ -29,16 +29,15 @@ int CreateTemporary(const std::string& path, std::string* name) {
 
 }  // namespace
 
-void WriteFileAtomically(const std::string& path,
-                         const std::function<void(std::ostream&)>& write) {
+void WriteFileAtomically(const std::string& path, const std::function<void(std::ostream&)>& write) {
   std::ostringstream content;
   write(content);
   const std::string bytes = content.str();
   std::string temporary;
   const int fd = CreateTemporary(path, &temporary);
   if (fd < 0) {
-    throw std::runtime_error("writing '" + path + "': cannot create a temporary file: " +
-                             std::strerror(errno));
+    throw std::runtime_error("writing '" + path +
+                             "': cannot create a temporary file: " + std::strerror(errno));
   }
   const char* data = bytes.data();
   size_t left = bytes.size();

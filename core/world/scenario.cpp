@@ -59,7 +59,8 @@ class Reader {
       Fail(key, "must be a list of " + std::to_string(n) + " numbers");
     }
     std::vector<double> values;
-    for (size_t i = 0; i < n; ++i) values.push_back(Number(node[i], key + "[" + std::to_string(i) + "]"));
+    for (size_t i = 0; i < n; ++i)
+      values.push_back(Number(node[i], key + "[" + std::to_string(i) + "]"));
     return values;
   }
 
@@ -89,16 +90,16 @@ class Reader {
 
 std::string Describe(const FormationState& s) {
   std::ostringstream out;
-  out << "[" << s[0] << ", " << s[1] << ", " << s[2] << ", " << s[3] / kDegToRad << " deg, "
-      << s[4] << ", " << s[5] / kDegToRad << " deg]";
+  out << "[" << s[0] << ", " << s[1] << ", " << s[2] << ", " << s[3] / kDegToRad << " deg, " << s[4]
+      << ", " << s[5] / kDegToRad << " deg]";
   return out.str();
 }
 
 }  // namespace
 
 const std::vector<std::string>& PlannerNames() {
-  static const std::vector<std::string> names = {"rrt",    "rrtconnect", "rrtstar", "informed_rrtstar",
-                                                 "bitstar", "prm",       "lazyprm", "kpiece"};
+  static const std::vector<std::string> names = {
+      "rrt", "rrtconnect", "rrtstar", "informed_rrtstar", "bitstar", "prm", "lazyprm", "kpiece"};
   return names;
 }
 
@@ -121,8 +122,9 @@ Scenario LoadScenario(const std::string& path) {
   if (!root.IsMap()) {
     throw ScenarioError(ScenarioError::Kind::kParse, "scenario '" + path + "': must be a mapping");
   }
-  in.RequireMap(root, "", {"name", "rope_length", "uav_radius", "body", "bounds", "distance",
-                           "theta_deg", "obstacles", "start", "goal", "planner", "limits"});
+  in.RequireMap(root, "",
+                {"name", "rope_length", "uav_radius", "body", "bounds", "distance", "theta_deg",
+                 "obstacles", "start", "goal", "planner", "limits"});
   Scenario s;
   s.source_path = path;
   const fs::path directory = fs::absolute(fs::path(path)).parent_path();
@@ -132,15 +134,21 @@ Scenario LoadScenario(const std::string& path) {
     in.Fail("name", "must be a string");
   }
   s.rope_length_m = in.Number(in.Required(root, "rope_length"), "rope_length");
-  if (!(s.rope_length_m > 0)) in.Fail("rope_length", "must be > 0, got " + std::to_string(s.rope_length_m));
+  if (!(s.rope_length_m > 0))
+    in.Fail("rope_length", "must be > 0, got " + std::to_string(s.rope_length_m));
   s.body.uav_radius_m = in.Number(in.Required(root, "uav_radius"), "uav_radius");
-  if (!(s.body.uav_radius_m > 0)) in.Fail("uav_radius", "must be > 0, got " + std::to_string(s.body.uav_radius_m));
+  if (!(s.body.uav_radius_m > 0))
+    in.Fail("uav_radius", "must be > 0, got " + std::to_string(s.body.uav_radius_m));
   if (const YAML::Node body = root["body"]) {
-    in.RequireMap(body, "body", {"horizontal_offset", "thickness", "vertical_margin", "directions"});
-    s.body.horizontal_offset_m = in.Number(body, "horizontal_offset", "body.horizontal_offset", s.body.horizontal_offset_m);
+    in.RequireMap(body, "body",
+                  {"horizontal_offset", "thickness", "vertical_margin", "directions"});
+    s.body.horizontal_offset_m =
+        in.Number(body, "horizontal_offset", "body.horizontal_offset", s.body.horizontal_offset_m);
     s.body.thickness_m = in.Number(body, "thickness", "body.thickness", s.body.thickness_m);
-    s.body.vertical_margin_m = in.Number(body, "vertical_margin", "body.vertical_margin", s.body.vertical_margin_m);
-    s.body.directions = static_cast<int>(in.Number(body, "directions", "body.directions", s.body.directions));
+    s.body.vertical_margin_m =
+        in.Number(body, "vertical_margin", "body.vertical_margin", s.body.vertical_margin_m);
+    s.body.directions =
+        static_cast<int>(in.Number(body, "directions", "body.directions", s.body.directions));
   }
   try {
     ValidateBodyParams(s.body);
@@ -177,10 +185,12 @@ Scenario LoadScenario(const std::string& path) {
       }
       obstacle.mesh_path = mesh_path.lexically_normal().string();
       if (item["position"]) obstacle.position_m = in.Vector3(item["position"], key + ".position");
-      if (item["rpy_deg"]) obstacle.rpy_rad = in.Vector3(item["rpy_deg"], key + ".rpy_deg") * kDegToRad;
+      if (item["rpy_deg"])
+        obstacle.rpy_rad = in.Vector3(item["rpy_deg"], key + ".rpy_deg") * kDegToRad;
       if (const YAML::Node scale = item["scale"]) {
-        obstacle.scale = scale.IsScalar() ? Eigen::Vector3d::Constant(in.Number(scale, key + ".scale"))
-                                          : in.Vector3(scale, key + ".scale");
+        obstacle.scale = scale.IsScalar()
+                             ? Eigen::Vector3d::Constant(in.Number(scale, key + ".scale"))
+                             : in.Vector3(scale, key + ".scale");
         if ((obstacle.scale.array() == 0).any()) in.Fail(key + ".scale", "must not be zero");
       }
       s.obstacles.push_back(obstacle);
@@ -190,10 +200,12 @@ Scenario LoadScenario(const std::string& path) {
   s.goal = in.State(in.Required(root, "goal"), "goal");
 
   if (const YAML::Node planner = root["planner"]) {
-    in.RequireMap(planner, "planner", {"algorithm", "time_limit_s", "seed", "simplify",
-                                       "motion_resolution_m", "simplify_time_s"});
+    in.RequireMap(planner, "planner",
+                  {"algorithm", "time_limit_s", "seed", "simplify", "motion_resolution_m",
+                   "simplify_time_s"});
     if (const YAML::Node algorithm = planner["algorithm"]) s.planner.algorithm = algorithm.Scalar();
-    s.planner.time_limit_s = in.Number(planner, "time_limit_s", "planner.time_limit_s", s.planner.time_limit_s);
+    s.planner.time_limit_s =
+        in.Number(planner, "time_limit_s", "planner.time_limit_s", s.planner.time_limit_s);
     const double seed = in.Number(planner, "seed", "planner.seed", s.planner.seed);
     if (seed < 0 || seed > 4294967295.0 || seed != std::floor(seed)) {
       in.Fail("planner.seed", "must be an integer in [0, 2^32), got " + std::to_string(seed));
@@ -206,8 +218,11 @@ Scenario LoadScenario(const std::string& path) {
         in.Fail("planner.simplify", "must be true or false, got '" + simplify.Scalar() + "'");
       }
     }
-    s.planner.motion_resolution_m = in.Number(planner, "motion_resolution_m", "planner.motion_resolution_m", s.planner.motion_resolution_m);
-    s.planner.simplify_time_s = in.Number(planner, "simplify_time_s", "planner.simplify_time_s", s.planner.simplify_time_s);
+    s.planner.motion_resolution_m =
+        in.Number(planner, "motion_resolution_m", "planner.motion_resolution_m",
+                  s.planner.motion_resolution_m);
+    s.planner.simplify_time_s =
+        in.Number(planner, "simplify_time_s", "planner.simplify_time_s", s.planner.simplify_time_s);
   }
   if (const YAML::Node limits = root["limits"]) {
     in.RequireMap(limits, "limits", {"v_max", "a_max"});
@@ -224,7 +239,8 @@ void ValidateScenario(const Scenario& s) {
     throw ScenarioError(ScenarioError::Kind::kInvalid,
                         "scenario '" + file + "': key '" + key + "': " + problem);
   };
-  if (!(s.rope_length_m > 0) || !std::isfinite(s.rope_length_m)) fail("rope_length", "must be finite and > 0");
+  if (!(s.rope_length_m > 0) || !std::isfinite(s.rope_length_m))
+    fail("rope_length", "must be finite and > 0");
   try {
     ValidateBodyParams(s.body);
   } catch (const std::invalid_argument& e) {
@@ -241,7 +257,8 @@ void ValidateScenario(const Scenario& s) {
   try {
     ValidateLimits(s.limits, s.rope_length_m);
   } catch (const std::invalid_argument& e) {
-    fail(std::string(e.what()).find("theta") != std::string::npos ? "theta_deg" : "distance", e.what());
+    fail(std::string(e.what()).find("theta") != std::string::npos ? "theta_deg" : "distance",
+         e.what());
   }
   for (const auto& [key, state] : {std::pair<std::string, FormationState>{"start", s.start},
                                    std::pair<std::string, FormationState>{"goal", s.goal}}) {
@@ -255,16 +272,19 @@ void ValidateScenario(const Scenario& s) {
   if (std::find(names.begin(), names.end(), s.planner.algorithm) == names.end()) {
     std::string known;
     for (const std::string& n : names) known += (known.empty() ? "" : ", ") + n;
-    fail("planner.algorithm", "unknown planner '" + s.planner.algorithm + "' (known: " + known + ")");
+    fail("planner.algorithm",
+         "unknown planner '" + s.planner.algorithm + "' (known: " + known + ")");
   }
   if (!(s.planner.time_limit_s > 0) || !std::isfinite(s.planner.time_limit_s)) {
     fail("planner.time_limit_s", "must be > 0, got " + std::to_string(s.planner.time_limit_s));
   }
   if (!(s.planner.motion_resolution_m > 0)) {
-    fail("planner.motion_resolution_m", "must be > 0, got " + std::to_string(s.planner.motion_resolution_m));
+    fail("planner.motion_resolution_m",
+         "must be > 0, got " + std::to_string(s.planner.motion_resolution_m));
   }
   if (!(s.planner.simplify_time_s >= 0)) {
-    fail("planner.simplify_time_s", "must be >= 0, got " + std::to_string(s.planner.simplify_time_s));
+    fail("planner.simplify_time_s",
+         "must be >= 0, got " + std::to_string(s.planner.simplify_time_s));
   }
   if (!(s.flight.v_max_mps > 0) || !(s.flight.a_max_mps2 > 0)) {
     fail("limits", "v_max and a_max must be > 0");

@@ -17,8 +17,7 @@ namespace tetherplan {
 class ScenarioError : public std::runtime_error {
  public:
   enum class Kind { kIo, kParse, kInvalid };
-  ScenarioError(Kind kind, const std::string& message)
-      : std::runtime_error(message), kind_(kind) {}
+  ScenarioError(Kind kind, const std::string& message) : std::runtime_error(message), kind_(kind) {}
   Kind kind() const { return kind_; }
 
  private:
@@ -58,7 +57,7 @@ struct Scenario {
   std::string name;
   std::string source_path;  ///< the YAML file it came from ("" if built in code)
   double rope_length_m = 1.2;
-  BodyParams body;          ///< body.uav_radius_m carries the scenario's uav_radius
+  BodyParams body;  ///< body.uav_radius_m carries the scenario's uav_radius
   Eigen::Vector3d bounds_min_m = Eigen::Vector3d::Constant(-1);
   Eigen::Vector3d bounds_max_m = Eigen::Vector3d::Constant(1);
   FormationLimits limits;

@@ -86,15 +86,15 @@ CollisionScratch::CollisionScratch(const Scene& scene) : impl_(std::make_unique<
   // FCL takes the mean of the construction-time vertices as the interior point: build from a
   // body centred on the origin so that point is the origin.
   FormationState reference = FormationState::Zero();
-  reference[kDistance] = 0.5 * (scene.scenario().limits.distance_min_m +
-                                scene.scenario().limits.distance_max_m);
+  reference[kDistance] =
+      0.5 * (scene.scenario().limits.distance_min_m + scene.scenario().limits.distance_max_m);
   body.Vertices(reference, impl_->vertices->data());
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (const auto& v : *impl_->vertices) mean += v;
   mean /= impl_->vertices->size();
   for (auto& v : *impl_->vertices) v -= mean;
-  impl_->convex = std::make_shared<fcl::Convex<double>>(
-      impl_->vertices, body.triangle_count(), scene.collision().body_faces);
+  impl_->convex = std::make_shared<fcl::Convex<double>>(impl_->vertices, body.triangle_count(),
+                                                        scene.collision().body_faces);
   impl_->object = std::make_unique<fcl::CollisionObject<double>>(impl_->convex);
   impl_->request.num_max_contacts = 1;
   impl_->request.enable_contact = false;
@@ -105,16 +105,26 @@ CollisionScratch::~CollisionScratch() = default;
 
 const char* ToString(StateRule rule) {
   switch (rule) {
-    case StateRule::kValid: return "valid";
-    case StateRule::kNonFinite: return "a state component is not finite";
-    case StateRule::kOutOfBounds: return "the centre is outside the bounds";
-    case StateRule::kDistanceBelowMin: return "distance d below its minimum";
-    case StateRule::kDistanceAboveMax: return "distance d above its maximum";
-    case StateRule::kThetaBelowMin: return "elevation theta below its minimum";
-    case StateRule::kThetaAboveMax: return "elevation theta above its maximum";
-    case StateRule::kTautRope: return "the rope would be taut (d >= rope length)";
-    case StateRule::kCollision: return "the V body collides with an obstacle";
-    case StateRule::kInsideObstacle: return "the V body lies inside a closed obstacle";
+    case StateRule::kValid:
+      return "valid";
+    case StateRule::kNonFinite:
+      return "a state component is not finite";
+    case StateRule::kOutOfBounds:
+      return "the centre is outside the bounds";
+    case StateRule::kDistanceBelowMin:
+      return "distance d below its minimum";
+    case StateRule::kDistanceAboveMax:
+      return "distance d above its maximum";
+    case StateRule::kThetaBelowMin:
+      return "elevation theta below its minimum";
+    case StateRule::kThetaAboveMax:
+      return "elevation theta above its maximum";
+    case StateRule::kTautRope:
+      return "the rope would be taut (d >= rope length)";
+    case StateRule::kCollision:
+      return "the V body collides with an obstacle";
+    case StateRule::kInsideObstacle:
+      return "the V body lies inside a closed obstacle";
   }
   return "unknown rule";
 }
@@ -181,12 +191,18 @@ StateRule Scene::CheckRules(const FormationState& state) const {
     return StateRule::kOutOfBounds;
   }
   switch (CheckLimits(scenario_.limits, state)) {
-    case LimitViolation::kNone: break;
-    case LimitViolation::kNonFinite: return StateRule::kNonFinite;
-    case LimitViolation::kDistanceBelowMin: return StateRule::kDistanceBelowMin;
-    case LimitViolation::kDistanceAboveMax: return StateRule::kDistanceAboveMax;
-    case LimitViolation::kThetaBelowMin: return StateRule::kThetaBelowMin;
-    case LimitViolation::kThetaAboveMax: return StateRule::kThetaAboveMax;
+    case LimitViolation::kNone:
+      break;
+    case LimitViolation::kNonFinite:
+      return StateRule::kNonFinite;
+    case LimitViolation::kDistanceBelowMin:
+      return StateRule::kDistanceBelowMin;
+    case LimitViolation::kDistanceAboveMax:
+      return StateRule::kDistanceAboveMax;
+    case LimitViolation::kThetaBelowMin:
+      return StateRule::kThetaBelowMin;
+    case LimitViolation::kThetaAboveMax:
+      return StateRule::kThetaAboveMax;
   }
   if (!(state[kDistance] < scenario_.rope_length_m)) return StateRule::kTautRope;
   return StateRule::kValid;

@@ -3,8 +3,8 @@
 
 #include "core/geometry/body.h"
 #include "core/geometry/formation.h"
-#include "core/world/scenario.h"
 #include "core/geometry/triangle_mesh.h"
+#include "core/world/scenario.h"
 
 #include <memory>
 #include <string>
@@ -16,14 +16,14 @@ namespace tetherplan {
 enum class StateRule {
   kValid = 0,
   kNonFinite,
-  kOutOfBounds,        ///< the centre leaves the scenario's bounds
+  kOutOfBounds,  ///< the centre leaves the scenario's bounds
   kDistanceBelowMin,
   kDistanceAboveMax,
   kThetaBelowMin,
   kThetaAboveMax,
-  kTautRope,           ///< d >= rope length
-  kCollision,          ///< the V body touches an obstacle's surface
-  kInsideObstacle,     ///< the V body lies wholly inside a closed obstacle
+  kTautRope,        ///< d >= rope length
+  kCollision,       ///< the V body touches an obstacle's surface
+  kInsideObstacle,  ///< the V body lies wholly inside a closed obstacle
 };
 
 const char* ToString(StateRule rule);

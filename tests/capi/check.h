@@ -35,7 +35,8 @@ static void check_error_at(int status, int expected, const char* function, const
     ++g_passed;
   } else {
     ++g_failed;
-    fprintf(stderr, "%s:%d: FAILED: %s\n  status %d (want %d), tp_last_error() = \"%s\"\n"
+    fprintf(stderr,
+            "%s:%d: FAILED: %s\n  status %d (want %d), tp_last_error() = \"%s\"\n"
             "  want it to name \"%s\"%s%s%s%s\n",
             file, line, call, status, expected, message ? message : "(NULL)", function,
             word1 ? ", \"" : "", word1 ? word1 : "", word2 ? "\", \"" : "", word2 ? word2 : "");

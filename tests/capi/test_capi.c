@@ -11,7 +11,6 @@
 
 #include "check.h"
 
-
 static int all_equal(const double* values, size_t n, double value) {
   size_t i;
   for (i = 0; i < n; ++i) {
@@ -36,8 +35,14 @@ static const double kPi = 3.14159265358979323846;
 static void test_version_and_status(void) {
   const char* version = tp_version();
   char expected[64];
-  int codes[] = {TP_OK, TP_ERR_NULL_POINTER, TP_ERR_INVALID_ARGUMENT, TP_ERR_TAUT_ROPE,
-                 TP_ERR_BUFFER_TOO_SMALL, TP_ERR_VERSION, TP_ERR_IO, TP_ERR_PARSE,
+  int codes[] = {TP_OK,
+                 TP_ERR_NULL_POINTER,
+                 TP_ERR_INVALID_ARGUMENT,
+                 TP_ERR_TAUT_ROPE,
+                 TP_ERR_BUFFER_TOO_SMALL,
+                 TP_ERR_VERSION,
+                 TP_ERR_IO,
+                 TP_ERR_PARSE,
                  TP_ERR_INTERNAL};
   size_t i, j;
 
@@ -117,12 +122,12 @@ static void test_catenary(void) {
 
   /* NULL pointers */
   fill_catenary(&c);
-  CHECK_ERROR(tp_catenary_solve(NULL, p2, L, &c), TP_ERR_NULL_POINTER, "tp_catenary_solve",
-              "p1", "NULL");
-  CHECK_ERROR(tp_catenary_solve(p1, NULL, L, &c), TP_ERR_NULL_POINTER, "tp_catenary_solve",
-              "p2", "NULL");
-  CHECK_ERROR(tp_catenary_solve(p1, p2, L, NULL), TP_ERR_NULL_POINTER, "tp_catenary_solve",
-              "out", "NULL");
+  CHECK_ERROR(tp_catenary_solve(NULL, p2, L, &c), TP_ERR_NULL_POINTER, "tp_catenary_solve", "p1",
+              "NULL");
+  CHECK_ERROR(tp_catenary_solve(p1, NULL, L, &c), TP_ERR_NULL_POINTER, "tp_catenary_solve", "p2",
+              "NULL");
+  CHECK_ERROR(tp_catenary_solve(p1, p2, L, NULL), TP_ERR_NULL_POINTER, "tp_catenary_solve", "out",
+              "NULL");
   /* NaN / inf in every coordinate and in the length */
   for (i = 0; i < 6; ++i) {
     char name[16];
@@ -134,8 +139,8 @@ static void test_catenary(void) {
   }
   CHECK_ERROR(tp_catenary_solve(p1, p2, NAN, &c), TP_ERR_INVALID_ARGUMENT, "tp_catenary_solve",
               "rope length", NULL);
-  CHECK_ERROR(tp_catenary_solve(p1, p2, INFINITY, &c), TP_ERR_INVALID_ARGUMENT,
-              "tp_catenary_solve", "rope length", NULL);
+  CHECK_ERROR(tp_catenary_solve(p1, p2, INFINITY, &c), TP_ERR_INVALID_ARGUMENT, "tp_catenary_solve",
+              "rope length", NULL);
   /* negative and zero length */
   CHECK_ERROR(tp_catenary_solve(p1, p2, -1.0, &c), TP_ERR_INVALID_ARGUMENT, "tp_catenary_solve",
               "rope length", "> 0");
@@ -144,10 +149,10 @@ static void test_catenary(void) {
   /* taut: exactly L apart, and further */
   {
     const double q2[3] = {1.75, 3.0, 3.0}; /* exactly 1.25 m from p1 */
-    CHECK_ERROR(tp_catenary_solve(p1, q2, 1.25, &c), TP_ERR_TAUT_ROPE, "tp_catenary_solve",
-                "taut", NULL);
-    CHECK_ERROR(tp_catenary_solve(p1, q2, 0.5, &c), TP_ERR_TAUT_ROPE, "tp_catenary_solve",
-                "taut", "length = 0.5");
+    CHECK_ERROR(tp_catenary_solve(p1, q2, 1.25, &c), TP_ERR_TAUT_ROPE, "tp_catenary_solve", "taut",
+                NULL);
+    CHECK_ERROR(tp_catenary_solve(p1, q2, 0.5, &c), TP_ERR_TAUT_ROPE, "tp_catenary_solve", "taut",
+                "length = 0.5");
   }
   CHECK(catenary_untouched(&c)); /* no failure wrote the output */
 }
@@ -287,16 +292,16 @@ static void test_formation(void) {
               "p2", "NULL");
   CHECK_ERROR(tp_formation_compose(p1, p2, NULL), TP_ERR_NULL_POINTER, "tp_formation_compose",
               "out_state", "NULL");
-  CHECK_ERROR(tp_formation_compose(p1, p1, back), TP_ERR_INVALID_ARGUMENT,
-              "tp_formation_compose", "coincide", NULL);
+  CHECK_ERROR(tp_formation_compose(p1, p1, back), TP_ERR_INVALID_ARGUMENT, "tp_formation_compose",
+              "coincide", NULL);
   {
     double q[3];
     memcpy(q, p2, sizeof q);
     q[1] = INFINITY;
-    CHECK_ERROR(tp_formation_compose(p1, q, back), TP_ERR_INVALID_ARGUMENT,
-                "tp_formation_compose", "p2[1]", "not finite");
-    CHECK_ERROR(tp_formation_compose(q, p2, back), TP_ERR_INVALID_ARGUMENT,
-                "tp_formation_compose", "p1[1]", "not finite");
+    CHECK_ERROR(tp_formation_compose(p1, q, back), TP_ERR_INVALID_ARGUMENT, "tp_formation_compose",
+                "p2[1]", "not finite");
+    CHECK_ERROR(tp_formation_compose(q, p2, back), TP_ERR_INVALID_ARGUMENT, "tp_formation_compose",
+                "p1[1]", "not finite");
   }
   CHECK(all_equal(back, 6, kSentinel)); /* no failure wrote the output */
 }
@@ -383,8 +388,8 @@ static void test_body_options(void) {
   memset(&opts, 0xAB, sizeof opts);
   CHECK_ERROR(tp_body_options_init(&opts, TP_BODY_OPTIONS_VERSION + 1), TP_ERR_VERSION,
               "tp_body_options_init", "version 2", NULL);
-  CHECK_ERROR(tp_body_options_init(&opts, 0), TP_ERR_VERSION, "tp_body_options_init",
-              "version 0", NULL);
+  CHECK_ERROR(tp_body_options_init(&opts, 0), TP_ERR_VERSION, "tp_body_options_init", "version 0",
+              NULL);
   {
     tp_body_options untouched;
     memset(&untouched, 0xAB, sizeof untouched);
@@ -469,8 +474,7 @@ static void test_body_mesh(void) {
     double v8[16 * 3];
     int32_t t8[28 * 3];
     opts.directions = 8;
-    CHECK(tp_body_mesh(state, L, &opts, v8, 16, &vertex_count, t8, 28, &triangle_count) ==
-          TP_OK);
+    CHECK(tp_body_mesh(state, L, &opts, v8, 16, &vertex_count, t8, 28, &triangle_count) == TP_OK);
     CHECK(vertex_count == 16 && triangle_count == 28 && mesh_is_closed(t8, 28, 16));
     CHECK(signed_volume(v8, t8, 28) > signed_volume(vertices, triangles, kT));
     opts.directions = 24;
@@ -525,8 +529,8 @@ static void test_body_mesh(void) {
   {
     tp_body_options o = opts;
     o.version = TP_BODY_OPTIONS_VERSION + 1;
-    CHECK_ERROR(tp_body_mesh(state, L, &o, vertices, kV, NULL, triangles, kT, NULL),
-                TP_ERR_VERSION, "tp_body_mesh", "version 2", NULL);
+    CHECK_ERROR(tp_body_mesh(state, L, &o, vertices, kV, NULL, triangles, kT, NULL), TP_ERR_VERSION,
+                "tp_body_mesh", "version 2", NULL);
     o.version = 0;
     CHECK_ERROR(tp_body_mesh(state, L, &o, NULL, 0, NULL, NULL, 0, NULL), TP_ERR_VERSION,
                 "tp_body_mesh", "version", NULL);
@@ -603,8 +607,8 @@ static void test_degenerate_geometry(void) {
 static void test_last_error_persists(void) {
   const double p[3] = {0, 0, 0};
   double state[6];
-  CHECK_ERROR(tp_formation_compose(p, p, state), TP_ERR_INVALID_ARGUMENT,
-              "tp_formation_compose", "coincide", NULL);
+  CHECK_ERROR(tp_formation_compose(p, p, state), TP_ERR_INVALID_ARGUMENT, "tp_formation_compose",
+              "coincide", NULL);
   CHECK(tp_version_number() == TP_VERSION_NUMBER);
   CHECK(strstr(tp_last_error(), "coincide") != NULL);
 }

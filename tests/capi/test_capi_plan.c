@@ -15,7 +15,6 @@
 
 #include "check.h"
 
-
 static const double kPi = 3.14159265358979323846;
 static const double kDeg = 3.14159265358979323846 / 180.0;
 
@@ -112,8 +111,7 @@ static void test_scene_load_errors(void) {
   scene = DUMMY(tp_scene);
   CHECK_ERROR(tp_scene_load(&scene, NULL), TP_ERR_NULL_POINTER, "tp_scene_load", "path", "NULL");
   CHECK(scene == NULL);
-  CHECK_ERROR(tp_scene_load(NULL, g_tunnel), TP_ERR_NULL_POINTER, "tp_scene_load", "out",
-              "NULL");
+  CHECK_ERROR(tp_scene_load(NULL, g_tunnel), TP_ERR_NULL_POINTER, "tp_scene_load", "out", "NULL");
 
   scene = DUMMY(tp_scene);
   CHECK_ERROR(tp_scene_load(&scene, "/nonexistent/tetherplan/scenario.yaml"), TP_ERR_IO,
@@ -126,8 +124,7 @@ static void test_scene_load_errors(void) {
 
   CHECK(write_file(malformed, "name: [unclosed\nrope_length: 1.2\n  : :\n"));
   scene = DUMMY(tp_scene);
-  CHECK_ERROR(tp_scene_load(&scene, malformed), TP_ERR_PARSE, "tp_scene_load", malformed,
-              "YAML");
+  CHECK_ERROR(tp_scene_load(&scene, malformed), TP_ERR_PARSE, "tp_scene_load", malformed, "YAML");
   CHECK(scene == NULL);
   CHECK(write_file(not_a_map, "- 1\n- 2\n"));
   scene = DUMMY(tp_scene);
@@ -157,8 +154,7 @@ static void test_scene_load_errors(void) {
               "'colour'", "unknown key");
   CHECK(scene == NULL);
 
-  scenario_text(text, sizeof text, "1.2",
-                "obstacles:\n  - mesh: tetherplan_no_such_mesh.stl\n");
+  scenario_text(text, sizeof text, "1.2", "obstacles:\n  - mesh: tetherplan_no_such_mesh.stl\n");
   CHECK(write_file(missing_mesh, text));
   scene = DUMMY(tp_scene);
   CHECK_ERROR(tp_scene_load(&scene, missing_mesh), TP_ERR_INVALID_ARGUMENT, "tp_scene_load",
@@ -210,8 +206,7 @@ static void test_inside_obstacle(void) {
   for (i = 0; i < 12; ++i) {
     fprintf(f, "facet normal 0 0 0\nouter loop\n");
     for (j = 0; j < 3; ++j) {
-      fprintf(f, "vertex %d %d %d\n", 2 * faces[i][j][0], 2 * faces[i][j][1],
-              2 * faces[i][j][2]);
+      fprintf(f, "vertex %d %d %d\n", 2 * faces[i][j][0], 2 * faces[i][j][1], 2 * faces[i][j][2]);
     }
     fprintf(f, "endloop\nendfacet\n");
   }
@@ -223,7 +218,7 @@ static void test_inside_obstacle(void) {
   CHECK(tp_scene_load(&scene, yaml) == TP_OK && scene != NULL);
   if (scene != NULL) {
     const double inside[6] = {0, 0, 0, 0.3, 0.4, 0.1};
-    const double across[6] = {0, 0, 2, 0, 0.5, 0};   /* through the top face */
+    const double across[6] = {0, 0, 2, 0, 0.5, 0}; /* through the top face */
     const double outside[6] = {3.5, 0, 0, 0, 0.5, 0};
     double vertices[8 * 3];
     int32_t triangles[12 * 3];
@@ -309,8 +304,8 @@ static void test_scene_queries(const tp_scene* scene) {
     rule = 42;
     CHECK_ERROR(tp_scene_check(NULL, info.start, &rule), TP_ERR_NULL_POINTER, "tp_scene_check",
                 "scene", "NULL");
-    CHECK_ERROR(tp_scene_check(scene, NULL, &rule), TP_ERR_NULL_POINTER, "tp_scene_check",
-                "state", "NULL");
+    CHECK_ERROR(tp_scene_check(scene, NULL, &rule), TP_ERR_NULL_POINTER, "tp_scene_check", "state",
+                "NULL");
     CHECK_ERROR(tp_scene_check(scene, info.start, NULL), TP_ERR_NULL_POINTER, "tp_scene_check",
                 "out_rule", "NULL");
     CHECK(rule == 42);
@@ -321,8 +316,12 @@ static void test_scene_queries(const tp_scene* scene) {
     enum { kN = 6 };
     double states[kN * 6];
     int rules[kN + 1];
-    int expected[kN] = {TP_RULE_VALID, TP_RULE_VALID, TP_RULE_NON_FINITE, TP_RULE_OUT_OF_BOUNDS,
-                        TP_RULE_DISTANCE_ABOVE_MAX, TP_RULE_COLLISION};
+    int expected[kN] = {TP_RULE_VALID,
+                        TP_RULE_VALID,
+                        TP_RULE_NON_FINITE,
+                        TP_RULE_OUT_OF_BOUNDS,
+                        TP_RULE_DISTANCE_ABOVE_MAX,
+                        TP_RULE_COLLISION};
     for (i = 0; i < kN; ++i) memcpy(states + 6 * i, info.start, sizeof info.start);
     memcpy(states + 6, info.goal, sizeof info.goal);
     states[6 * 2 + 3] = NAN;
@@ -363,12 +362,12 @@ static void test_scene_queries(const tp_scene* scene) {
     char name[16];
     size_t required = 0;
     memset(name, 'x', sizeof name);
-    CHECK_ERROR(tp_scene_name(scene, NULL, 0, &required), TP_ERR_BUFFER_TOO_SMALL,
-                "tp_scene_name", "needed", NULL);
+    CHECK_ERROR(tp_scene_name(scene, NULL, 0, &required), TP_ERR_BUFFER_TOO_SMALL, "tp_scene_name",
+                "needed", NULL);
     CHECK(required == 7); /* "tunnel" + NUL */
     required = 0;
-    CHECK_ERROR(tp_scene_name(scene, name, 6, &required), TP_ERR_BUFFER_TOO_SMALL,
-                "tp_scene_name", "7 needed", NULL);
+    CHECK_ERROR(tp_scene_name(scene, name, 6, &required), TP_ERR_BUFFER_TOO_SMALL, "tp_scene_name",
+                "7 needed", NULL);
     CHECK(required == 7 && name[0] == 'x'); /* nothing written */
     CHECK(tp_scene_name(scene, name, 7, &required) == TP_OK && strcmp(name, "tunnel") == 0);
     CHECK(tp_scene_name(scene, name, sizeof name, NULL) == TP_OK && strcmp(name, "tunnel") == 0);
@@ -426,8 +425,8 @@ static void test_scene_queries(const tp_scene* scene) {
                 TP_ERR_INVALID_ARGUMENT, "tp_scene_obstacle_mesh", "index 2", "out of range");
     CHECK_ERROR(tp_scene_obstacle_mesh(scene, (size_t)-1, NULL, 0, &nv, NULL, 0, &nt),
                 TP_ERR_INVALID_ARGUMENT, "tp_scene_obstacle_mesh", "out of range", NULL);
-    CHECK_ERROR(tp_scene_obstacle_mesh(NULL, 0, NULL, 0, &nv, NULL, 0, &nt),
-                TP_ERR_NULL_POINTER, "tp_scene_obstacle_mesh", "scene", NULL);
+    CHECK_ERROR(tp_scene_obstacle_mesh(NULL, 0, NULL, 0, &nv, NULL, 0, &nt), TP_ERR_NULL_POINTER,
+                "tp_scene_obstacle_mesh", "scene", NULL);
   }
 }
 
@@ -468,10 +467,10 @@ static void test_with_margin(const tp_scene* scene) {
               "tp_scene_with_margin", "margin", NULL);
   CHECK_ERROR(tp_scene_with_margin(scene, INFINITY, &grown), TP_ERR_INVALID_ARGUMENT,
               "tp_scene_with_margin", "margin", NULL);
-  CHECK_ERROR(tp_scene_with_margin(NULL, 0.05, &grown), TP_ERR_NULL_POINTER,
-              "tp_scene_with_margin", "scene", NULL);
-  CHECK_ERROR(tp_scene_with_margin(scene, 0.05, NULL), TP_ERR_NULL_POINTER,
-              "tp_scene_with_margin", "out", NULL);
+  CHECK_ERROR(tp_scene_with_margin(NULL, 0.05, &grown), TP_ERR_NULL_POINTER, "tp_scene_with_margin",
+              "scene", NULL);
+  CHECK_ERROR(tp_scene_with_margin(scene, 0.05, NULL), TP_ERR_NULL_POINTER, "tp_scene_with_margin",
+              "out", NULL);
 }
 
 /* ---- planning -------------------------------------------------------------------------------- */
@@ -485,13 +484,12 @@ static void test_plan_options(const tp_scene* scene) {
   CHECK(opts.version == TP_PLAN_OPTIONS_VERSION);
   CHECK(opts.algorithm != NULL && strcmp(opts.algorithm, "rrt") == 0);
   CHECK(opts.time_limit == 10 && opts.seed == 1 && opts.simplify == 1 &&
-        opts.motion_resolution == 0.01 && opts.simplify_time == 1 &&
-        opts.override_endpoints == 0);
+        opts.motion_resolution == 0.01 && opts.simplify_time == 1 && opts.override_endpoints == 0);
 
   CHECK_ERROR(tp_plan_options_init(&opts, TP_PLAN_OPTIONS_VERSION + 1), TP_ERR_VERSION,
               "tp_plan_options_init", "version 2", NULL);
-  CHECK_ERROR(tp_plan_options_init(&opts, 0), TP_ERR_VERSION, "tp_plan_options_init",
-              "version 0", NULL);
+  CHECK_ERROR(tp_plan_options_init(&opts, 0), TP_ERR_VERSION, "tp_plan_options_init", "version 0",
+              NULL);
   CHECK_ERROR(tp_plan_options_init(NULL, TP_PLAN_OPTIONS_VERSION), TP_ERR_NULL_POINTER,
               "tp_plan_options_init", "opts", NULL);
 
@@ -513,8 +511,8 @@ static void test_plan_options(const tp_scene* scene) {
   CHECK(tp_plan_options_init(&opts, TP_PLAN_OPTIONS_VERSION) == TP_OK);
   opts.algorithm = "no_such_planner";
   path = DUMMY(tp_path);
-  CHECK_ERROR(tp_plan(scene, &opts, &path), TP_ERR_INVALID_ARGUMENT, "tp_plan",
-              "no_such_planner", "rrtconnect");
+  CHECK_ERROR(tp_plan(scene, &opts, &path), TP_ERR_INVALID_ARGUMENT, "tp_plan", "no_such_planner",
+              "rrtconnect");
   CHECK(path == NULL);
   opts.algorithm = NULL;
   CHECK_ERROR(tp_plan(scene, &opts, &path), TP_ERR_NULL_POINTER, "tp_plan", "algorithm", NULL);
@@ -525,8 +523,7 @@ static void test_plan_options(const tp_scene* scene) {
   CHECK_ERROR(tp_plan(scene, &opts, &path), TP_ERR_INVALID_ARGUMENT, "tp_plan", "time", NULL);
   CHECK(tp_plan_options_init(&opts, TP_PLAN_OPTIONS_VERSION) == TP_OK);
   opts.motion_resolution = 0;
-  CHECK_ERROR(tp_plan(scene, &opts, &path), TP_ERR_INVALID_ARGUMENT, "tp_plan", "resolution",
-              NULL);
+  CHECK_ERROR(tp_plan(scene, &opts, &path), TP_ERR_INVALID_ARGUMENT, "tp_plan", "resolution", NULL);
   CHECK(tp_plan_options_init(&opts, TP_PLAN_OPTIONS_VERSION) == TP_OK);
   opts.override_endpoints = 1;
   memcpy(opts.start, (const double[6]){-1, 1.2, 1.9, NAN, 0.7, 0}, sizeof opts.start);
@@ -582,8 +579,8 @@ static void test_invalid_endpoints(const tp_scene* scene, tp_path** out_unsolved
   CHECK(status == TP_PLAN_INVALID_GOAL && rule == TP_RULE_DISTANCE_ABOVE_MAX);
   *out_unsolved = path;
 
-  CHECK_ERROR(tp_path_outcome(NULL, &status, &rule), TP_ERR_NULL_POINTER, "tp_path_outcome",
-              "path", NULL);
+  CHECK_ERROR(tp_path_outcome(NULL, &status, &rule), TP_ERR_NULL_POINTER, "tp_path_outcome", "path",
+              NULL);
   CHECK_ERROR(tp_path_outcome(path, NULL, &rule), TP_ERR_NULL_POINTER, "tp_path_outcome",
               "out_status", NULL);
 }
@@ -729,8 +726,7 @@ static void test_trajectory(void) {
   size_t count = 0, i;
   int d;
 
-  CHECK(tp_trajectory_create(&trajectory, waypoints, 3, durations) == TP_OK &&
-        trajectory != NULL);
+  CHECK(tp_trajectory_create(&trajectory, waypoints, 3, durations) == TP_OK && trajectory != NULL);
   if (trajectory == NULL) return;
   CHECK(tp_trajectory_duration(trajectory, &value) == TP_OK && near(value, 3.0, 1e-15));
   {
@@ -801,8 +797,8 @@ static void test_trajectory(void) {
               "tp_trajectory_evaluate", "out", NULL);
   CHECK_ERROR(tp_trajectory_evaluate(NULL, times, 1, 0, out), TP_ERR_NULL_POINTER,
               "tp_trajectory_evaluate", "trajectory", NULL);
-  CHECK_ERROR(tp_trajectory_duration(NULL, &value), TP_ERR_NULL_POINTER,
-              "tp_trajectory_duration", "trajectory", NULL);
+  CHECK_ERROR(tp_trajectory_duration(NULL, &value), TP_ERR_NULL_POINTER, "tp_trajectory_duration",
+              "trajectory", NULL);
   CHECK_ERROR(tp_trajectory_duration(trajectory, NULL), TP_ERR_NULL_POINTER,
               "tp_trajectory_duration", "out_duration", NULL);
   CHECK_ERROR(tp_trajectory_durations(NULL, NULL, 0, &count), TP_ERR_NULL_POINTER,
@@ -941,8 +937,8 @@ static void test_pair_and_sync(void) {
                 "leader", NULL);
     CHECK_ERROR(tp_sync_create(&sync, t1, NULL, 1e-6), TP_ERR_NULL_POINTER, "tp_sync_create",
                 "follower", NULL);
-    CHECK_ERROR(tp_sync_create(NULL, t1, t2, 1e-6), TP_ERR_NULL_POINTER, "tp_sync_create",
-                "out", NULL);
+    CHECK_ERROR(tp_sync_create(NULL, t1, t2, 1e-6), TP_ERR_NULL_POINTER, "tp_sync_create", "out",
+                NULL);
   }
   /* the sync handle owns copies: it outlives the trajectories */
   {
@@ -960,27 +956,27 @@ static void test_pair_and_sync(void) {
   {
     tp_trajectory *a = DUMMY(tp_trajectory), *b = DUMMY(tp_trajectory);
     double bad[kN * 3];
-    CHECK_ERROR(tp_trajectory_pair_create(&a, &b, w1, w2, 1, v_max, a_max),
-                TP_ERR_INVALID_ARGUMENT, "tp_trajectory_pair_create", "at least 2", NULL);
+    CHECK_ERROR(tp_trajectory_pair_create(&a, &b, w1, w2, 1, v_max, a_max), TP_ERR_INVALID_ARGUMENT,
+                "tp_trajectory_pair_create", "at least 2", NULL);
     CHECK(a == NULL && b == NULL);
-    CHECK_ERROR(tp_trajectory_pair_create(&a, &b, w1, w2, kN, 0.0, a_max),
-                TP_ERR_INVALID_ARGUMENT, "tp_trajectory_pair_create", "v_max", NULL);
-    CHECK_ERROR(tp_trajectory_pair_create(&a, &b, w1, w2, kN, v_max, -1.0),
-                TP_ERR_INVALID_ARGUMENT, "tp_trajectory_pair_create", "a_max", NULL);
-    CHECK_ERROR(tp_trajectory_pair_create(&a, &b, w1, w2, kN, NAN, a_max),
-                TP_ERR_INVALID_ARGUMENT, "tp_trajectory_pair_create", "v_max", NULL);
+    CHECK_ERROR(tp_trajectory_pair_create(&a, &b, w1, w2, kN, 0.0, a_max), TP_ERR_INVALID_ARGUMENT,
+                "tp_trajectory_pair_create", "v_max", NULL);
+    CHECK_ERROR(tp_trajectory_pair_create(&a, &b, w1, w2, kN, v_max, -1.0), TP_ERR_INVALID_ARGUMENT,
+                "tp_trajectory_pair_create", "a_max", NULL);
+    CHECK_ERROR(tp_trajectory_pair_create(&a, &b, w1, w2, kN, NAN, a_max), TP_ERR_INVALID_ARGUMENT,
+                "tp_trajectory_pair_create", "v_max", NULL);
     memcpy(bad, w2, sizeof bad);
     bad[7] = NAN;
     CHECK_ERROR(tp_trajectory_pair_create(&a, &b, w1, bad, kN, v_max, a_max),
                 TP_ERR_INVALID_ARGUMENT, "tp_trajectory_pair_create", "waypoints2[7]",
                 "not finite");
     CHECK(a == NULL && b == NULL);
-    CHECK_ERROR(tp_trajectory_pair_create(&a, &b, NULL, w2, kN, v_max, a_max),
-                TP_ERR_NULL_POINTER, "tp_trajectory_pair_create", "waypoints1", NULL);
-    CHECK_ERROR(tp_trajectory_pair_create(NULL, &b, w1, w2, kN, v_max, a_max),
-                TP_ERR_NULL_POINTER, "tp_trajectory_pair_create", "out_uav1", NULL);
-    CHECK_ERROR(tp_trajectory_pair_create(&a, NULL, w1, w2, kN, v_max, a_max),
-                TP_ERR_NULL_POINTER, "tp_trajectory_pair_create", "out_uav2", NULL);
+    CHECK_ERROR(tp_trajectory_pair_create(&a, &b, NULL, w2, kN, v_max, a_max), TP_ERR_NULL_POINTER,
+                "tp_trajectory_pair_create", "waypoints1", NULL);
+    CHECK_ERROR(tp_trajectory_pair_create(NULL, &b, w1, w2, kN, v_max, a_max), TP_ERR_NULL_POINTER,
+                "tp_trajectory_pair_create", "out_uav1", NULL);
+    CHECK_ERROR(tp_trajectory_pair_create(&a, NULL, w1, w2, kN, v_max, a_max), TP_ERR_NULL_POINTER,
+                "tp_trajectory_pair_create", "out_uav2", NULL);
   }
 }
 
@@ -996,8 +992,7 @@ static void test_mpc(void) {
 
   memset(&opts, 0xAB, sizeof opts);
   CHECK(tp_mpc_options_init(&opts, TP_MPC_OPTIONS_VERSION) == TP_OK);
-  CHECK(opts.version == TP_MPC_OPTIONS_VERSION && opts.horizon_steps == 40 &&
-        opts.step == 0.05);
+  CHECK(opts.version == TP_MPC_OPTIONS_VERSION && opts.horizon_steps == 40 && opts.step == 0.05);
   CHECK(near(opts.gravity, 9.81, 1e-12));
   CHECK(opts.thrust_max > opts.thrust_min && opts.thrust_max > opts.gravity);
   CHECK(opts.algorithm == TP_MPC_LBFGS || opts.algorithm == TP_MPC_TNEWTON ||
@@ -1063,10 +1058,10 @@ static void test_mpc(void) {
     x0[6] = 0;
     CHECK_ERROR(tp_mpc_solve(mpc, NULL, reference, NULL, &solution), TP_ERR_NULL_POINTER,
                 "tp_mpc_solve", "x0", NULL);
-    CHECK_ERROR(tp_mpc_solve(mpc, x0, NULL, NULL, &solution), TP_ERR_NULL_POINTER,
-                "tp_mpc_solve", "reference", NULL);
-    CHECK_ERROR(tp_mpc_solve(mpc, x0, reference, NULL, NULL), TP_ERR_NULL_POINTER,
-                "tp_mpc_solve", "out", NULL);
+    CHECK_ERROR(tp_mpc_solve(mpc, x0, NULL, NULL, &solution), TP_ERR_NULL_POINTER, "tp_mpc_solve",
+                "reference", NULL);
+    CHECK_ERROR(tp_mpc_solve(mpc, x0, reference, NULL, NULL), TP_ERR_NULL_POINTER, "tp_mpc_solve",
+                "out", NULL);
     CHECK_ERROR(tp_mpc_solve(NULL, x0, reference, NULL, &solution), TP_ERR_NULL_POINTER,
                 "tp_mpc_solve", "mpc", NULL);
   }
@@ -1089,16 +1084,15 @@ static void test_mpc(void) {
                 "horizon_steps", NULL);
     CHECK(tp_mpc_options_init(&bad, TP_MPC_OPTIONS_VERSION) == TP_OK);
     bad.step = 0;
-    CHECK_ERROR(tp_mpc_create(&mpc, &bad), TP_ERR_INVALID_ARGUMENT, "tp_mpc_create", "step",
-                NULL);
+    CHECK_ERROR(tp_mpc_create(&mpc, &bad), TP_ERR_INVALID_ARGUMENT, "tp_mpc_create", "step", NULL);
     CHECK(tp_mpc_options_init(&bad, TP_MPC_OPTIONS_VERSION) == TP_OK);
     bad.algorithm = 3;
     CHECK_ERROR(tp_mpc_create(&mpc, &bad), TP_ERR_INVALID_ARGUMENT, "tp_mpc_create", "algorithm",
                 "3");
     CHECK(tp_mpc_options_init(&bad, TP_MPC_OPTIONS_VERSION) == TP_OK);
     bad.state_weight[2] = -1;
-    CHECK_ERROR(tp_mpc_create(&mpc, &bad), TP_ERR_INVALID_ARGUMENT, "tp_mpc_create",
-                "state_weight", NULL);
+    CHECK_ERROR(tp_mpc_create(&mpc, &bad), TP_ERR_INVALID_ARGUMENT, "tp_mpc_create", "state_weight",
+                NULL);
     CHECK(tp_mpc_options_init(&bad, TP_MPC_OPTIONS_VERSION) == TP_OK);
     bad.thrust_max = bad.thrust_min;
     CHECK_ERROR(tp_mpc_create(&mpc, &bad), TP_ERR_INVALID_ARGUMENT, "tp_mpc_create", "thrust",
@@ -1190,8 +1184,8 @@ static void test_fly(const tp_scene* scene, const tp_path* path, const tp_path* 
         summary.position_error_max_overall >= summary.position_error_max[1]);
   CHECK(summary.mpc_solves > 0 && summary.mpc_failures == 0);
   CHECK(summary.min_clearance > 0);
-  CHECK_ERROR(tp_flight_summary_get(NULL, &summary), TP_ERR_NULL_POINTER,
-              "tp_flight_summary_get", "flight", NULL);
+  CHECK_ERROR(tp_flight_summary_get(NULL, &summary), TP_ERR_NULL_POINTER, "tp_flight_summary_get",
+              "flight", NULL);
   CHECK_ERROR(tp_flight_summary_get(flight, NULL), TP_ERR_NULL_POINTER, "tp_flight_summary_get",
               "out", NULL);
 
@@ -1209,8 +1203,8 @@ static void test_fly(const tp_scene* scene, const tp_path* path, const tp_path* 
     tp_trajectory* t = DUMMY(tp_trajectory);
     double duration = 0;
     CHECK(tp_flight_trajectory(flight, 1, &t) == TP_OK && t != NULL);
-    CHECK(tp_trajectory_duration(t, &duration) == TP_OK && near(duration, summary.flight_time,
-                                                                 1e-6));
+    CHECK(tp_trajectory_duration(t, &duration) == TP_OK &&
+          near(duration, summary.flight_time, 1e-6));
     tp_trajectory_free(t);
     t = DUMMY(tp_trajectory);
     CHECK(tp_flight_trajectory(flight, 2, &t) == TP_OK && t != NULL);
@@ -1219,8 +1213,8 @@ static void test_fly(const tp_scene* scene, const tp_path* path, const tp_path* 
     CHECK_ERROR(tp_flight_trajectory(flight, 3, &t), TP_ERR_INVALID_ARGUMENT,
                 "tp_flight_trajectory", "uav", "got 3");
     CHECK(t == NULL);
-    CHECK_ERROR(tp_flight_trajectory(flight, 1, NULL), TP_ERR_NULL_POINTER,
-                "tp_flight_trajectory", "out", NULL);
+    CHECK_ERROR(tp_flight_trajectory(flight, 1, NULL), TP_ERR_NULL_POINTER, "tp_flight_trajectory",
+                "out", NULL);
   }
 
   /* the log: rows/columns protocol, header */
@@ -1257,11 +1251,11 @@ static void test_fly(const tp_scene* scene, const tp_path* path, const tp_path* 
       CHECK(rules_ok);
       CHECK(finite);
       CHECK(near(log[(rows - 1) * columns], summary.simulated_time, 0.02));
-      CHECK_ERROR(tp_flight_log(flight, NULL, rows, &r2, &c2), TP_ERR_NULL_POINTER,
-                  "tp_flight_log", "out", NULL);
+      CHECK_ERROR(tp_flight_log(flight, NULL, rows, &r2, &c2), TP_ERR_NULL_POINTER, "tp_flight_log",
+                  "out", NULL);
     }
-    CHECK_ERROR(tp_flight_log(NULL, NULL, 0, &rows, &columns), TP_ERR_NULL_POINTER,
-                "tp_flight_log", "flight", NULL);
+    CHECK_ERROR(tp_flight_log(NULL, NULL, 0, &rows, &columns), TP_ERR_NULL_POINTER, "tp_flight_log",
+                "flight", NULL);
   }
 
   /* CSV */
@@ -1296,8 +1290,8 @@ static void test_fly(const tp_scene* scene, const tp_path* path, const tp_path* 
     CHECK(!file_exists(bad));
     CHECK_ERROR(tp_flight_write_csv(flight, NULL, bad), TP_ERR_IO, "tp_flight_write_csv",
                 "tetherplan_test_capi_plan_no_such_dir", NULL);
-    CHECK_ERROR(tp_flight_write_csv(NULL, sim, NULL), TP_ERR_NULL_POINTER,
-                "tp_flight_write_csv", "flight", NULL);
+    CHECK_ERROR(tp_flight_write_csv(NULL, sim, NULL), TP_ERR_NULL_POINTER, "tp_flight_write_csv",
+                "flight", NULL);
     CHECK(!file_exists(sim));
   }
   free(log);
@@ -1321,8 +1315,8 @@ static void test_fly(const tp_scene* scene, const tp_path* path, const tp_path* 
 
   /* errors */
   flight = DUMMY(tp_flight);
-  CHECK_ERROR(tp_fly(scene, unsolved, NULL, &flight), TP_ERR_INVALID_ARGUMENT, "tp_fly",
-              "solved", "invalid_goal");
+  CHECK_ERROR(tp_fly(scene, unsolved, NULL, &flight), TP_ERR_INVALID_ARGUMENT, "tp_fly", "solved",
+              "invalid_goal");
   CHECK(flight == NULL);
   CHECK(tp_fly_options_init(&opts, TP_FLY_OPTIONS_VERSION) == TP_OK);
   opts.tracking_margin = -0.01;
@@ -1330,16 +1324,13 @@ static void test_fly(const tp_scene* scene, const tp_path* path, const tp_path* 
               "tracking_margin", NULL);
   CHECK(tp_fly_options_init(&opts, TP_FLY_OPTIONS_VERSION) == TP_OK);
   opts.physics_rate = 0;
-  CHECK_ERROR(tp_fly(scene, path, &opts, &flight), TP_ERR_INVALID_ARGUMENT, "tp_fly", NULL,
-              NULL);
+  CHECK_ERROR(tp_fly(scene, path, &opts, &flight), TP_ERR_INVALID_ARGUMENT, "tp_fly", NULL, NULL);
   CHECK(tp_fly_options_init(&opts, TP_FLY_OPTIONS_VERSION) == TP_OK);
   opts.v_max = 0;
-  CHECK_ERROR(tp_fly(scene, path, &opts, &flight), TP_ERR_INVALID_ARGUMENT, "tp_fly", NULL,
-              NULL);
+  CHECK_ERROR(tp_fly(scene, path, &opts, &flight), TP_ERR_INVALID_ARGUMENT, "tp_fly", NULL, NULL);
   CHECK(tp_fly_options_init(&opts, TP_FLY_OPTIONS_VERSION) == TP_OK);
   opts.position_noise = -1;
-  CHECK_ERROR(tp_fly(scene, path, &opts, &flight), TP_ERR_INVALID_ARGUMENT, "tp_fly", NULL,
-              NULL);
+  CHECK_ERROR(tp_fly(scene, path, &opts, &flight), TP_ERR_INVALID_ARGUMENT, "tp_fly", NULL, NULL);
   CHECK(tp_fly_options_init(&opts, TP_FLY_OPTIONS_VERSION) == TP_OK);
   opts.version = 0;
   CHECK_ERROR(tp_fly(scene, path, &opts, &flight), TP_ERR_VERSION, "tp_fly", "version 0", NULL);

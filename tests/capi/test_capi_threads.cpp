@@ -92,8 +92,7 @@ struct Mesh {
   int status = -1000;
 };
 
-Mesh BodyMesh(const std::array<double, 6>& state, double rope_length,
-              const tp_body_options& opts) {
+Mesh BodyMesh(const std::array<double, 6>& state, double rope_length, const tp_body_options& opts) {
   Mesh mesh;
   size_t vertex_count = 0, triangle_count = 0;
   const int query = tp_body_mesh(state.data(), rope_length, &opts, nullptr, 0, &vertex_count,
@@ -104,17 +103,15 @@ Mesh BodyMesh(const std::array<double, 6>& state, double rope_length,
   }
   mesh.vertices.resize(3 * vertex_count);
   mesh.triangles.resize(3 * triangle_count);
-  mesh.status = tp_body_mesh(state.data(), rope_length, &opts, mesh.vertices.data(),
-                             vertex_count, &vertex_count, mesh.triangles.data(), triangle_count,
-                             &triangle_count);
+  mesh.status = tp_body_mesh(state.data(), rope_length, &opts, mesh.vertices.data(), vertex_count,
+                             &vertex_count, mesh.triangles.data(), triangle_count, &triangle_count);
   return mesh;
 }
 
 bool Identical(const Mesh& a, const Mesh& b) {
   return a.status == b.status && a.vertices.size() == b.vertices.size() &&
          a.triangles == b.triangles &&
-         std::memcmp(a.vertices.data(), b.vertices.data(),
-                     a.vertices.size() * sizeof(double)) == 0;
+         std::memcmp(a.vertices.data(), b.vertices.data(), a.vertices.size() * sizeof(double)) == 0;
 }
 
 TEST(CapiThreads, ConcurrentBodyMeshesEqualSerialOnes) {

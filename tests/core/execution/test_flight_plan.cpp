@@ -25,8 +25,8 @@ namespace {
 using testing::ScenarioDir;
 using testing::ScenarioFile;
 using testing::ShippedScenarios;
-using testing::WriteBoxStl;
 using testing::StateRad;  // yaw and theta in radians
+using testing::WriteBoxStl;
 
 // A formation path from the planner as the brief asks: RRT, seed 1, 10 s; one per scenario.
 struct Planned {
@@ -110,11 +110,10 @@ TEST_P(ShippedScenario, PlannedPathBecomesAValidFlight) {
   FlightPlanOptions options;
   options.compute_clearance = true;
   const FlightPlan plan = PlanFlight(scene, planned.path.formation, limits, options);
-  std::cout << "[ flight   ] " << GetParam() << ": valid " << plan.valid << ", "
-            << plan.refinements << " refinements, " << plan.waypoints.size() << " waypoints, "
-            << plan.samples_checked << " samples, T = " << plan.trajectories.uav[0].duration_s()
-            << " s, duration ratio " << plan.duration_ratio << ", min clearance "
-            << 1e3 * plan.min_clearance_m << " mm\n";
+  std::cout << "[ flight   ] " << GetParam() << ": valid " << plan.valid << ", " << plan.refinements
+            << " refinements, " << plan.waypoints.size() << " waypoints, " << plan.samples_checked
+            << " samples, T = " << plan.trajectories.uav[0].duration_s() << " s, duration ratio "
+            << plan.duration_ratio << ", min clearance " << 1e3 * plan.min_clearance_m << " mm\n";
   ASSERT_TRUE(plan.valid) << plan.problem;
   EXPECT_GT(plan.min_clearance_m, 0);
   EXPECT_TRUE(plan.problem.empty());
@@ -136,8 +135,8 @@ TEST_P(ShippedScenario, PlannedPathBecomesAValidFlight) {
   // Every waypoint is hit at its knot; the input path is kept in order.
   for (size_t k = 0; k < plan.waypoints.size(); ++k) {
     const UavPositions p = Decompose(plan.waypoints[k]);
-    const double t = k + 1 < plan.waypoints.size() ? tr1.segment_start_times_s()[k]
-                                                   : tr1.duration_s();
+    const double t =
+        k + 1 < plan.waypoints.size() ? tr1.segment_start_times_s()[k] : tr1.duration_s();
     EXPECT_LT((tr1.Evaluate(t) - p.p1_world).norm(), 1e-6) << "waypoint " << k;
     EXPECT_LT((tr2.Evaluate(t) - p.p2_world).norm(), 1e-6) << "waypoint " << k;
     EXPECT_EQ(scene.Check(plan.waypoints[k]), StateRule::kValid) << "waypoint " << k;
@@ -176,13 +175,13 @@ class Pillar : public ::testing::Test {
   void SetUp() override {
     // Body at yaw 0, d = 0.5: x extent ±(0.25 + 0.08 + 0.05) = ±0.38, y extent ±0.08.
     const double clearance = 0.05;
-    const double y_leg = -(0.08 + clearance);         // leg 1 runs along x at this y
-    const double x_leg = -(0.38 + clearance);         // leg 2 runs along y at this x
+    const double y_leg = -(0.08 + clearance);  // leg 1 runs along x at this y
+    const double x_leg = -(0.38 + clearance);  // leg 2 runs along y at this x
     const std::string dir = ::testing::TempDir();
     const std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> boxes = {
-        {{0, 0, 0}, {2, 2, 3}},                                                  // pillar
-        {{-1.5, 2 * y_leg - 0.2, 0}, {3, 2 * y_leg, 3}},                         // below leg 1
-        {{2 * x_leg - 0.2, 2 * y_leg - 0.2, 0}, {2 * x_leg, 3, 3}}};             // left of leg 2
+        {{0, 0, 0}, {2, 2, 3}},                                       // pillar
+        {{-1.5, 2 * y_leg - 0.2, 0}, {3, 2 * y_leg, 3}},              // below leg 1
+        {{2 * x_leg - 0.2, 2 * y_leg - 0.2, 0}, {2 * x_leg, 3, 3}}};  // left of leg 2
     Scenario s;
     s.name = "pillar";
     s.rope_length_m = 1.2;
@@ -233,8 +232,9 @@ TEST_F(Pillar, WideCornerIsRepairedByRefinement) {
   EXPECT_GT(DenseFailures(*scene_, plain.trajectories, 0.0025, &first), 0);
 
   const FlightPlan plan = PlanFlight(*scene_, path, limits);
-  std::cout << "[ pillar   ] plain: " << plain.problem << "\n[ pillar   ] refined: "
-            << plan.refinements << " refinements, " << plan.waypoints.size() << " waypoints\n";
+  std::cout << "[ pillar   ] plain: " << plain.problem
+            << "\n[ pillar   ] refined: " << plan.refinements << " refinements, "
+            << plan.waypoints.size() << " waypoints\n";
   ASSERT_TRUE(plan.valid) << plan.problem;
   EXPECT_GT(plan.refinements, 0);
   EXPECT_GT(plan.waypoints.size(), path.size());
@@ -304,8 +304,7 @@ TEST_F(Pillar, TrackingMarginGrowsTheBody) {
   const FlightPlan plan = PlanFlight(inflated, {a_, b_, c_}, TrajectoryLimits{}, options);
   ASSERT_TRUE(plan.valid) << plan.problem;
   EXPECT_GT(plan.min_clearance_m, 0);
-  const FlightPlan nominal_plan =
-      PlanFlight(*scene_, plan.waypoints, TrajectoryLimits{}, options);
+  const FlightPlan nominal_plan = PlanFlight(*scene_, plan.waypoints, TrajectoryLimits{}, options);
   ASSERT_TRUE(nominal_plan.valid) << nominal_plan.problem;
   EXPECT_GE(nominal_plan.min_clearance_m, plan.min_clearance_m + 0.01 - 2e-3);
   EXPECT_THROW(WithTrackingMargin(scene_->scenario(), -0.01), std::invalid_argument);
@@ -324,8 +323,7 @@ TEST_F(Pillar, InvalidInputThrows) {
   EXPECT_THROW(PlanFlight(*scene_, {a_, b_}, bad), std::invalid_argument);
   FlightPlanOptions options;
   options.sample_spacing_m = 0;
-  EXPECT_THROW(PlanFlight(*scene_, {a_, b_}, TrajectoryLimits{}, options),
-               std::invalid_argument);
+  EXPECT_THROW(PlanFlight(*scene_, {a_, b_}, TrajectoryLimits{}, options), std::invalid_argument);
   options = FlightPlanOptions();
   options.max_duration_ratio = 1;
   EXPECT_THROW(ValidateFlightPlanOptions(options), std::invalid_argument);

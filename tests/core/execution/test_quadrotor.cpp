@@ -5,8 +5,8 @@
 #include <stdexcept>
 #include <string>
 
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 namespace tetherplan {
 namespace {

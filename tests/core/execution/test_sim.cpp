@@ -30,8 +30,8 @@ constexpr double kPi = 3.14159265358979323846;
 using testing::ScenarioDir;
 using testing::ScenarioFile;
 using testing::ShippedScenarios;
-using testing::WriteBoxStl;
 using testing::StateRad;  // yaw and theta in radians
+using testing::WriteBoxStl;
 
 Scenario FreeScenario() {
   Scenario s;
@@ -133,16 +133,15 @@ CsvFigures Recheck(const Scene& scene, const Csv& csv) {
 }
 
 void Print(const std::string& name, const char* what, const SimSummary& s) {
-  std::cout << "[ sim      ] " << name << " (" << what << "): T " << s.flight_time_s
-            << " s, RMS " << 1e3 * s.position_error_rms_m[0] << "/"
-            << 1e3 * s.position_error_rms_m[1] << " mm, max " << 1e3 * s.position_error_max_m[0]
-            << "/" << 1e3 * s.position_error_max_m[1] << " mm, |d err| "
-            << 1e3 * s.distance_error_max_m << " mm, |yaw err| " << s.yaw_error_max_rad
-            << " rad, |theta err| " << s.theta_error_max_rad << " rad, collisions "
-            << s.collisions << ", taut " << s.taut_samples << ", min clearance "
-            << 1e3 * s.min_clearance_m << " mm, MPC p50/p99 " << s.mpc_ms_median << "/"
-            << s.mpc_ms_p99 << " ms, sync err max " << s.sync_error_max_s << " s, RTF "
-            << s.real_time_factor << "\n";
+  std::cout << "[ sim      ] " << name << " (" << what << "): T " << s.flight_time_s << " s, RMS "
+            << 1e3 * s.position_error_rms_m[0] << "/" << 1e3 * s.position_error_rms_m[1]
+            << " mm, max " << 1e3 * s.position_error_max_m[0] << "/"
+            << 1e3 * s.position_error_max_m[1] << " mm, |d err| " << 1e3 * s.distance_error_max_m
+            << " mm, |yaw err| " << s.yaw_error_max_rad << " rad, |theta err| "
+            << s.theta_error_max_rad << " rad, collisions " << s.collisions << ", taut "
+            << s.taut_samples << ", min clearance " << 1e3 * s.min_clearance_m
+            << " mm, MPC p50/p99 " << s.mpc_ms_median << "/" << s.mpc_ms_p99 << " ms, sync err max "
+            << s.sync_error_max_s << " s, RTF " << s.real_time_factor << "\n";
 }
 
 // ---- Shipped scenarios: plan (RRT, seed 1, 10 s), PlanFlight, then fly ----
@@ -176,8 +175,8 @@ const Flight& FlightFor(const std::string& name) {
             << " mm margin): " << ToString(f.path.status) << ", " << f.path.formation.size()
             << " waypoints\n";
   if (f.path.formation.size() >= 2) {
-    f.plan = PlanFlight(*f.planning_scene, f.path.formation,
-                        LimitsFromScenario(f.scene->scenario()));
+    f.plan =
+        PlanFlight(*f.planning_scene, f.path.formation, LimitsFromScenario(f.scene->scenario()));
   }
   return cache.emplace(name, std::move(f)).first->second;
 }

@@ -74,10 +74,14 @@ BodyCase RandomBodyCase(std::mt19937_64& rng) {
   }
   double theta;
   const double pick = unit(rng);
-  if (pick < 0.02) theta = 80 * kDeg;
-  else if (pick < 0.04) theta = -80 * kDeg;
-  else if (pick < 0.34) theta = (unit(rng) < 0.5 ? -1 : 1) * uniform(60, 80) * kDeg;
-  else theta = uniform(-80, 80) * kDeg;
+  if (pick < 0.02)
+    theta = 80 * kDeg;
+  else if (pick < 0.04)
+    theta = -80 * kDeg;
+  else if (pick < 0.34)
+    theta = (unit(rng) < 0.5 ? -1 : 1) * uniform(60, 80) * kDeg;
+  else
+    theta = uniform(-80, 80) * kDeg;
   const double yaw = uniform(-M_PI, M_PI);
   c.state << uniform(-10, 10), uniform(-10, 10), uniform(-10, 10), yaw, d, theta;
   return c;
@@ -173,8 +177,8 @@ Vec3 ClosestOnTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& 
   return a + ab * (vb * denom) + ac * (vc * denom);
 }
 
-double DistanceToSurface(const std::vector<Vec3>& v,
-                         const std::vector<Eigen::Vector3i>& triangles, const Vec3& q) {
+double DistanceToSurface(const std::vector<Vec3>& v, const std::vector<Eigen::Vector3i>& triangles,
+                         const Vec3& q) {
   double best = kInf;
   for (const Eigen::Vector3i& t : triangles) {
     best = std::min(best, (q - ClosestOnTriangle(q, v[t[0]], v[t[1]], v[t[2]])).norm());
@@ -209,8 +213,8 @@ struct CheckedMesh {
     }
     const double w = WindingNumber(v, *triangles, q);
     if (deep && std::abs(w - 1) > 1e-9) {
-      return ::testing::AssertionFailure() << "half-space test and winding number disagree: w = "
-                                           << w;
+      return ::testing::AssertionFailure()
+             << "half-space test and winding number disagree: w = " << w;
     }
     if (w > 0.5) {
       ++stats->winding;
@@ -221,8 +225,8 @@ struct CheckedMesh {
       ++stats->on_surface;
       return ::testing::AssertionSuccess();
     }
-    return ::testing::AssertionFailure() << "outside: winding number " << w
-                                         << ", distance to the surface " << distance << " m";
+    return ::testing::AssertionFailure()
+           << "outside: winding number " << w << ", distance to the surface " << distance << " m";
   }
 };
 
@@ -234,8 +238,14 @@ CheckedMesh CheckMesh(const BodyMesh& mesh, const Vec3& centre) {
   for (const Eigen::Vector3i& t : mesh.triangles) {
     const Vec3 &a = out.v[t[0]], &b = out.v[t[1]], &c = out.v[t[2]];
     const double altitude = MinAltitude(a, b, c);
-    if (altitude < 1e-12) { ++out.skipped_exact; continue; }
-    if (altitude < kDegenerateAltitude) { ++out.skipped_thin; continue; }
+    if (altitude < 1e-12) {
+      ++out.skipped_exact;
+      continue;
+    }
+    if (altitude < kDegenerateAltitude) {
+      ++out.skipped_thin;
+      continue;
+    }
     const Vec3 normal = (b - a).cross(c - a).normalized();
     const double offset = normal.dot(a);
     for (const Vec3& p : out.v) {
@@ -350,22 +360,25 @@ TEST(Body, RandomStatesClosedConvexAndContainRopeAndUavs) {
       InsideStats ignore;
       ASSERT_FALSE(checked.Contains(uav.p1_world + (h + 1e-6) * across - centre, true, &ignore));
       // Far below the rope and far above the UAVs (beyond any K-gon corner, K ≥ 8).
-      ASSERT_FALSE(checked.Contains(rope.LowestPoint() - down - c.rope_length * Vec3::UnitZ() -
-                                        centre, true, &ignore));
+      ASSERT_FALSE(checked.Contains(
+          rope.LowestPoint() - down - c.rope_length * Vec3::UnitZ() - centre, true, &ignore));
       ASSERT_FALSE(checked.Contains(uav.p1_world.cwiseMax(uav.p2_world) +
                                         (c.params.uav_radius_m + c.rope_length) * Vec3::UnitZ() -
-                                        centre, true, &ignore));
+                                        centre,
+                                    true, &ignore));
     }
   }
   std::printf("body: %d states (%ld nearly taut, %ld with the lowest point at a mount)\n", kCases,
               nearly_taut, lowest_at_mount);
-  std::printf("  inside checks: %ld deep (half-space), %ld by winding number, %ld on the "
-              "surface (distance <= %.0e m)\n",
-              stats.deep, stats.winding, stats.on_surface, kInsideTol);
-  std::printf("  degenerate faces skipped by the convexity check: %ld exact (altitude < 1e-12), "
-              "%ld thin (< %.0e m); worst vertex beyond a face plane %.2e m; "
-              "worst |volume/(area*thickness) - 1| %.2e\n",
-              skipped_exact, skipped_thin, kDegenerateAltitude, worst_convexity, worst_volume);
+  std::printf(
+      "  inside checks: %ld deep (half-space), %ld by winding number, %ld on the "
+      "surface (distance <= %.0e m)\n",
+      stats.deep, stats.winding, stats.on_surface, kInsideTol);
+  std::printf(
+      "  degenerate faces skipped by the convexity check: %ld exact (altitude < 1e-12), "
+      "%ld thin (< %.0e m); worst vertex beyond a face plane %.2e m; "
+      "worst |volume/(area*thickness) - 1| %.2e\n",
+      skipped_exact, skipped_thin, kDegenerateAltitude, worst_convexity, worst_volume);
   EXPECT_GT(lowest_at_mount, kCases / 100);
   EXPECT_GT(nearly_taut, kCases / 20);
 }
@@ -428,7 +441,8 @@ std::vector<Vec2> CircumscribedKGon(const std::vector<Vec2>& hull, int K, double
     const Vec2& n = normals[(k + 1) % K];
     const double det = m.x() * n.y() - m.y() * n.x();
     polygon[k] = Vec2(support[k] * n.y() - support[(k + 1) % K] * m.y(),
-                      m.x() * support[(k + 1) % K] - n.x() * support[k]) / det;
+                      m.x() * support[(k + 1) % K] - n.x() * support[k]) /
+                 det;
   }
   return polygon;
 }
@@ -442,7 +456,10 @@ double CircumscriptionExcessBound(const std::vector<Vec2>& hull, int K, double t
   for (int k = 0; k < K; ++k) {
     double best = -kInf;
     for (const Vec2& p : hull) {
-      if (normals[k].dot(p) > best) { best = normals[k].dot(p); touch[k] = p; }
+      if (normals[k].dot(p) > best) {
+        best = normals[k].dot(p);
+        touch[k] = p;
+      }
     }
   }
   double excess = 0;
@@ -458,8 +475,8 @@ TEST(Body, InPlaneTightnessTable) {
   const double circumscribed_disc = (K / M_PI) * std::tan(M_PI / K);
   std::ostringstream table;
   table << "L = 1.2 m, default BodyParams (r = " << params.uav_radius_m
-        << ", offset = " << params.horizontal_offset_m
-        << ", margin = " << params.vertical_margin_m << ", K = " << K << ")\n"
+        << ", offset = " << params.horizontal_offset_m << ", margin = " << params.vertical_margin_m
+        << ", K = " << K << ")\n"
         << "  ratio = profile / hull(rope, lowered rope, UAV discs, P_left/right)\n"
         << "  d[m] th[deg] | profile hull(parts) ratio bound | /own K-gon | hull(rope+discs)"
            " ratio | hull(rope) seedV seedV/hull(rope)\n";
@@ -487,8 +504,8 @@ TEST(Body, InPlaneTightnessTable) {
         lowered_pts.push_back(to_plane(p) - Vec2(0, params.vertical_margin_m));
       }
       for (int k = 0; k < 720; ++k) {
-        const Vec2 ring = params.uav_radius_m * Vec2(std::cos(2 * M_PI * k / 720),
-                                                     std::sin(2 * M_PI * k / 720));
+        const Vec2 ring =
+            params.uav_radius_m * Vec2(std::cos(2 * M_PI * k / 720), std::sin(2 * M_PI * k / 720));
         disc_pts.push_back(to_plane(uav.p1_world) + ring);
         disc_pts.push_back(to_plane(uav.p2_world) + ring);
       }
@@ -540,9 +557,10 @@ TEST(Body, InPlaneTightnessTable) {
       table << line;
     }
   }
-  std::printf("%s  worst profile / hull(parts) = %.4f (largest sound bound %.4f); worst "
-              "|profile / own K-gon - 1| = %.1e; (K/pi)tan(pi/K) = %.4f (discs only)\n",
-              table.str().c_str(), worst_ratio, worst_bound, worst_kgon, circumscribed_disc);
+  std::printf(
+      "%s  worst profile / hull(parts) = %.4f (largest sound bound %.4f); worst "
+      "|profile / own K-gon - 1| = %.1e; (K/pi)tan(pi/K) = %.4f (discs only)\n",
+      table.str().c_str(), worst_ratio, worst_bound, worst_kgon, circumscribed_disc);
   ::testing::Test::RecordProperty("tightness_table", table.str());
   ::testing::Test::RecordProperty("worst_profile_over_hull", std::to_string(worst_ratio));
 }
@@ -574,7 +592,8 @@ TEST(Body, GrownBodyHoldsEveryPointWithinTheMarginAndNoMore) {
     const Vec3 centre = c.state.head<3>();
     const CheckedMesh checked = CheckMesh(grown, centre);
     ASSERT_LE(checked.worst_convexity, 1e-9) << "grown body not convex, case " << i;
-    const double reach = grow * std::sqrt(1 / std::pow(std::cos(M_PI / K), 2) + 1) * (1 + 1e-9) + 1e-12;
+    const double reach =
+        grow * std::sqrt(1 / std::pow(std::cos(M_PI / K), 2) + 1) * (1 + 1e-9) + 1e-12;
     for (int v = 0; v < builder.vertex_count(); ++v) {
       ASSERT_LE((grown.vertices_world[v] - body.vertices_world[v]).norm(), reach)
           << "vertex " << v << ", case " << i;
@@ -637,8 +656,7 @@ TEST(Body, VerticesErrorsWriteNoNaN) {
     // Profile and SeedV are in-plane and read only d and θ: a bad centre or yaw is not
     // theirs to report, but they must never write NaN either.
     const bool in_plane_bad = !std::isfinite(b.state[kDistance]) ||
-                              !std::isfinite(b.state[kTheta]) ||
-                              b.expected == CatenaryError::kTaut;
+                              !std::isfinite(b.state[kTheta]) || b.expected == CatenaryError::kTaut;
     std::vector<Vec2> profile(params.directions, Vec2(12345.0, 12345.0));
     const CatenaryError profile_error = builder.Profile(b.state, profile.data());
     for (const Vec2& p : profile) ASSERT_TRUE(p.allFinite()) << b.what;

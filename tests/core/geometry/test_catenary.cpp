@@ -147,9 +147,17 @@ double GoldenMin(F&& f, double lo, double hi) {
   double best = std::min({f(lo), f(hi), f1, f2});
   for (int i = 0; i < 200 && hi - lo > 1e-300; ++i) {
     if (f1 < f2) {
-      hi = x2; x2 = x1; f2 = f1; x1 = hi - g * (hi - lo); f1 = f(x1);
+      hi = x2;
+      x2 = x1;
+      f2 = f1;
+      x1 = hi - g * (hi - lo);
+      f1 = f(x1);
     } else {
-      lo = x1; x1 = x2; f1 = f2; x2 = lo + g * (hi - lo); f2 = f(x2);
+      lo = x1;
+      x1 = x2;
+      f1 = f2;
+      x2 = lo + g * (hi - lo);
+      f2 = f(x2);
     }
     best = std::min({best, f1, f2});
   }
@@ -163,7 +171,10 @@ double BruteMin(F&& f, double span, int samples) {
   double best = f(0.0);
   for (int k = 1; k <= samples; ++k) {
     const double v = f(span * k / samples);
-    if (v < best) { best = v; best_k = k; }
+    if (v < best) {
+      best = v;
+      best_k = k;
+    }
   }
   const double lo = span * std::max(0, best_k - 1) / samples;
   const double hi = span * std::min(samples, best_k + 1) / samples;
@@ -253,8 +264,8 @@ TEST(Catenary, RandomRopesMountsOnCurveAndLengthL) {
       ASSERT_GE(u, -tol);
       ASSERT_LE(u, dh + tol);
       const ld slope = OwnSlope(rope, u);
-      const ld off_curve = std::abs(ld(rope.HeightAt(double(u))) - pts[k].z()) /
-                           std::sqrt(1 + slope * slope);
+      const ld off_curve =
+          std::abs(ld(rope.HeightAt(double(u))) - pts[k].z()) / std::sqrt(1 + slope * slope);
       ASSERT_LE(off_curve, tol) << "case " << i << " sample " << k;
       const ld s = OwnArcFromVertex(rope, u, pts[k].z(), c.p1.norm() + dh);
       if (k > 0) {
@@ -278,16 +289,14 @@ TEST(Catenary, RandomRopesMountsOnCurveAndLengthL) {
         ASSERT_LE(std::abs(rope.SlopeAt(u) - slope), 1e-9 * (1 + std::abs(slope)));
         const double s = rope.SlopeAt(u);
         ASSERT_NEAR(rope.UWithSlope(s), u, tol);
-        ASSERT_LE(std::abs(rope.HeightWithSlope(s) - rope.HeightAt(u)) / std::sqrt(1 + s * s),
-                  tol);
+        ASSERT_LE(std::abs(rope.HeightWithSlope(s) - rope.HeightAt(u)) / std::sqrt(1 + s * s), tol);
         // The same tangency point from the curve's downward unit normal (s, −1)/sqrt(1 + s²).
         const double norm = std::sqrt(1 + s * s);
         const Eigen::Vector2d tangency = rope.PointWithNormal(s / norm, -1 / norm);
         ASSERT_NEAR(tangency.x(), u, tol) << "case " << i << " u=" << u;
         ASSERT_LE(std::abs(tangency.y() - rope.HeightAt(u)) / norm, tol) << "case " << i;
       }
-      const ld vertex_own =
-          ld(c.p1.z()) - ld(rope.a()) * (std::cosh(ld(rope.b()) / rope.a()) - 1);
+      const ld vertex_own = ld(c.p1.z()) - ld(rope.a()) * (std::cosh(ld(rope.b()) / rope.a()) - 1);
       ASSERT_LE(std::abs(rope.vertex_height_m() - vertex_own), tol);
       ASSERT_NEAR(rope.c(), rope.vertex_height_m() - rope.a(), tol);
 
@@ -334,13 +343,14 @@ TEST(Catenary, RandomRopesMountsOnCurveAndLengthL) {
       ASSERT_LE(std::abs(total - L), tol) << "case " << i << " rho=" << c.rho_nominal;
     }
   }
-  std::printf("catenary: %d level, %d slanted, %d steep ropes solved; taut after rounding the "
-              "mounts: %d level, %d slanted, %d steep\n",
-              counts[0], counts[1], counts[2], taut[0], taut[1], taut[2]);
-  std::printf("worst errors / L: ends %.2e, ArcLength %.2e, quadrature %.2e, own height %.2e, "
-              "lowest %.2e, sag %.2e, sample spacing %.2e\n",
-              worst_end, worst_len, worst_quad, worst_own_height, worst_low, worst_sag,
-              worst_spacing);
+  std::printf(
+      "catenary: %d level, %d slanted, %d steep ropes solved; taut after rounding the "
+      "mounts: %d level, %d slanted, %d steep\n",
+      counts[0], counts[1], counts[2], taut[0], taut[1], taut[2]);
+  std::printf(
+      "worst errors / L: ends %.2e, ArcLength %.2e, quadrature %.2e, own height %.2e, "
+      "lowest %.2e, sag %.2e, sample spacing %.2e\n",
+      worst_end, worst_len, worst_quad, worst_own_height, worst_low, worst_sag, worst_spacing);
   EXPECT_LT(taut_by_rounding, kCases / 20);
   EXPECT_GT(counts[0], kCases / 10);
   EXPECT_GT(counts[1], kCases / 10);

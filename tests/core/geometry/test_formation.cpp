@@ -71,8 +71,8 @@ FormationState MakeState(const Vec3& centre, double yaw, double distance, double
 void CheckStateRoundTrip(double centre_scale, uint64_t seed, double* worst_angle) {
   Sampler sampler(seed);
   for (int i = 0; i < 100000; ++i) {
-    const FormationState s = MakeState(sampler.Centre(centre_scale), sampler.Yaw(),
-                                       sampler.Distance(), sampler.Theta());
+    const FormationState s =
+        MakeState(sampler.Centre(centre_scale), sampler.Yaw(), sampler.Distance(), sampler.Theta());
     const UavPositions uav = Decompose(s);
     ASSERT_TRUE(uav.p1_world.allFinite() && uav.p2_world.allFinite());
     const double d = s[kDistance];
@@ -144,8 +144,8 @@ TEST(Formation, ComposeDecomposeRoundTrip) {
       ASSERT_LT(s[kTheta], 0);
     }
     const UavPositions uav = Decompose(s);
-    const double scale = std::max(p1.lpNorm<Eigen::Infinity>(), p2.lpNorm<Eigen::Infinity>()) +
-                         s[kDistance];
+    const double scale =
+        std::max(p1.lpNorm<Eigen::Infinity>(), p2.lpNorm<Eigen::Infinity>()) + s[kDistance];
     const double error = std::max((uav.p1_world - p1).lpNorm<Eigen::Infinity>(),
                                   (uav.p2_world - p2).lpNorm<Eigen::Infinity>());
     worst = std::max(worst, error / scale);
@@ -241,12 +241,12 @@ TEST(Formation, CheckLimitsEachViolation) {
   const FormationState ok = MakeState(Vec3(1, 2, 3), 0.4, 0.6, 0.2);
   EXPECT_EQ(CheckLimits(limits, ok), LimitViolation::kNone);
   // Boundaries are inclusive.
-  EXPECT_EQ(CheckLimits(limits, MakeState(Vec3(0, 0, 0), 0, limits.distance_min_m,
-                                          limits.theta_min_rad)),
-            LimitViolation::kNone);
-  EXPECT_EQ(CheckLimits(limits, MakeState(Vec3(0, 0, 0), 0, limits.distance_max_m,
-                                          limits.theta_max_rad)),
-            LimitViolation::kNone);
+  EXPECT_EQ(
+      CheckLimits(limits, MakeState(Vec3(0, 0, 0), 0, limits.distance_min_m, limits.theta_min_rad)),
+      LimitViolation::kNone);
+  EXPECT_EQ(
+      CheckLimits(limits, MakeState(Vec3(0, 0, 0), 0, limits.distance_max_m, limits.theta_max_rad)),
+      LimitViolation::kNone);
   auto with = [&](int index, double value) {
     FormationState s = ok;
     s[index] = value;
@@ -279,20 +279,26 @@ TEST(Formation, CheckLimitsEachViolation) {
   // Against a random sweep, with an own oracle.
   Sampler sampler(15);
   for (int i = 0; i < 20000; ++i) {
-    const FormationState s = MakeState(sampler.Centre(10), sampler.Yaw(),
-                                       sampler.Uniform(0, 1.5), sampler.Uniform(-1.5, 1.5));
+    const FormationState s = MakeState(sampler.Centre(10), sampler.Yaw(), sampler.Uniform(0, 1.5),
+                                       sampler.Uniform(-1.5, 1.5));
     LimitViolation expected = LimitViolation::kNone;
-    if (s[kDistance] < limits.distance_min_m) expected = LimitViolation::kDistanceBelowMin;
-    else if (s[kDistance] > limits.distance_max_m) expected = LimitViolation::kDistanceAboveMax;
-    else if (s[kTheta] < limits.theta_min_rad) expected = LimitViolation::kThetaBelowMin;
-    else if (s[kTheta] > limits.theta_max_rad) expected = LimitViolation::kThetaAboveMax;
+    if (s[kDistance] < limits.distance_min_m)
+      expected = LimitViolation::kDistanceBelowMin;
+    else if (s[kDistance] > limits.distance_max_m)
+      expected = LimitViolation::kDistanceAboveMax;
+    else if (s[kTheta] < limits.theta_min_rad)
+      expected = LimitViolation::kThetaBelowMin;
+    else if (s[kTheta] > limits.theta_max_rad)
+      expected = LimitViolation::kThetaAboveMax;
     ASSERT_EQ(CheckLimits(limits, s), expected);
   }
   // Strings: distinct and non-empty.
-  const std::vector<LimitViolation> all = {
-      LimitViolation::kNone, LimitViolation::kNonFinite, LimitViolation::kDistanceBelowMin,
-      LimitViolation::kDistanceAboveMax, LimitViolation::kThetaBelowMin,
-      LimitViolation::kThetaAboveMax};
+  const std::vector<LimitViolation> all = {LimitViolation::kNone,
+                                           LimitViolation::kNonFinite,
+                                           LimitViolation::kDistanceBelowMin,
+                                           LimitViolation::kDistanceAboveMax,
+                                           LimitViolation::kThetaBelowMin,
+                                           LimitViolation::kThetaAboveMax};
   for (size_t i = 0; i < all.size(); ++i) {
     EXPECT_GT(std::string(ToString(all[i])).size(), 0u);
     for (size_t j = 0; j < i; ++j) EXPECT_STRNE(ToString(all[i]), ToString(all[j]));
@@ -329,19 +335,23 @@ TEST(Formation, ValidateLimitsRejectsEachBadCase) {
   add("d_min > d_max", [](FormationLimits& l) { l.distance_min_m = 0.9, l.distance_max_m = 0.8; });
   add("d_max = L", [](FormationLimits& l) { l.distance_max_m = 1.2; });
   add("d_max > L", [](FormationLimits& l) { l.distance_max_m = 1.5; });
-  add("rope length 0", [](FormationLimits&) {}, 0.0);
-  add("rope length < 0", [](FormationLimits&) {}, -1.0);
+  add(
+      "rope length 0", [](FormationLimits&) {}, 0.0);
+  add(
+      "rope length < 0", [](FormationLimits&) {}, -1.0);
   add("theta_min = -90 deg", [](FormationLimits& l) { l.theta_min_rad = -M_PI / 2; });
   add("theta_max = 90 deg", [](FormationLimits& l) { l.theta_max_rad = M_PI / 2; });
   add("theta_min < -90 deg", [](FormationLimits& l) { l.theta_min_rad = -2.0; });
   add("theta_max > 90 deg", [](FormationLimits& l) { l.theta_max_rad = 2.0; });
-  add("theta_min > theta_max", [](FormationLimits& l) { l.theta_min_rad = 0.5, l.theta_max_rad = 0.4; });
+  add("theta_min > theta_max",
+      [](FormationLimits& l) { l.theta_min_rad = 0.5, l.theta_max_rad = 0.4; });
   for (double nonfinite : {kNaN, kInf, -kInf}) {
     add("d_min not finite", [&](FormationLimits& l) { l.distance_min_m = nonfinite; });
     add("d_max not finite", [&](FormationLimits& l) { l.distance_max_m = nonfinite; });
     add("theta_min not finite", [&](FormationLimits& l) { l.theta_min_rad = nonfinite; });
     add("theta_max not finite", [&](FormationLimits& l) { l.theta_max_rad = nonfinite; });
-    add("rope length not finite", [](FormationLimits&) {}, nonfinite);
+    add(
+        "rope length not finite", [](FormationLimits&) {}, nonfinite);
   }
   for (const Bad& b : bad) {
     try {

@@ -65,13 +65,15 @@ void AddObstacle(Scenario* s, const fs::path& stl) {
 std::shared_ptr<const Scene> WindowScene(const TempDir& dir, double half_width = 0.5) {
   Scenario s = BaseScenario("window");
   const double t = 0.125, w = half_width;
-  const std::vector<std::pair<Vec3, Vec3>> boxes = {
-      {Vec3(-t, -2.5, 0), Vec3(t, -w, 3.5)}, {Vec3(-t, w, 0), Vec3(t, 2.5, 3.5)},
-      {Vec3(-t, -w, 0), Vec3(t, w, 1.25)}, {Vec3(-t, -w, 2), Vec3(t, w, 3.5)}};
+  const std::vector<std::pair<Vec3, Vec3>> boxes = {{Vec3(-t, -2.5, 0), Vec3(t, -w, 3.5)},
+                                                    {Vec3(-t, w, 0), Vec3(t, 2.5, 3.5)},
+                                                    {Vec3(-t, -w, 0), Vec3(t, w, 1.25)},
+                                                    {Vec3(-t, -w, 2), Vec3(t, w, 3.5)}};
   for (size_t i = 0; i < boxes.size(); ++i) {
     std::vector<Facet> facets;
     AddBox(boxes[i].first, boxes[i].second, false, &facets);
-    const fs::path stl = dir.path() / ("wall" + std::to_string(i) + "_" + std::to_string(w) + ".stl");
+    const fs::path stl =
+        dir.path() / ("wall" + std::to_string(i) + "_" + std::to_string(w) + ".stl");
     WriteBinaryStl(stl, facets);
     AddObstacle(&s, stl);
   }
@@ -115,16 +117,18 @@ PlanRequest Request(const std::string& algorithm, std::uint32_t seed, double tim
 // one plain Check each — what PlanFormationPath promises of the paths it returns.
 ::testing::AssertionResult DenseValid(const Scene& scene, const std::vector<FormationState>& path,
                                       double resolution_m) {
-  if (path.size() < 2) return ::testing::AssertionFailure() << "path has " << path.size() << " states";
+  if (path.size() < 2)
+    return ::testing::AssertionFailure() << "path has " << path.size() << " states";
   CollisionScratch scratch(scene);
   for (size_t i = 0; i + 1 < path.size(); ++i) {
-    const int n = SegmentCount(path[i], path[i + 1], scene.scenario().rope_length_m, 0.5 * resolution_m);
+    const int n =
+        SegmentCount(path[i], path[i + 1], scene.scenario().rope_length_m, 0.5 * resolution_m);
     for (int k = 0; k <= n; ++k) {
       const FormationState s = Interpolate(path[i], path[i + 1], double(k) / n);
       const StateRule rule = scene.Check(s, &scratch);
       if (rule != StateRule::kValid) {
-        return ::testing::AssertionFailure() << "segment " << i << " step " << k << "/" << n << ": "
-                                             << ToString(rule);
+        return ::testing::AssertionFailure()
+               << "segment " << i << " step " << k << "/" << n << ": " << ToString(rule);
       }
     }
   }
@@ -188,7 +192,8 @@ TEST_F(PlannerTest, RrtSolvesTheWindowWithExactEndpoints) {
   }
   EXPECT_TRUE(crossed);
   // No UAV path can be shorter than the straight line between its endpoints.
-  const UavPositions a = Decompose(narrow_->scenario().start), b = Decompose(narrow_->scenario().goal);
+  const UavPositions a = Decompose(narrow_->scenario().start),
+                     b = Decompose(narrow_->scenario().goal);
   EXPECT_GE(r.stats.uav1_path_length_m, (b.p1_world - a.p1_world).norm() - 1e-9);
   EXPECT_GE(r.stats.uav2_path_length_m, (b.p2_world - a.p2_world).norm() - 1e-9);
 }
@@ -272,9 +277,10 @@ TEST_F(PlannerTest, CoarseResolutionPathsAreValidAtTheirResolution) {
   Scenario s = BaseScenario("thin");
   std::vector<Facet> facets;
   const double t = 0.005, w = 0.5;
-  for (const auto& box : std::vector<std::pair<Vec3, Vec3>>{
-           {Vec3(-t, -2.5, 0), Vec3(t, -w, 3.5)}, {Vec3(-t, w, 0), Vec3(t, 2.5, 3.5)},
-           {Vec3(-t, -w, 0), Vec3(t, w, 1.25)}, {Vec3(-t, -w, 2), Vec3(t, w, 3.5)}}) {
+  for (const auto& box : std::vector<std::pair<Vec3, Vec3>>{{Vec3(-t, -2.5, 0), Vec3(t, -w, 3.5)},
+                                                            {Vec3(-t, w, 0), Vec3(t, 2.5, 3.5)},
+                                                            {Vec3(-t, -w, 0), Vec3(t, w, 1.25)},
+                                                            {Vec3(-t, -w, 2), Vec3(t, w, 3.5)}}) {
     AddBox(box.first, box.second, false, &facets);
   }
   const fs::path stl = dir_->path() / "thin.stl";
@@ -328,7 +334,8 @@ TEST_F(PlannerTest, UnreachableGoalEndsWithinTheLimit) {
     request.simplify = false;
     const auto t0 = std::chrono::steady_clock::now();
     const PlanResult r = PlanFormationPath(*sealed_, request);
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     EXPECT_TRUE(r.status == PlanStatus::kTimeout || r.status == PlanStatus::kApproximate)
         << ToString(r.status);
     EXPECT_LE(elapsed, request.time_limit_s * 1.1 + 0.5);
@@ -398,7 +405,8 @@ TEST_F(PlannerTest, UnknownAlgorithmAndBadSettingsThrow) {
   } catch (const std::invalid_argument& e) {
     const std::string what = e.what();
     EXPECT_NE(what.find("astar"), std::string::npos) << what;
-    for (const std::string& name : PlannerNames()) EXPECT_NE(what.find(name), std::string::npos) << what;
+    for (const std::string& name : PlannerNames())
+      EXPECT_NE(what.find(name), std::string::npos) << what;
   }
   EXPECT_THROW(PlanFormationPath(*easy_, Request("rrt", 1, 0)), std::invalid_argument);
   PlanRequest request = Request("rrt", 1, 1);
@@ -472,10 +480,11 @@ TEST_F(PlannerTest, WritePathJsonRoundTripAndAtomicity) {
   WritePathJson(file.string(), "easy \"quoted\"", 1.2, r);
   WritePathJson(file.string(), "easy \"quoted\"", 1.2, r);  // overwrites in place
   const std::string json = ReadFile(file);
-  for (const char* key : {"\"scenario\": \"easy \\\"quoted\\\"\"", "\"rope_length\": 1.2",
-                          "\"status\": \"solved\"", "\"formation\": [", "\"uav1\": [", "\"uav2\": [",
-                          "\"stats\": {", "\"validity_checks\": ", "\"planning_time_s\": ",
-                          "\"uav1_path_length_m\": ", "\"simplification_reverted\": false"}) {
+  for (const char* key :
+       {"\"scenario\": \"easy \\\"quoted\\\"\"", "\"rope_length\": 1.2", "\"status\": \"solved\"",
+        "\"formation\": [", "\"uav1\": [", "\"uav2\": [", "\"stats\": {",
+        "\"validity_checks\": ", "\"planning_time_s\": ", "\"uav1_path_length_m\": ",
+        "\"simplification_reverted\": false"}) {
     EXPECT_NE(json.find(key), std::string::npos) << key << "\n" << json;
   }
   EXPECT_EQ(json.find("failed_rule"), std::string::npos);
@@ -493,8 +502,10 @@ TEST_F(PlannerTest, WritePathJsonRoundTripAndAtomicity) {
   for (size_t i = 0; i < json.size(); ++i) {
     const char c = json[i];
     if (in_string) {
-      if (c == '\\') ++i;
-      else if (c == '"') in_string = false;
+      if (c == '\\')
+        ++i;
+      else if (c == '"')
+        in_string = false;
       continue;
     }
     if (c == '"') in_string = true;
@@ -520,7 +531,8 @@ TEST_F(PlannerTest, WritePathJsonRoundTripAndAtomicity) {
   WritePathJson((out_dir / "invalid.json").string(), "x", 1.2, invalid);
   const std::string invalid_json = ReadFile(out_dir / "invalid.json");
   EXPECT_NE(invalid_json.find("\"status\": \"invalid_start\""), std::string::npos) << invalid_json;
-  EXPECT_NE(invalid_json.find("\"failed_rule\": \"out_of_bounds\""), std::string::npos) << invalid_json;
+  EXPECT_NE(invalid_json.find("\"failed_rule\": \"out_of_bounds\""), std::string::npos)
+      << invalid_json;
   EXPECT_NE(invalid_json.find("\"formation\": []"), std::string::npos) << invalid_json;
 
   // A directory that does not exist: throws naming the file, leaves nothing behind.

@@ -39,10 +39,12 @@ TEST(SegmentCount, BoundsUavAndRopeDisplacementPerSegment) {
     FormationState b = a;
     // Mostly short motions of one or several components, as the planners make them.
     const double scale = uniform(0.0, 0.6);
-    if (unit(rng) < 0.5) b.head<3>() += scale * Vec3(uniform(-1, 1), uniform(-1, 1), uniform(-1, 1));
+    if (unit(rng) < 0.5)
+      b.head<3>() += scale * Vec3(uniform(-1, 1), uniform(-1, 1), uniform(-1, 1));
     if (unit(rng) < 0.5) b[kYaw] = WrapAngle(b[kYaw] + scale * uniform(-2, 2));
     if (unit(rng) < 0.5) b[kDistance] = std::clamp(b[kDistance] + scale * uniform(-1, 1), 0.3, 1.1);
-    if (unit(rng) < 0.5) b[kTheta] = std::clamp(b[kTheta] + scale * uniform(-1, 1), -60 * kDeg, 60 * kDeg);
+    if (unit(rng) < 0.5)
+      b[kTheta] = std::clamp(b[kTheta] + scale * uniform(-1, 1), -60 * kDeg, 60 * kDeg);
     const int n = SegmentCount(a, b, rope, resolution);
     ASSERT_GE(n, 1);
     // Every UAV and 17 rope points (equal arc length) move at most `resolution` per segment,
@@ -124,10 +126,13 @@ Brute SampleBySample(const Scene& scene, const FormationState& a, const Formatio
 FormationState RandomState(const Scenario& sc, std::mt19937_64& rng) {
   std::uniform_real_distribution<double> unit(0, 1);
   FormationState s;
-  for (int i = 0; i < 3; ++i) s[i] = sc.bounds_min_m[i] + (sc.bounds_max_m[i] - sc.bounds_min_m[i]) * unit(rng);
+  for (int i = 0; i < 3; ++i)
+    s[i] = sc.bounds_min_m[i] + (sc.bounds_max_m[i] - sc.bounds_min_m[i]) * unit(rng);
   s[kYaw] = -M_PI + 2 * M_PI * unit(rng);
-  s[kDistance] = sc.limits.distance_min_m + (sc.limits.distance_max_m - sc.limits.distance_min_m) * unit(rng);
-  s[kTheta] = sc.limits.theta_min_rad + (sc.limits.theta_max_rad - sc.limits.theta_min_rad) * unit(rng);
+  s[kDistance] =
+      sc.limits.distance_min_m + (sc.limits.distance_max_m - sc.limits.distance_min_m) * unit(rng);
+  s[kTheta] =
+      sc.limits.theta_min_rad + (sc.limits.theta_max_rad - sc.limits.theta_min_rad) * unit(rng);
   return s;
 }
 
@@ -173,7 +178,8 @@ TEST(MotionChecker, VerdictEqualsSampleBySampleCheckOnTheShippedScenarios) {
       const Brute want = SampleBySample(*scene, a, b, resolution, &scratch);
       const MotionChecker::Verdict got = ordered.FirstInvalid(a, b);
       ASSERT_EQ(got.samples, want.samples) << "trial " << trial;
-      ASSERT_EQ(got.first_invalid, want.first_invalid) << "trial " << trial << " of " << want.samples;
+      ASSERT_EQ(got.first_invalid, want.first_invalid)
+          << "trial " << trial << " of " << want.samples;
       ASSERT_EQ(got.rule, want.rule) << "trial " << trial;
       ASSERT_EQ(any_order.IsValid(a, b), want.first_invalid == 0) << "trial " << trial;
       // With a clearance of half the resolution, and every fourth end exempt as a goal.
@@ -189,9 +195,12 @@ TEST(MotionChecker, VerdictEqualsSampleBySampleCheckOnTheShippedScenarios) {
       ASSERT_EQ(kept.IsValid(a, b), want_kept.first_invalid == 0) << "trial " << trial;
       kept_stricter += want_kept.first_invalid != 0 && want.first_invalid == 0;
       total_samples += 2 * want.samples;
-      if (want.first_invalid == 0) ++valid;
-      else if (broken_start || scene->CheckRules(b) != StateRule::kValid) ++rule_failures;
-      else if (want.first_invalid < want.samples) ++interior_failures;
+      if (want.first_invalid == 0)
+        ++valid;
+      else if (broken_start || scene->CheckRules(b) != StateRule::kValid)
+        ++rule_failures;
+      else if (want.first_invalid < want.samples)
+        ++interior_failures;
     }
     total_queries += ordered.queries() + any_order.queries();
     certified += ordered.certified() + any_order.certified();

@@ -60,7 +60,7 @@ struct Box {
 void WriteText(const fs::path& path, const std::string& text) { std::ofstream(path) << text; }
 
 // Dyadic coordinates, so that the float STL holds them exactly.
-const Box kWall{Vec3(0.5, -2, 0), Vec3(0.75, 2, 3)};            // closed, across the bounds
+const Box kWall{Vec3(0.5, -2, 0), Vec3(0.75, 2, 3)};                // closed, across the bounds
 const Box kRoom{Vec3(-1.75, -1.75, 0.5), Vec3(-0.25, -0.25, 2.5)};  // closed, body-sized inside
 // An open sheet (two triangles, not closed) at z = 2.25 over x ∈ [−1.5, 0], y ∈ [0.25, 1.75].
 const double kSheetZ = 2.25;
@@ -219,7 +219,8 @@ ConvexBody MakeBody(const BodyMesh& mesh) {
     if (n.norm() > 1e-14) b.face_normals.push_back(n.normalized());
     for (int j = 0; j < 3; ++j) {
       const int u = t[j], v = t[(j + 1) % 3];
-      if (seen.emplace(std::minmax(u, v), true).second) b.edges.push_back(b.vertices[v] - b.vertices[u]);
+      if (seen.emplace(std::minmax(u, v), true).second)
+        b.edges.push_back(b.vertices[v] - b.vertices[u]);
     }
   }
   b.lo = b.hi = b.vertices[0];
@@ -401,8 +402,8 @@ TEST_F(SceneTest, MissingMeshFile) {
 }
 
 TEST_F(SceneTest, EmptyMesh) {
-  const std::string message =
-      LoadError(Replace(BaseYaml(), "  - mesh: sheet.stl\n", "  - mesh: empty.stl\n"), "empty_mesh.yaml");
+  const std::string message = LoadError(
+      Replace(BaseYaml(), "  - mesh: sheet.stl\n", "  - mesh: empty.stl\n"), "empty_mesh.yaml");
   ExpectNames(message, {"empty_mesh.yaml", "obstacles[2].mesh", "empty.stl"});
 }
 
@@ -422,14 +423,16 @@ TEST_F(SceneTest, StartOutsideBounds) {
 TEST_F(SceneTest, UnknownKey) {
   std::string message = LoadError(BaseYaml() + "bogus_key: 1\n", "unknown_top.yaml");
   ExpectNames(message, {"unknown_top.yaml", "bogus_key"});
-  message = LoadError(Replace(BaseYaml(), "  seed: 3\n", "  seed: 3\n  sead: 4\n"), "unknown_nested.yaml");
+  message = LoadError(Replace(BaseYaml(), "  seed: 3\n", "  seed: 3\n  sead: 4\n"),
+                      "unknown_nested.yaml");
   ExpectNames(message, {"unknown_nested.yaml", "planner.sead"});
 }
 
 TEST_F(SceneTest, NonNumericValue) {
   ScenarioError::Kind kind;
   std::string message =
-      LoadError(Replace(BaseYaml(), "rope_length: 1.2", "rope_length: one_point_two"), "nan_rope.yaml", &kind);
+      LoadError(Replace(BaseYaml(), "rope_length: 1.2", "rope_length: one_point_two"),
+                "nan_rope.yaml", &kind);
   EXPECT_EQ(kind, ScenarioError::Kind::kInvalid);
   ExpectNames(message, {"nan_rope.yaml", "rope_length", "one_point_two"});
   message = LoadError(Replace(BaseYaml(), "  min: [-2, -2, 0]", "  min: [-2, minus_two, 0]"),
