@@ -63,6 +63,16 @@ inline void RequireFinite(const double* values, std::size_t n, const char* name)
   }
 }
 
+/// Throws Error(TP_ERR_VERSION) unless an options struct's `version` is the one this library
+/// supports; `struct_name` names it in the message ("tp_fly_options").
+inline void RequireVersion(unsigned int version, unsigned int supported, const char* struct_name) {
+  if (version != supported) {
+    throw Error(TP_ERR_VERSION, std::string(struct_name) + " version " + std::to_string(version) +
+                                    " is not supported (expected " + std::to_string(supported) +
+                                    ")");
+  }
+}
+
 /// Reports `needed` through `required` (if given) and throws TP_ERR_BUFFER_TOO_SMALL when the
 /// capacity is short.
 inline void RequireCapacity(std::size_t needed, std::size_t capacity, std::size_t* required,

@@ -15,6 +15,7 @@ using tetherplan::capi::Guard;
 using tetherplan::capi::RequireCapacity;
 using tetherplan::capi::RequireFinite;
 using tetherplan::capi::RequireNonNull;
+using tetherplan::capi::RequireVersion;
 
 struct tp_sync {
   // The follower keeps references into the trajectories; the handle owns copies of them.
@@ -42,14 +43,6 @@ const tetherplan::PiecewisePolynomial& Polynomial(const tp_trajectory* trajector
                                                   const char* name) {
   RequireNonNull(trajectory, name);
   return trajectory->polynomial;
-}
-
-void RequireMpcVersion(unsigned int version) {
-  if (version != TP_MPC_OPTIONS_VERSION) {
-    throw Error(TP_ERR_VERSION, "tp_mpc_options version " + std::to_string(version) +
-                                    " is not supported (expected " +
-                                    std::to_string(TP_MPC_OPTIONS_VERSION) + ")");
-  }
 }
 
 }  // namespace
@@ -177,7 +170,7 @@ TP_API int tp_sync_lookup(tp_sync* sync, const double leader_waypoint[3], double
 TP_API int tp_mpc_options_init(tp_mpc_options* opts, unsigned int version) {
   return Guard(__func__, [&] {
     RequireNonNull(opts, "opts");
-    RequireMpcVersion(version);
+    RequireVersion(version, TP_MPC_OPTIONS_VERSION, "tp_mpc_options");
     const tetherplan::MpcOptions o;
     const tetherplan::QuadrotorModel m;
     tp_mpc_options c{};
@@ -222,7 +215,7 @@ TP_API int tp_mpc_create(tp_mpc** out, const tp_mpc_options* opts) {
     RequireNonNull(out, "out");
     *out = nullptr;
     RequireNonNull(opts, "opts");
-    RequireMpcVersion(opts->version);
+    RequireVersion(opts->version, TP_MPC_OPTIONS_VERSION, "tp_mpc_options");
     tetherplan::MpcOptions o;
     o.horizon_steps = opts->horizon_steps;
     o.step_s = opts->step;

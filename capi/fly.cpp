@@ -15,6 +15,7 @@ using tetherplan::capi::Guard;
 using tetherplan::capi::RequireCapacity;
 using tetherplan::capi::RequireFinite;
 using tetherplan::capi::RequireNonNull;
+using tetherplan::capi::RequireVersion;
 
 struct tp_flight {
   tetherplan::FlightPlan plan;
@@ -24,14 +25,6 @@ struct tp_flight {
 namespace {
 
 constexpr int kLogColumns = 26;  // the columns of tetherplan::SimCsvHeader()
-
-void RequireFlyVersion(unsigned int version) {
-  if (version != TP_FLY_OPTIONS_VERSION) {
-    throw Error(TP_ERR_VERSION, "tp_fly_options version " + std::to_string(version) +
-                                    " is not supported (expected " +
-                                    std::to_string(TP_FLY_OPTIONS_VERSION) + ")");
-  }
-}
 
 tetherplan::SimOptions ToSimOptions(const tp_fly_options& o) {
   tetherplan::SimOptions sim;
@@ -76,7 +69,7 @@ TP_API int tp_scene_with_margin(const tp_scene* scene, double margin, tp_scene**
 TP_API int tp_fly_options_init(tp_fly_options* opts, unsigned int version) {
   return Guard(__func__, [&] {
     RequireNonNull(opts, "opts");
-    RequireFlyVersion(version);
+    RequireVersion(version, TP_FLY_OPTIONS_VERSION, "tp_fly_options");
     const tetherplan::SimOptions sim;
     const tetherplan::FlightLimits limits;
     tp_fly_options o{};
@@ -104,7 +97,7 @@ TP_API int tp_scene_fly_options(const tp_scene* scene, tp_fly_options* opts) {
   return Guard(__func__, [&] {
     RequireNonNull(scene, "scene");
     RequireNonNull(opts, "opts");
-    RequireFlyVersion(opts->version);
+    RequireVersion(opts->version, TP_FLY_OPTIONS_VERSION, "tp_fly_options");
     opts->v_max = scene->scene->scenario().flight.v_max_mps;
     opts->a_max = scene->scene->scenario().flight.a_max_mps2;
     return TP_OK;
@@ -114,7 +107,7 @@ TP_API int tp_scene_fly_options(const tp_scene* scene, tp_fly_options* opts) {
 TP_API int tp_fly_options_default_disturbance(tp_fly_options* opts) {
   return Guard(__func__, [&] {
     RequireNonNull(opts, "opts");
-    RequireFlyVersion(opts->version);
+    RequireVersion(opts->version, TP_FLY_OPTIONS_VERSION, "tp_fly_options");
     const tetherplan::SimOptions disturbed = tetherplan::DefaultDisturbance();
     opts->position_noise = disturbed.position_noise_m;
     for (int i = 0; i < 3; ++i) opts->wind[i] = disturbed.wind_mps2[i];
@@ -136,7 +129,7 @@ TP_API int tp_fly(const tp_scene* scene, const tp_path* path, const tp_fly_optio
       tp_scene_fly_options(scene, &defaults);
       opts = &defaults;
     }
-    RequireFlyVersion(opts->version);
+    RequireVersion(opts->version, TP_FLY_OPTIONS_VERSION, "tp_fly_options");
     if (path->result.status != tetherplan::PlanStatus::kSolved) {
       throw Error(TP_ERR_INVALID_ARGUMENT,
                   std::string("only a solved path can be flown; this one is ") +

@@ -14,6 +14,7 @@ using tetherplan::capi::Guard;
 using tetherplan::capi::RequireCapacity;
 using tetherplan::capi::RequireFinite;
 using tetherplan::capi::RequireNonNull;
+using tetherplan::capi::RequireVersion;
 
 namespace {
 
@@ -61,11 +62,7 @@ tetherplan::FormationState ToState(const double* state) {
 tetherplan::BodyParams ToBodyParams(const tp_body_options* opts) {
   tetherplan::BodyParams params;
   if (opts == nullptr) return params;
-  if (opts->version != TP_BODY_OPTIONS_VERSION) {
-    throw Error(TP_ERR_VERSION, "tp_body_options version " + std::to_string(opts->version) +
-                                    " is not supported (expected " +
-                                    std::to_string(TP_BODY_OPTIONS_VERSION) + ")");
-  }
+  RequireVersion(opts->version, TP_BODY_OPTIONS_VERSION, "tp_body_options");
   params.uav_radius_m = opts->uav_radius;
   params.horizontal_offset_m = opts->horizontal_offset;
   params.thickness_m = opts->thickness;
@@ -183,11 +180,7 @@ TP_API int tp_formation_check_limits(const tp_formation_limits* limits, double r
 TP_API int tp_body_options_init(tp_body_options* opts, unsigned int version) {
   return Guard(__func__, [&] {
     RequireNonNull(opts, "opts");
-    if (version != TP_BODY_OPTIONS_VERSION) {
-      throw Error(TP_ERR_VERSION, "tp_body_options version " + std::to_string(version) +
-                                      " is not supported (expected " +
-                                      std::to_string(TP_BODY_OPTIONS_VERSION) + ")");
-    }
+    RequireVersion(version, TP_BODY_OPTIONS_VERSION, "tp_body_options");
     const tetherplan::BodyParams defaults;
     opts->version = version;
     opts->uav_radius = defaults.uav_radius_m;

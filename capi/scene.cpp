@@ -1,6 +1,7 @@
 // C entry points for scenes, state validity and planning.
 
 #include "core/world/scene.h"
+#include "capi/conversions.h"
 #include "capi/firewall.h"
 #include "capi/handles.h"
 #include "core/planning/formation_planner.h"
@@ -12,9 +13,12 @@
 
 using tetherplan::capi::Error;
 using tetherplan::capi::Guard;
+using tetherplan::capi::PlanStatusFromC;
 using tetherplan::capi::RequireCapacity;
 using tetherplan::capi::RequireFinite;
 using tetherplan::capi::RequireNonNull;
+using tetherplan::capi::RequireVersion;
+using tetherplan::capi::StateRuleFromC;
 
 namespace {
 
@@ -37,14 +41,6 @@ const tetherplan::Scene& SceneOf(const tp_scene* scene) {
 
 void CopyState(const tetherplan::FormationState& state, double* out) {
   std::copy(state.data(), state.data() + 6, out);
-}
-
-void RequireVersion(unsigned int version) {
-  if (version != TP_PLAN_OPTIONS_VERSION) {
-    throw Error(TP_ERR_VERSION, "tp_plan_options version " + std::to_string(version) +
-                                    " is not supported (expected " +
-                                    std::to_string(TP_PLAN_OPTIONS_VERSION) + ")");
-  }
 }
 
 // Algorithm names live in static storage so option structs can point at them.
@@ -90,8 +86,13 @@ TP_API int tp_scene_load(tp_scene** out, const char* path) {
 TP_API void tp_scene_free(tp_scene* scene) { delete scene; }
 
 TP_API const char* tp_state_rule_string(int rule) {
-  if (rule < 0 || rule > TP_RULE_INSIDE_OBSTACLE) return "unknown rule";
-  return tetherplan::ToString(static_cast<tetherplan::StateRule>(rule));
+  tetherplan::StateRule value;
+  return StateRuleFromC(rule, &value) ? tetherplan::ToString(value) : "unknown rule";
+}
+
+TP_API const char* tp_state_rule_name(int rule) {
+  tetherplan::StateRule value;
+  return StateRuleFromC(rule, &value) ? tetherplan::StateRuleName(value) : "unknown";
 }
 
 TP_API int tp_scene_check(const tp_scene* scene, const double state[6], int* out_rule) {
@@ -187,7 +188,7 @@ TP_API int tp_scene_obstacle_mesh(const tp_scene* scene, size_t index, double* v
 TP_API int tp_plan_options_init(tp_plan_options* opts, unsigned int version) {
   return Guard(__func__, [&] {
     RequireNonNull(opts, "opts");
-    RequireVersion(version);
+    RequireVersion(version, TP_PLAN_OPTIONS_VERSION, "tp_plan_options");
     opts->version = version;
     FillOptions(tetherplan::PlanRequest{}, opts);
     return TP_OK;
@@ -198,15 +199,15 @@ TP_API int tp_scene_plan_options(const tp_scene* scene, tp_plan_options* opts) {
   return Guard(__func__, [&] {
     const tetherplan::Scene& s = SceneOf(scene);
     RequireNonNull(opts, "opts");
-    RequireVersion(opts->version);
+    RequireVersion(opts->version, TP_PLAN_OPTIONS_VERSION, "tp_plan_options");
     FillOptions(tetherplan::RequestFromScenario(s.scenario()), opts);
     return TP_OK;
   });
 }
 
 TP_API const char* tp_plan_status_string(int status) {
-  if (status < 0 || status > TP_PLAN_INVALID_GOAL) return "unknown";
-  return tetherplan::ToString(static_cast<tetherplan::PlanStatus>(status));
+  tetherplan::PlanStatus value;
+  return PlanStatusFromC(status, &value) ? tetherplan::ToString(value) : "unknown";
 }
 
 TP_API int tp_plan(const tp_scene* scene, const tp_plan_options* opts, tp_path** out_path) {
@@ -216,7 +217,7 @@ TP_API int tp_plan(const tp_scene* scene, const tp_plan_options* opts, tp_path**
     const tetherplan::Scene& s = SceneOf(scene);
     tetherplan::PlanRequest request = tetherplan::RequestFromScenario(s.scenario());
     if (opts != nullptr) {
-      RequireVersion(opts->version);
+      RequireVersion(opts->version, TP_PLAN_OPTIONS_VERSION, "tp_plan_options");
       RequireNonNull(opts->algorithm, "opts->algorithm");
       request.algorithm = opts->algorithm;
       request.time_limit_s = opts->time_limit;

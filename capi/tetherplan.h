@@ -159,6 +159,9 @@ typedef enum tp_state_rule {
 
 /** A fixed description of a tp_state_rule. */
 TP_API const char* tp_state_rule_string(int rule);
+/** The identifier of a tp_state_rule as path JSON, the CLI and the Python package spell it
+ *  ("collision"); "unknown" outside the enum. The one source of these names. */
+TP_API const char* tp_state_rule_name(int rule);
 
 /** Checks one state (breaking a rule is an outcome, not an error). */
 TP_API int tp_scene_check(const tp_scene* scene, const double state[6], int* out_rule);

@@ -1,6 +1,6 @@
 #include "core/execution/flight_plan.h"
 
-#include "core/planning/formation_planner.h"
+#include "core/geometry/formation_segment.h"
 
 #include <algorithm>
 #include <cmath>

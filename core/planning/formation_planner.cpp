@@ -17,6 +17,7 @@
 #include "core/planning/formation_planner.h"
 
 #include "core/geometry/catenary.h"
+#include "core/geometry/formation_segment.h"
 #include "core/util/atomic_file.h"
 
 #include <ompl/base/MotionValidator.h>
@@ -105,14 +106,6 @@ void ToOmpl(const FormationState& s, ob::State* state) {
   shape[1] = s[kTheta];
 }
 
-/// |AngleDiff(a, b)|, without std::remainder when both angles lie in [−π, π] (OMPL's states).
-double AngleDistance(double a, double b) {
-  const double d = std::abs(b - a);
-  if (d <= M_PI) return d;
-  if (d <= 2 * M_PI) return 2 * M_PI - d;
-  return std::abs(WrapAngle(b - a));
-}
-
 // ---- the state space ------------------------------------------------------------------------
 
 struct SpaceParams {
@@ -130,14 +123,7 @@ struct SpaceParams {
 /// rope's motion here, as SegmentCount does, made RRT's tree reach into d: on inclined_hole
 /// (200 seeds) its median fell from 109 ms with the UAV-only 0.5 to about 80 ms.
 double DistanceWeight(const FormationLimits& limits, double rope_length_m) {
-  auto sag = [rope_length_m](double d) {
-    Catenary curve;
-    if (Catenary::Solve(Eigen::Vector3d(-0.5 * d, 0, 0), Eigen::Vector3d(0.5 * d, 0, 0),
-                        rope_length_m, &curve) != CatenaryError::kOk) {
-      return 0.0;
-    }
-    return -curve.LowestPoint().z();
-  };
+  auto sag = [rope_length_m](double d) { return -LowestPointInPlane(d, 0, rope_length_m).y(); };
   const double span = limits.distance_max_m - limits.distance_min_m;
   if (!(span > 0)) return 0.5;
   return 0.5 + std::abs(sag(limits.distance_min_m) - sag(limits.distance_max_m)) / span;
@@ -864,32 +850,6 @@ PlanResult CheckedPath(const Scene& scene, const std::vector<FormationState>& fo
 
 namespace {
 
-const char* RuleName(StateRule rule) {
-  switch (rule) {
-    case StateRule::kValid:
-      return "valid";
-    case StateRule::kNonFinite:
-      return "non_finite";
-    case StateRule::kOutOfBounds:
-      return "out_of_bounds";
-    case StateRule::kDistanceBelowMin:
-      return "distance_below_min";
-    case StateRule::kDistanceAboveMax:
-      return "distance_above_max";
-    case StateRule::kThetaBelowMin:
-      return "theta_below_min";
-    case StateRule::kThetaAboveMax:
-      return "theta_above_max";
-    case StateRule::kTautRope:
-      return "taut_rope";
-    case StateRule::kCollision:
-      return "collision";
-    case StateRule::kInsideObstacle:
-      return "inside_obstacle";
-  }
-  return "unknown";
-}
-
 class JsonWriter {
  public:
   explicit JsonWriter(const std::string& file) : file_(file) {}
@@ -977,7 +937,7 @@ void WritePathJson(const std::string& path, const std::string& scenario_name, do
   if (result.status == PlanStatus::kInvalidStart || result.status == PlanStatus::kInvalidGoal) {
     o += ",\n  ";
     w.Key("failed_rule");
-    w.String(RuleName(result.failed_rule));
+    w.String(StateRuleName(result.failed_rule));
     o += ",\n  ";
     w.Key("failed_rule_message");
     w.String(ToString(result.failed_rule));

@@ -3,6 +3,7 @@
 // that decides all samples of a motion with few collision queries.
 
 #include "core/geometry/formation.h"
+#include "core/geometry/formation_segment.h"
 #include "core/world/scene.h"
 
 #include <Eigen/Core>
@@ -11,15 +12,6 @@
 #include <vector>
 
 namespace tetherplan {
-
-/// Number of straight-line (in state space) segments needed between a and b so that no UAV or
-/// rope point moves more than `resolution_m` per segment (a conservative bound). Throws
-/// std::invalid_argument unless resolution_m is finite and > 0.
-int SegmentCount(const FormationState& a, const FormationState& b, double rope_length_m,
-                 double resolution_m);
-
-/// Interpolates states: centre, d and theta linearly, yaw along the shorter arc.
-FormationState Interpolate(const FormationState& a, const FormationState& b, double t);
 
 /// Decides the motion a → b sampled at Interpolate(a, b, k/n), k = 1..n with
 /// n = SegmentCount(a, b, L, resolution_m), exactly as Scene::CheckWithMargin(sample,

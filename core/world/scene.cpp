@@ -103,32 +103,6 @@ CollisionScratch::CollisionScratch(const Scene& scene) : impl_(std::make_unique<
 
 CollisionScratch::~CollisionScratch() = default;
 
-const char* ToString(StateRule rule) {
-  switch (rule) {
-    case StateRule::kValid:
-      return "valid";
-    case StateRule::kNonFinite:
-      return "a state component is not finite";
-    case StateRule::kOutOfBounds:
-      return "the centre is outside the bounds";
-    case StateRule::kDistanceBelowMin:
-      return "distance d below its minimum";
-    case StateRule::kDistanceAboveMax:
-      return "distance d above its maximum";
-    case StateRule::kThetaBelowMin:
-      return "elevation theta below its minimum";
-    case StateRule::kThetaAboveMax:
-      return "elevation theta above its maximum";
-    case StateRule::kTautRope:
-      return "the rope would be taut (d >= rope length)";
-    case StateRule::kCollision:
-      return "the V body collides with an obstacle";
-    case StateRule::kInsideObstacle:
-      return "the V body lies inside a closed obstacle";
-  }
-  return "unknown rule";
-}
-
 Scene::Scene(Scenario scenario)
     : scenario_(std::move(scenario)),
       body_(scenario_.body, scenario_.rope_length_m),

@@ -5,28 +5,13 @@
 #include "core/geometry/formation.h"
 #include "core/geometry/triangle_mesh.h"
 #include "core/world/scenario.h"
+#include "core/world/state_rule.h"
 
 #include <memory>
 #include <string>
 #include <vector>
 
 namespace tetherplan {
-
-/// The first rule a formation state breaks, cheapest rules first.
-enum class StateRule {
-  kValid = 0,
-  kNonFinite,
-  kOutOfBounds,  ///< the centre leaves the scenario's bounds
-  kDistanceBelowMin,
-  kDistanceAboveMax,
-  kThetaBelowMin,
-  kThetaAboveMax,
-  kTautRope,        ///< d >= rope length
-  kCollision,       ///< the V body touches an obstacle's surface
-  kInsideObstacle,  ///< the V body lies wholly inside a closed obstacle
-};
-
-const char* ToString(StateRule rule);
 
 class Scene;
 

@@ -1,0 +1,33 @@
+#include "core/util/validation.h"
+
+#include <charconv>
+#include <cstdlib>
+#include <utility>
+
+namespace tetherplan {
+
+std::string FormatValue(double value) {
+  if (std::isnan(value)) return "nan";
+  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
+  char buffer[32];
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
+  return std::string(buffer, result.ptr);
+}
+
+Validation::Validation(std::string prefix, std::string suffix, Thrower thrower)
+    : prefix_(std::move(prefix)), suffix_(std::move(suffix)), thrower_(thrower) {}
+
+std::string Validation::Name(std::string_view field) const {
+  return prefix_ + std::string(field) + suffix_;
+}
+
+void Validation::Fail(std::string_view field, const std::string& problem) const {
+  thrower_(Name(field) + " " + problem);
+  std::abort();  // a Thrower returned: a bug, and no caller may continue with the bad value
+}
+
+void Validation::ThrowInvalidArgument(const std::string& message) {
+  throw std::invalid_argument(message);
+}
+
+}  // namespace tetherplan
