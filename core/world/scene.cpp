@@ -227,6 +227,15 @@ StateRule Scene::Check(const FormationState& state) const {
   return Check(state, &scratch);
 }
 
+StateRule Scene::CheckUavs(const Eigen::Vector3d& p1_world, const Eigen::Vector3d& p2_world,
+                           CollisionScratch* scratch, FormationState* state) const {
+  if (!p1_world.allFinite() || !p2_world.allFinite()) return StateRule::kNonFinite;
+  if ((p1_world - p2_world).norm() <= kCoincidentUavsM) return StateRule::kDistanceBelowMin;
+  const FormationState composed = Compose(p1_world, p2_world);
+  if (state != nullptr) *state = composed;
+  return Check(composed, scratch);
+}
+
 double Scene::Clearance(const FormationState& state, CollisionScratch* scratch) const {
   if (!state.allFinite()) return std::numeric_limits<double>::quiet_NaN();
   if (!collision_->object) return std::numeric_limits<double>::infinity();

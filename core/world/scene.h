@@ -55,6 +55,14 @@ class Scene {
   StateRule Check(const FormationState& state, CollisionScratch* scratch) const;
   /// Convenience form that allocates its own scratch (slower).
   StateRule Check(const FormationState& state) const;
+  /// Decides the formation two UAV positions (world frame, m) make: kNonFinite unless both are
+  /// finite, kDistanceBelowMin when they are within kCoincidentUavsM (no formation state exists
+  /// there), else Check(Compose(p1, p2)). `state`, if given, receives Compose(p1, p2) when it
+  /// exists. The one classification of flown positions (flight plan check, execution monitor).
+  StateRule CheckUavs(const Eigen::Vector3d& p1_world, const Eigen::Vector3d& p2_world,
+                      CollisionScratch* scratch, FormationState* state = nullptr) const;
+  /// UAVs closer than this (m) are taken to coincide.
+  static constexpr double kCoincidentUavsM = 1e-9;
   /// Every rule of Check() but the obstacles: finite, bounds, d and θ limits, slack rope.
   /// Cheap (no collision query); not counted in CollisionScratch::checks().
   StateRule CheckRules(const FormationState& state) const;
