@@ -170,7 +170,13 @@ TP_API int tp_formation_check_limits(const tp_formation_limits* limits, double r
     RequireNonNull(out_rule, "out_rule");
     const tetherplan::FormationLimits core_limits{limits->distance_min, limits->distance_max,
                                                   limits->theta_min, limits->theta_max};
-    tetherplan::ValidateLimits(core_limits, rope_length);
+    tetherplan::ValidateLimits(
+        core_limits, rope_length,
+        tetherplan::Validation("").Renamed({{"distance_min_m", "limits->distance_min"},
+                                            {"distance_max_m", "limits->distance_max"},
+                                            {"theta_min_rad", "limits->theta_min"},
+                                            {"theta_max_rad", "limits->theta_max"},
+                                            {"rope_length_m", "rope_length"}}));
     *out_rule = static_cast<int>(
         tetherplan::CheckLimits(core_limits, Eigen::Map<const tetherplan::FormationState>(state)));
     return TP_OK;

@@ -102,18 +102,6 @@ TrajectoryLimits LimitsFromScenario(const Scenario& scenario) {
   return limits;
 }
 
-Scenario WithTrackingMargin(Scenario scenario, double margin_m) {
-  if (!(std::isfinite(margin_m) && margin_m >= 0)) {
-    throw std::invalid_argument("WithTrackingMargin: margin_m must be finite and >= 0, got " +
-                                std::to_string(margin_m));
-  }
-  scenario.body.uav_radius_m += margin_m;
-  scenario.body.horizontal_offset_m += margin_m;
-  scenario.body.vertical_margin_m += margin_m;
-  scenario.body.thickness_m += 2 * margin_m;
-  return scenario;
-}
-
 FlightPlan PlanFlight(const Scene& scene, const std::vector<FormationState>& formation_path,
                       const TrajectoryLimits& limits, const FlightPlanOptions& options) {
   ValidateFlightPlanOptions(options);

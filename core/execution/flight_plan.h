@@ -87,12 +87,4 @@ FlightPlan PlanFlight(const Scene& scene, const std::vector<FormationState>& for
 /// The scenario's flight limits as trajectory limits.
 TrajectoryLimits LimitsFromScenario(const Scenario& scenario);
 
-/// `scenario` with every margin of its V body grown by `margin_m` (uav_radius,
-/// horizontal_offset and vertical_margin by margin_m, thickness by 2·margin_m). Planning the
-/// path and the flight in this scenario and flying them in the original one leaves about
-/// margin_m of room for tracking errors: paths planned against the nominal body may pass
-/// obstacles with well under 1 mm of clearance. Throws std::invalid_argument unless margin_m is
-/// finite and >= 0.
-Scenario WithTrackingMargin(Scenario scenario, double margin_m);
-
 }  // namespace tetherplan

@@ -1,7 +1,6 @@
 #include "core/geometry/formation.h"
 
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 
 namespace tetherplan {
@@ -65,29 +64,21 @@ LimitViolation CheckLimits(const FormationLimits& limits, const FormationState& 
   return LimitViolation::kNone;
 }
 
-void ValidateLimits(const FormationLimits& limits, double rope_length_m) {
-  std::ostringstream problem;
+void ValidateLimits(const FormationLimits& limits, double rope_length_m, const Validation& v) {
+  v.Positive(rope_length_m, "rope_length_m");
+  v.Positive(limits.distance_min_m, "distance_min_m");
+  v.Require(std::isfinite(limits.distance_max_m) && limits.distance_max_m >= limits.distance_min_m,
+            "distance_max_m", "finite and >= the minimum " + FormatValue(limits.distance_min_m) + " m",
+            limits.distance_max_m);
+  v.Require(limits.distance_max_m < rope_length_m, "distance_max_m",
+            "below rope_length = " + FormatValue(rope_length_m) + " m", limits.distance_max_m);
   const double half_pi = M_PI / 2;
-  if (!std::isfinite(limits.distance_min_m) || !std::isfinite(limits.distance_max_m) ||
-      !std::isfinite(limits.theta_min_rad) || !std::isfinite(limits.theta_max_rad) ||
-      !std::isfinite(rope_length_m)) {
-    problem << "formation limits and rope length must be finite";
-  } else if (!(limits.distance_min_m > 0)) {
-    problem << "distance min must be positive, got " << limits.distance_min_m << " m";
-  } else if (limits.distance_min_m > limits.distance_max_m) {
-    problem << "distance min " << limits.distance_min_m << " m exceeds max "
-            << limits.distance_max_m << " m";
-  } else if (!(limits.distance_max_m < rope_length_m)) {
-    problem << "distance max " << limits.distance_max_m << " m must be below the rope length "
-            << rope_length_m << " m";
-  } else if (!(limits.theta_min_rad > -half_pi) || !(limits.theta_max_rad < half_pi)) {
-    problem << "theta limits must lie strictly within (-90, 90) deg";
-  } else if (limits.theta_min_rad > limits.theta_max_rad) {
-    problem << "theta min exceeds theta max";
-  } else {
-    return;
-  }
-  throw std::invalid_argument("formation limits: " + problem.str());
+  v.Require(limits.theta_min_rad > -half_pi && limits.theta_min_rad < half_pi, "theta_min_rad",
+            "within (-pi/2, pi/2) rad", limits.theta_min_rad);
+  v.Require(limits.theta_max_rad > -half_pi && limits.theta_max_rad < half_pi, "theta_max_rad",
+            "within (-pi/2, pi/2) rad", limits.theta_max_rad);
+  v.Require(limits.theta_min_rad <= limits.theta_max_rad, "theta_max_rad",
+            ">= the minimum " + FormatValue(limits.theta_min_rad) + " rad", limits.theta_max_rad);
 }
 
 }  // namespace tetherplan

@@ -1,6 +1,8 @@
 #pragma once
 // The formation state of the two-UAV system and its limits.
 
+#include "core/util/validation.h"
+
 #include <Eigen/Core>
 
 namespace tetherplan {
@@ -52,8 +54,10 @@ const char* ToString(LimitViolation violation);
 /// Checks d and θ of `state` against `limits` (the centre and yaw are unconstrained here).
 LimitViolation CheckLimits(const FormationLimits& limits, const FormationState& state);
 
-/// Throws std::invalid_argument unless 0 < d_min ≤ d_max < rope_length and
-/// −π/2 < θ_min ≤ θ_max < π/2, all finite.
-void ValidateLimits(const FormationLimits& limits, double rope_length_m);
+/// Throws (std::invalid_argument unless `v` says otherwise) naming the field unless
+/// 0 < d_min ≤ d_max < rope_length and −π/2 < θ_min ≤ θ_max < π/2, all finite. Fields are
+/// named distance_min_m, distance_max_m, theta_min_rad, theta_max_rad and rope_length_m.
+void ValidateLimits(const FormationLimits& limits, double rope_length_m,
+                    const Validation& v = Validation("FormationLimits::"));
 
 }  // namespace tetherplan

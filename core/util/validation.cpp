@@ -17,7 +17,16 @@ std::string FormatValue(double value) {
 Validation::Validation(std::string prefix, std::string suffix, Thrower thrower)
     : prefix_(std::move(prefix)), suffix_(std::move(suffix)), thrower_(thrower) {}
 
+Validation Validation::Renamed(std::vector<std::pair<std::string, std::string>> names) const {
+  Validation renamed = *this;
+  renamed.names_ = std::move(names);
+  return renamed;
+}
+
 std::string Validation::Name(std::string_view field) const {
+  for (const auto& [from, to] : names_) {
+    if (from == field) return prefix_ + to + suffix_;
+  }
   return prefix_ + std::string(field) + suffix_;
 }
 

@@ -11,6 +11,8 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 namespace tetherplan {
 
@@ -61,6 +63,10 @@ class Validation {
     }
   }
 
+  /// A copy that writes `field` as `name` (e.g. the struct field "uav_radius_m" as the YAML key
+  /// "uav_radius"), so that one validation function serves both boundaries.
+  Validation Renamed(std::vector<std::pair<std::string, std::string>> names) const;
+
   /// Fails with "<field> <problem>".
   [[noreturn]] void Fail(std::string_view field, const std::string& problem) const;
 
@@ -73,6 +79,7 @@ class Validation {
   std::string prefix_;
   std::string suffix_;
   Thrower thrower_;
+  std::vector<std::pair<std::string, std::string>> names_;
 };
 
 }  // namespace tetherplan

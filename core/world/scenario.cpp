@@ -1,5 +1,7 @@
 #include "core/world/scenario.h"
 
+#include "core/util/validation.h"
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -13,14 +15,23 @@ namespace {
 
 constexpr double kDegToRad = M_PI / 180;
 
+[[noreturn]] void ThrowInvalidScenario(const std::string& message) {
+  throw ScenarioError(ScenarioError::Kind::kInvalid, message);
+}
+
+// Messages name the file and the key: "scenario 'a.yaml': key 'rope_length' must be ...".
+Validation ScenarioKeys(const std::string& file) {
+  return Validation("scenario '" + (file.empty() ? std::string("<in memory>") : file) + "': key '",
+                    "'", &ThrowInvalidScenario);
+}
+
 // Reads typed values out of YAML nodes with errors that name file and key.
 class Reader {
  public:
   explicit Reader(std::string file) : file_(std::move(file)) {}
 
   [[noreturn]] void Fail(const std::string& key, const std::string& problem) const {
-    throw ScenarioError(ScenarioError::Kind::kInvalid,
-                        "scenario '" + file_ + "': key '" + key + "': " + problem);
+    ScenarioKeys(file_).Fail(key, problem);
   }
 
   void RequireMap(const YAML::Node& node, const std::string& key,
@@ -134,11 +145,7 @@ Scenario LoadScenario(const std::string& path) {
     in.Fail("name", "must be a string");
   }
   s.rope_length_m = in.Number(in.Required(root, "rope_length"), "rope_length");
-  if (!(s.rope_length_m > 0))
-    in.Fail("rope_length", "must be > 0, got " + std::to_string(s.rope_length_m));
   s.body.uav_radius_m = in.Number(in.Required(root, "uav_radius"), "uav_radius");
-  if (!(s.body.uav_radius_m > 0))
-    in.Fail("uav_radius", "must be > 0, got " + std::to_string(s.body.uav_radius_m));
   if (const YAML::Node body = root["body"]) {
     in.RequireMap(body, "body",
                   {"horizontal_offset", "thickness", "vertical_margin", "directions"});
@@ -147,13 +154,10 @@ Scenario LoadScenario(const std::string& path) {
     s.body.thickness_m = in.Number(body, "thickness", "body.thickness", s.body.thickness_m);
     s.body.vertical_margin_m =
         in.Number(body, "vertical_margin", "body.vertical_margin", s.body.vertical_margin_m);
-    s.body.directions =
-        static_cast<int>(in.Number(body, "directions", "body.directions", s.body.directions));
-  }
-  try {
-    ValidateBodyParams(s.body);
-  } catch (const std::invalid_argument& e) {
-    in.Fail("body", e.what());
+    const double directions = in.Number(body, "directions", "body.directions", s.body.directions);
+    ScenarioKeys(path).Require(directions == std::floor(directions) && std::abs(directions) < 1e6,
+                               "body.directions", "an integer", directions);
+    s.body.directions = static_cast<int>(directions);
   }
 
   const YAML::Node bounds = in.Required(root, "bounds");
@@ -234,61 +238,56 @@ Scenario LoadScenario(const std::string& path) {
 }
 
 void ValidateScenario(const Scenario& s) {
-  const std::string file = s.source_path.empty() ? "<in memory>" : s.source_path;
-  auto fail = [&](const std::string& key, const std::string& problem) {
-    throw ScenarioError(ScenarioError::Kind::kInvalid,
-                        "scenario '" + file + "': key '" + key + "': " + problem);
-  };
-  if (!(s.rope_length_m > 0) || !std::isfinite(s.rope_length_m))
-    fail("rope_length", "must be finite and > 0");
+  const Validation v = ScenarioKeys(s.source_path);
+  v.Positive(s.rope_length_m, "rope_length");
   try {
     ValidateBodyParams(s.body);
   } catch (const std::invalid_argument& e) {
-    fail("body", e.what());
+    v.Fail("body", std::string("is invalid: ") + e.what());
   }
-  if (!s.bounds_min_m.allFinite() || !s.bounds_max_m.allFinite() ||
-      !(s.bounds_min_m.array() < s.bounds_max_m.array()).all()) {
-    fail("bounds", "min must be below max on every axis");
+  for (int i = 0; i < 3; ++i) {
+    const std::string axis = "[" + std::to_string(i) + "]";
+    v.Finite(s.bounds_min_m[i], "bounds.min" + axis);
+    v.Finite(s.bounds_max_m[i], "bounds.max" + axis);
+    v.Require(s.bounds_min_m[i] < s.bounds_max_m[i], "bounds.max" + axis,
+              "above bounds.min" + axis + " = " + FormatValue(s.bounds_min_m[i]),
+              s.bounds_max_m[i]);
   }
-  if (!(s.limits.distance_max_m < s.rope_length_m)) {
-    fail("distance", "max " + std::to_string(s.limits.distance_max_m) +
-                         " m must be below rope_length " + std::to_string(s.rope_length_m) + " m");
-  }
-  try {
-    ValidateLimits(s.limits, s.rope_length_m);
-  } catch (const std::invalid_argument& e) {
-    fail(std::string(e.what()).find("theta") != std::string::npos ? "theta_deg" : "distance",
-         e.what());
-  }
+  ValidateLimits(s.limits, s.rope_length_m,
+                 v.Renamed({{"rope_length_m", "rope_length"},
+                            {"distance_min_m", "distance"},
+                            {"distance_max_m", "distance"},
+                            {"theta_min_rad", "theta_deg"},
+                            {"theta_max_rad", "theta_deg"}}));
   for (const auto& [key, state] : {std::pair<std::string, FormationState>{"start", s.start},
                                    std::pair<std::string, FormationState>{"goal", s.goal}}) {
-    if (!state.allFinite()) fail(key, "must be finite");
+    v.Require(state.allFinite(), key, "finite");
     if ((state.head<3>().array() < s.bounds_min_m.array()).any() ||
         (state.head<3>().array() > s.bounds_max_m.array()).any()) {
-      fail(key, "centre of " + Describe(state) + " lies outside bounds");
+      v.Fail(key, "has its centre outside bounds: " + Describe(state));
     }
   }
   const auto& names = PlannerNames();
   if (std::find(names.begin(), names.end(), s.planner.algorithm) == names.end()) {
     std::string known;
     for (const std::string& n : names) known += (known.empty() ? "" : ", ") + n;
-    fail("planner.algorithm",
-         "unknown planner '" + s.planner.algorithm + "' (known: " + known + ")");
+    v.Fail("planner.algorithm",
+           "names an unknown planner '" + s.planner.algorithm + "' (known: " + known + ")");
   }
-  if (!(s.planner.time_limit_s > 0) || !std::isfinite(s.planner.time_limit_s)) {
-    fail("planner.time_limit_s", "must be > 0, got " + std::to_string(s.planner.time_limit_s));
-  }
-  if (!(s.planner.motion_resolution_m > 0)) {
-    fail("planner.motion_resolution_m",
-         "must be > 0, got " + std::to_string(s.planner.motion_resolution_m));
-  }
-  if (!(s.planner.simplify_time_s >= 0)) {
-    fail("planner.simplify_time_s",
-         "must be >= 0, got " + std::to_string(s.planner.simplify_time_s));
-  }
-  if (!(s.flight.v_max_mps > 0) || !(s.flight.a_max_mps2 > 0)) {
-    fail("limits", "v_max and a_max must be > 0");
-  }
+  v.Positive(s.planner.time_limit_s, "planner.time_limit_s");
+  v.Positive(s.planner.motion_resolution_m, "planner.motion_resolution_m");
+  v.NonNegative(s.planner.simplify_time_s, "planner.simplify_time_s");
+  v.Positive(s.flight.v_max_mps, "limits.v_max");
+  v.Positive(s.flight.a_max_mps2, "limits.a_max");
+}
+
+Scenario WithTrackingMargin(Scenario scenario, double margin_m) {
+  Validation("WithTrackingMargin: ").NonNegative(margin_m, "margin_m");
+  scenario.body.uav_radius_m += margin_m;
+  scenario.body.horizontal_offset_m += margin_m;
+  scenario.body.vertical_margin_m += margin_m;
+  scenario.body.thickness_m += 2 * margin_m;
+  return scenario;
 }
 
 }  // namespace tetherplan

@@ -14,10 +14,11 @@
 namespace tetherplan {
 
 struct Scene::Collision {
+  std::vector<TriangleMesh> meshes;  // world frame, scenario order
+  std::vector<bool> closed;
   std::shared_ptr<fcl::BVHModel<fcl::OBBRSS<double>>> obstacles;
   std::unique_ptr<fcl::CollisionObject<double>> object;
   std::vector<PointInMesh> closed_obstacles;
-  std::shared_ptr<const std::vector<int>> body_faces;  // fcl::Convex face encoding
 };
 
 // The body lives in its own frame — origin at the formation centre, x along the heading — and
@@ -94,7 +95,7 @@ CollisionScratch::CollisionScratch(const Scene& scene) : impl_(std::make_unique<
   mean /= impl_->vertices->size();
   for (auto& v : *impl_->vertices) v -= mean;
   impl_->convex = std::make_shared<fcl::Convex<double>>(impl_->vertices, body.triangle_count(),
-                                                        scene.collision().body_faces);
+                                                        scene.body_faces_);
   impl_->object = std::make_unique<fcl::CollisionObject<double>>(impl_->convex);
   impl_->request.num_max_contacts = 1;
   impl_->request.enable_contact = false;
@@ -103,15 +104,15 @@ CollisionScratch::CollisionScratch(const Scene& scene) : impl_(std::make_unique<
 
 CollisionScratch::~CollisionScratch() = default;
 
-Scene::Scene(Scenario scenario)
-    : scenario_(std::move(scenario)),
-      body_(scenario_.body, scenario_.rope_length_m),
-      collision_(std::make_unique<Collision>()) {
-  ValidateScenario(scenario_);
+namespace {
+
+// Every obstacle mesh of `scenario` in the world frame, in one BVH.
+std::shared_ptr<const Scene::Collision> LoadObstacles(const Scenario& scenario) {
+  auto collision = std::make_shared<Scene::Collision>();
   std::vector<fcl::Vector3<double>> all_vertices;
   std::vector<fcl::Triangle> all_triangles;
-  for (size_t i = 0; i < scenario_.obstacles.size(); ++i) {
-    const ObstacleSpec& spec = scenario_.obstacles[i];
+  for (size_t i = 0; i < scenario.obstacles.size(); ++i) {
+    const ObstacleSpec& spec = scenario.obstacles[i];
     TriangleMesh mesh;
     try {
       mesh = LoadTriangleMesh(
@@ -120,7 +121,7 @@ Scene::Scene(Scenario scenario)
           spec.position_m);
     } catch (const std::runtime_error& e) {
       throw ScenarioError(ScenarioError::Kind::kInvalid,
-                          "scenario '" + scenario_.source_path + "': key 'obstacles[" +
+                          "scenario '" + scenario.source_path + "': key 'obstacles[" +
                               std::to_string(i) + "].mesh': " + e.what());
     }
     const int base = static_cast<int>(all_vertices.size());
@@ -129,30 +130,60 @@ Scene::Scene(Scenario scenario)
       all_triangles.emplace_back(base + t[0], base + t[1], base + t[2]);
     }
     const bool closed = IsClosed(mesh);
-    closed_.push_back(closed);
-    if (closed) collision_->closed_obstacles.emplace_back(mesh);
-    meshes_.push_back(std::move(mesh));
+    collision->closed.push_back(closed);
+    if (closed) collision->closed_obstacles.emplace_back(mesh);
+    collision->meshes.push_back(std::move(mesh));
   }
   if (!all_triangles.empty()) {
-    collision_->obstacles = std::make_shared<fcl::BVHModel<fcl::OBBRSS<double>>>();
-    collision_->obstacles->beginModel(all_triangles.size(), all_vertices.size());
-    collision_->obstacles->addSubModel(all_vertices, all_triangles);
-    collision_->obstacles->endModel();
-    collision_->object = std::make_unique<fcl::CollisionObject<double>>(collision_->obstacles);
+    collision->obstacles = std::make_shared<fcl::BVHModel<fcl::OBBRSS<double>>>();
+    collision->obstacles->beginModel(all_triangles.size(), all_vertices.size());
+    collision->obstacles->addSubModel(all_vertices, all_triangles);
+    collision->obstacles->endModel();
+    collision->object = std::make_unique<fcl::CollisionObject<double>>(collision->obstacles);
   }
+  return collision;
+}
+
+// Validates before anything is built from the scenario, so that a bad value is reported with
+// its key rather than by whatever it breaks first.
+Scenario ValidatedScenario(Scenario scenario) {
+  ValidateScenario(scenario);
+  return scenario;
+}
+
+}  // namespace
+
+Scene::Scene(Scenario scenario)
+    : Scene(Validated{}, ValidatedScenario(std::move(scenario)), nullptr) {}
+
+Scene::Scene(Validated, Scenario scenario, std::shared_ptr<const Collision> collision)
+    : scenario_(std::move(scenario)),
+      body_(scenario_.body, scenario_.rope_length_m),
+      collision_(collision ? std::move(collision) : LoadObstacles(scenario_)) {
   auto faces = std::make_shared<std::vector<int>>();
   faces->reserve(4 * body_.triangle_count());
   for (const Eigen::Vector3i& t : body_.triangles()) {
     faces->insert(faces->end(), {3, t[0], t[1], t[2]});
   }
-  collision_->body_faces = faces;
+  body_faces_ = std::move(faces);
 }
 
 Scene::~Scene() = default;
 
 std::shared_ptr<const Scene> Scene::Load(const std::string& path) {
-  return std::make_shared<const Scene>(LoadScenario(path));
+  // LoadScenario validated every key: do not validate again.
+  return std::shared_ptr<const Scene>(new Scene(Validated{}, LoadScenario(path), nullptr));
 }
+
+std::shared_ptr<const Scene> Scene::WithMargin(double margin_m) const {
+  // The body builder validates the grown margins; nothing else changed.
+  return std::shared_ptr<const Scene>(
+      new Scene(Validated{}, WithTrackingMargin(scenario_, margin_m), collision_));
+}
+
+const std::vector<TriangleMesh>& Scene::obstacle_meshes() const { return collision_->meshes; }
+
+bool Scene::obstacle_is_closed(int i) const { return collision_->closed[i]; }
 
 StateRule Scene::Check(const FormationState& state, CollisionScratch* scratch) const {
   return CheckWithMargin(state, 0.0, scratch);

@@ -39,16 +39,22 @@ class Scene {
  public:
   /// Loads the meshes of `scenario` (throws ScenarioError naming the obstacle on failure).
   explicit Scene(Scenario scenario);
-  /// LoadScenario(path) then Scene(...).
+  /// LoadScenario(path) then the scene (the scenario is validated once, at load).
   static std::shared_ptr<const Scene> Load(const std::string& path);
   ~Scene();
+
+  /// This scene with every margin of its V body grown by `margin_m` (WithTrackingMargin), the
+  /// loaded obstacles and their BVH shared, not re-read. Plan in it, fly in this one, and about
+  /// margin_m is left for tracking errors. Throws std::invalid_argument unless margin_m is
+  /// finite and >= 0 (and the grown body valid).
+  std::shared_ptr<const Scene> WithMargin(double margin_m) const;
 
   const Scenario& scenario() const { return scenario_; }
   const BodyBuilder& body() const { return body_; }
   /// Obstacle meshes in the world frame, in scenario order.
-  const std::vector<TriangleMesh>& obstacle_meshes() const { return meshes_; }
+  const std::vector<TriangleMesh>& obstacle_meshes() const;
   /// Whether obstacle i is closed (and so also tested for the body lying inside it).
-  bool obstacle_is_closed(int i) const { return closed_[i]; }
+  bool obstacle_is_closed(int i) const;
 
   /// Decides a state: bounds, limits, rope, then one FCL collide of the V body against all
   /// obstacles, then (for closed obstacles) whether the body lies inside one.
@@ -79,16 +85,18 @@ class Scene {
   /// state, taut rope). Never throws; thread-safe given one scratch per thread.
   double Clearance(const FormationState& state, CollisionScratch* scratch) const;
 
-  /// Opaque FCL data, used by CollisionScratch.
+  /// Opaque FCL data of the obstacles, shared by the scenes WithMargin makes.
   struct Collision;
-  const Collision& collision() const { return *collision_; }
 
  private:
+  friend class CollisionScratch;
+  struct Validated {};  // tags a scenario that was validated already
+  Scene(Validated, Scenario scenario, std::shared_ptr<const Collision> collision);
+
   Scenario scenario_;
   BodyBuilder body_;
-  std::vector<TriangleMesh> meshes_;
-  std::vector<bool> closed_;
-  std::unique_ptr<Collision> collision_;
+  std::shared_ptr<const Collision> collision_;
+  std::shared_ptr<const std::vector<int>> body_faces_;  // fcl::Convex face encoding
 };
 
 }  // namespace tetherplan

@@ -348,25 +348,25 @@ static void test_check_limits(void) {
     tp_formation_limits bad = limits;
     bad.distance_min = 0;
     CHECK_ERROR(tp_formation_check_limits(&bad, L, state, &rule), TP_ERR_INVALID_ARGUMENT,
-                "tp_formation_check_limits", "distance min", "positive");
+                "tp_formation_check_limits", "limits->distance_min", "> 0");
     bad = limits;
     bad.distance_min = 1.1;
     CHECK_ERROR(tp_formation_check_limits(&bad, L, state, &rule), TP_ERR_INVALID_ARGUMENT,
-                "tp_formation_check_limits", "distance min", "exceeds max");
+                "tp_formation_check_limits", "limits->distance_max", ">= the minimum");
     bad = limits;
     CHECK_ERROR(tp_formation_check_limits(&bad, 1.0, state, &rule), TP_ERR_INVALID_ARGUMENT,
-                "tp_formation_check_limits", "distance max", "rope length");
+                "tp_formation_check_limits", "limits->distance_max", "rope_length");
     CHECK_ERROR(tp_formation_check_limits(&bad, -1.0, state, &rule), TP_ERR_INVALID_ARGUMENT,
-                "tp_formation_check_limits", "rope length", NULL);
+                "tp_formation_check_limits", "rope_length", "> 0");
     CHECK_ERROR(tp_formation_check_limits(&bad, NAN, state, &rule), TP_ERR_INVALID_ARGUMENT,
                 "tp_formation_check_limits", "finite", NULL);
     bad.theta_max = 2.0;
     CHECK_ERROR(tp_formation_check_limits(&bad, L, state, &rule), TP_ERR_INVALID_ARGUMENT,
-                "tp_formation_check_limits", "theta", NULL);
+                "tp_formation_check_limits", "limits->theta_max", "pi/2");
     bad = limits;
     bad.theta_min = 0.6;
     CHECK_ERROR(tp_formation_check_limits(&bad, L, state, &rule), TP_ERR_INVALID_ARGUMENT,
-                "tp_formation_check_limits", "theta min exceeds", NULL);
+                "tp_formation_check_limits", "limits->theta_max", ">= the minimum");
     bad = limits;
     bad.distance_max = NAN;
     CHECK_ERROR(tp_formation_check_limits(&bad, L, state, &rule), TP_ERR_INVALID_ARGUMENT,

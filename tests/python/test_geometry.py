@@ -171,11 +171,11 @@ def test_check_limits_rules():
 
 
 @pytest.mark.parametrize("distance, theta, rope_length, words", [
-    ((0.0, 1.0), (-0.5, 0.5), 1.2, "distance min"),
-    ((0.8, 0.5), (-0.5, 0.5), 1.2, "exceeds max"),
-    ((0.3, 1.2), (-0.5, 0.5), 1.2, "rope length"),
-    ((0.3, 1.0), (-0.5, math.pi / 2), 1.2, "theta limits"),
-    ((0.3, 1.0), (0.5, -0.5), 1.2, "theta min exceeds"),
+    ((0.0, 1.0), (-0.5, 0.5), 1.2, "limits->distance_min"),
+    ((0.8, 0.5), (-0.5, 0.5), 1.2, ">= the minimum"),
+    ((0.3, 1.2), (-0.5, 0.5), 1.2, "rope_length"),
+    ((0.3, 1.0), (-0.5, math.pi / 2), 1.2, "limits->theta_max"),
+    ((0.3, 1.0), (0.5, -0.5), 1.2, "limits->theta_max must be >= the minimum"),
     ((0.3, 1.0), (-0.5, 0.5), math.nan, "finite"),
     ((0.3, math.inf), (-0.5, 0.5), 1.2, "finite"),
 ])

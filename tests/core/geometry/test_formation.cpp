@@ -358,7 +358,7 @@ TEST(Formation, ValidateLimitsRejectsEachBadCase) {
       ValidateLimits(b.limits, b.rope_length);
       ADD_FAILURE() << "accepted: " << b.what;
     } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find("formation limits"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("FormationLimits::"), std::string::npos) << e.what();
     } catch (...) {
       ADD_FAILURE() << "threw something other than std::invalid_argument: " << b.what;
     }

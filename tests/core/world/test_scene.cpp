@@ -440,5 +440,61 @@ TEST_F(SceneTest, NonNumericValue) {
   ExpectNames(message, {"nan_bounds.yaml", "bounds.min[1]", "minus_two"});
 }
 
+// WithMargin shares the loaded obstacles (no file is read again) and decides every state as a
+// scene built from the grown scenario would.
+TEST_F(SceneTest, WithMarginSharesTheObstaclesAndEqualsTheGrownScenario) {
+  const double margin = 0.03;
+  const std::shared_ptr<const Scene> grown = scene_->WithMargin(margin);
+  EXPECT_EQ(&grown->obstacle_meshes(), &scene_->obstacle_meshes());
+  EXPECT_DOUBLE_EQ(grown->scenario().body.uav_radius_m,
+                   scene_->scenario().body.uav_radius_m + margin);
+  const Scene rebuilt(WithTrackingMargin(scene_->scenario(), margin));
+  std::mt19937_64 rng(77);
+  std::uniform_real_distribution<double> unit(0, 1);
+  auto uniform = [&](double lo, double hi) { return lo + (hi - lo) * unit(rng); };
+  CollisionScratch shared_scratch(*grown), rebuilt_scratch(rebuilt);
+  std::map<StateRule, int> counts;
+  for (int i = 0; i < 1000; ++i) {
+    const FormationState s =
+        testing::StateRad(uniform(-2, 2), uniform(-2, 2), uniform(0, 3), uniform(-M_PI, M_PI),
+                          uniform(0.3, 1.0), uniform(-1, 1));
+    const StateRule rule = grown->Check(s, &shared_scratch);
+    ASSERT_EQ(rule, rebuilt.Check(s, &rebuilt_scratch)) << s.transpose();
+    ++counts[rule];
+  }
+  EXPECT_GE(counts[StateRule::kValid], 100);
+  EXPECT_GE(counts[StateRule::kCollision], 100);
+  EXPECT_THROW(scene_->WithMargin(-0.01), std::invalid_argument);
+  EXPECT_THROW(scene_->WithMargin(std::nan("")), std::invalid_argument);
+}
+
+// An in-code scenario is validated before anything is built from it, so a bad value is named by
+// its key (not by the body builder's or the mesh loader's complaint).
+TEST_F(SceneTest, InCodeScenarioIsValidatedBeforeTheBody) {
+  Scenario bad = scene_->scenario();
+  bad.rope_length_m = -1;
+  try {
+    Scene scene(bad);
+    ADD_FAILURE() << "accepted rope_length -1";
+  } catch (const ScenarioError& e) {
+    ExpectNames(e.what(), {"'rope_length'", "-1"});
+  }
+  bad = scene_->scenario();
+  bad.limits.theta_max_rad = 2;
+  try {
+    Scene scene(bad);
+    ADD_FAILURE() << "accepted theta max 2 rad";
+  } catch (const ScenarioError& e) {
+    ExpectNames(e.what(), {"'theta_deg'", "2"});
+  }
+}
+
+TEST_F(SceneTest, FractionalDirectionsAreRejected) {
+  const std::string message = LoadError(
+      Replace(BaseYaml(), "rope_length: 1.2", "rope_length: 1.2\nbody: {directions: 24.5}"),
+      "fractional.yaml");
+  ExpectNames(message, {"fractional.yaml", "body.directions", "integer", "24.5"});
+}
+
 }  // namespace
 }  // namespace tetherplan
