@@ -28,12 +28,26 @@ find_package(ompl REQUIRED)
 # the core only needs libompl itself (boost comes in transitively through it).
 find_library(TETHERPLAN_OMPL_LIBRARY NAMES ompl HINTS ${OMPL_LIBRARY_DIRS} REQUIRED)
 
-add_compile_options(-Wall -Wextra)
+option(TETHERPLAN_WERROR "Treat compiler warnings as errors (CI builds)" OFF)
+set(TETHERPLAN_SANITIZE "" CACHE STRING
+    "Sanitizers for every target: empty, address,undefined, or thread")
+
+add_compile_options(-Wall -Wextra -Wshadow -Wpedantic)
+if(TETHERPLAN_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(TETHERPLAN_SANITIZE)
+  add_compile_options(-fsanitize=${TETHERPLAN_SANITIZE} -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${TETHERPLAN_SANITIZE})
+endif()
 
 # ---- core: the C++17 library (static, linked into the C ABI and the tests) ----
 file(GLOB_RECURSE TETHERPLAN_CORE_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/core/*.cpp)
 add_library(tetherplan_core STATIC ${TETHERPLAN_CORE_SOURCES})
-target_include_directories(tetherplan_core PUBLIC ${PROJECT_SOURCE_DIR} ${OMPL_INCLUDE_DIRS})
+target_include_directories(tetherplan_core PUBLIC ${PROJECT_SOURCE_DIR})
+# Dependencies' headers are not ours to warn about.
+target_include_directories(tetherplan_core SYSTEM PUBLIC ${OMPL_INCLUDE_DIRS})
 target_link_libraries(tetherplan_core PUBLIC Eigen3::Eigen fcl assimp::assimp NLopt::nlopt
                       yaml-cpp ${TETHERPLAN_OMPL_LIBRARY})
 target_compile_definitions(tetherplan_core PUBLIC
