@@ -18,14 +18,15 @@ constexpr double kVerticalSpanRatio = 1e-9;
 //
 // No open-ended iteration: a polynomial initial guess accurate enough that one Halley step (or,
 // for small rho, none) reaches full precision. The coefficients are Chebyshev (near-minimax) fits
-// computed in 50-digit arithmetic (mpmath.chebyfit against a high-precision root of
-// sinh(A)/A = 1 + rho), rounded to double; the quoted errors are those of the fits.
+// in high precision (mpmath.chebyfit against a high-precision root of sinh(A)/A = 1 + rho),
+// rounded to double; the quoted errors are the fits' relative errors. scripts/fit_catenary_start.py
+// recomputes every table below bit for bit, and the errors (--check compares with this file).
 //   rho < 0.35:        A² = 6·rho + rho²·Q(rho), Q of degree 12 (fit error ≤ 4e-18 of A²), no
 //                      step: A is within ~1 ulp.
 //   0.35 ≤ rho < 1.4:  A0 = sqrt(rho)·G(rho − 0.875) (degree 5, ≤ 3e-7), then Halley on the
 //                      power series of sinh(A)/A − 1 in y = A² (degree 8 about y = 4.1, ≤ 6e-19
 //                      on y ∈ [1.9, 6.3]; the derivative fits only need ~1e-11 and ~1e-4).
-//   1.4 ≤ rho < 3e9:   A0 = polynomial of degree 5 on each binade of rho/1.4 (≤ 2.5e-6), then
+//   1.4 ≤ rho < 3e9:   A0 = polynomial of degree 5 on each binade of rho/1.4 (≤ 2.6e-6), then
 //                      Halley on sinh(A)/A − (1 + rho) with sinh and cosh from one exp (here
 //                      sinh(A)/A ≥ 2.4, so the direct formula costs at most ~1 ulp of A).
 //   beyond:            Newton on log(sinh(A)/A) (never reached from Catenary::Solve, which has
@@ -35,6 +36,7 @@ constexpr double kVerticalSpanRatio = 1e-9;
 // share A0, so that A(rho) is monotone down to the ulp except where the method changes. The binade
 // boundaries sit at 1.4·2^k rather than at powers of two so that "round" rho are not on them.
 
+// Reproduced by scripts/fit_catenary_start.py, as are the tables after it.
 // y = A² − 6·rho = rho²·Q(rho) for rho ∈ [0, 0.35].
 constexpr double kSmallQ[13] = {-1.8,
                                 0.822857142857089,
