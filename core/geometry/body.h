@@ -28,7 +28,7 @@ struct BodyParams {
   double vertical_margin_m = 0.03;
   /// Support directions K of the in-plane polygon: a multiple of 4 in [8, kMaxDirections].
   /// They are spaced evenly and include the UAV line and its normals. The polygon's area over
-  /// the exact hull is measured in tests/core/test_body.cpp (a few % at K = 24).
+  /// the exact hull is stated in BodyBuilder's comment.
   int directions = 24;
 };
 
@@ -61,6 +61,14 @@ struct BodyMesh {
 /// around each UAV, the seed's offset mounts P_left / P_right, and the rope swept down by
 /// vertical_margin. Each support value is analytic — the rope's tangency point for a direction
 /// is u = b + a·asinh(slope) — so the polygon circumscribes the exact convex hull of those parts.
+///
+/// Its area can exceed that hull's by far more than the (K/π)·tan(π/K) of a circumscribed disc:
+/// the hull's straight edges (from a UAV disc or offset mount down to the rope) have normals
+/// between support directions, and the corner beyond an edge of length ℓ adds up to
+/// ℓ²·tan(π/K)/4. With the default params (K = 24) and L = 1.2 m, over 5 000 random states the
+/// area is at most 1.14× the hull's (median 1.03×) for d ∈ [0.3, 1.1] m and |θ| ≤ 60°, 1.20×
+/// (1.04×) for |θ| ≤ 85°, and 1.36× (1.05×) for d down to 0.05·L, where the hull is narrow
+/// (tests/core/geometry/test_body.cpp, InPlaneAreaOverHullWithinTheStatedBound).
 /// Const methods are thread-safe.
 class BodyBuilder {
  public:

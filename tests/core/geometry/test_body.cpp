@@ -467,6 +467,44 @@ double CircumscriptionExcessBound(const std::vector<Vec2>& hull, int K, double t
   return excess * std::tan(M_PI / K) / 4;
 }
 
+// Dense samples, in the formation plane (u along the heading from the centre, w up), of what the
+// profile is documented to enclose: a disc of uav_radius around each UAV, the offset mounts
+// P_left / P_right, and the rope swept down by vertical_margin (whose hull is that of the rope
+// and the rope lowered by the margin). From the world-frame rope between the decomposed UAVs.
+struct PlaneParts {
+  std::vector<Vec2> rope, lowered, discs, offset_mounts;
+  std::vector<Vec2> All() const {
+    std::vector<Vec2> all = rope;
+    all.insert(all.end(), lowered.begin(), lowered.end());
+    all.insert(all.end(), discs.begin(), discs.end());
+    all.insert(all.end(), offset_mounts.begin(), offset_mounts.end());
+    return all;
+  }
+};
+
+PlaneParts SamplePlaneParts(const FormationState& s, double rope_length, const BodyParams& params,
+                            int rope_samples, int disc_samples) {
+  const Vec3 centre = s.head<3>();
+  const Vec3 e_u(std::cos(s[kYaw]), std::sin(s[kYaw]), 0);
+  auto to_plane = [&](const Vec3& p) { return Vec2((p - centre).dot(e_u), p.z() - centre.z()); };
+  const UavPositions uav = Decompose(s);
+  const Catenary rope = Catenary::SolveOrThrow(uav.p1_world, uav.p2_world, rope_length);
+  PlaneParts parts;
+  for (const Vec3& p : rope.Sample(rope_samples)) {
+    parts.rope.push_back(to_plane(p));
+    parts.lowered.push_back(to_plane(p) - Vec2(0, params.vertical_margin_m));
+  }
+  for (int k = 0; k < disc_samples; ++k) {
+    const double angle = 2 * M_PI * k / disc_samples;
+    const Vec2 ring = params.uav_radius_m * Vec2(std::cos(angle), std::sin(angle));
+    parts.discs.push_back(to_plane(uav.p1_world) + ring);
+    parts.discs.push_back(to_plane(uav.p2_world) + ring);
+  }
+  parts.offset_mounts.push_back(to_plane(uav.p2_world) - Vec2(params.horizontal_offset_m, 0));
+  parts.offset_mounts.push_back(to_plane(uav.p1_world) + Vec2(params.horizontal_offset_m, 0));
+  return parts;
+}
+
 TEST(Body, InPlaneTightnessTable) {
   const double L = 1.2;
   const BodyParams params;  // defaults, K = 24
@@ -490,34 +528,10 @@ TEST(Body, InPlaneTightnessTable) {
       const double profile_area = ShoelaceArea(profile);
       ASSERT_GT(profile_area, 0) << "profile not counter-clockwise";
 
-      // Parts in the (u, w) frame: u along the heading from the centre, w up.
-      const Vec3 centre = s.head<3>();
-      const Vec3 e_u(std::cos(s[kYaw]), std::sin(s[kYaw]), 0);
-      auto to_plane = [&](const Vec3& p) {
-        return Vec2((p - centre).dot(e_u), p.z() - centre.z());
-      };
-      const UavPositions uav = Decompose(s);
-      const Catenary rope = Catenary::SolveOrThrow(uav.p1_world, uav.p2_world, L);
-      std::vector<Vec2> rope_pts, lowered_pts, disc_pts, corner_pts;
-      for (const Vec3& p : rope.Sample(4001)) {
-        rope_pts.push_back(to_plane(p));
-        lowered_pts.push_back(to_plane(p) - Vec2(0, params.vertical_margin_m));
-      }
-      for (int k = 0; k < 720; ++k) {
-        const Vec2 ring =
-            params.uav_radius_m * Vec2(std::cos(2 * M_PI * k / 720), std::sin(2 * M_PI * k / 720));
-        disc_pts.push_back(to_plane(uav.p1_world) + ring);
-        disc_pts.push_back(to_plane(uav.p2_world) + ring);
-      }
-      corner_pts.push_back(to_plane(uav.p2_world) - Vec2(params.horizontal_offset_m, 0));
-      corner_pts.push_back(to_plane(uav.p1_world) + Vec2(params.horizontal_offset_m, 0));
-
-      std::vector<Vec2> parts = rope_pts;
-      parts.insert(parts.end(), lowered_pts.begin(), lowered_pts.end());
-      parts.insert(parts.end(), disc_pts.begin(), disc_pts.end());
-      parts.insert(parts.end(), corner_pts.begin(), corner_pts.end());
-      std::vector<Vec2> rope_and_discs = rope_pts;
-      rope_and_discs.insert(rope_and_discs.end(), disc_pts.begin(), disc_pts.end());
+      const PlaneParts sampled = SamplePlaneParts(s, L, params, 4001, 720);
+      const std::vector<Vec2> parts = sampled.All();
+      std::vector<Vec2> rope_and_discs = sampled.rope;
+      rope_and_discs.insert(rope_and_discs.end(), sampled.discs.begin(), sampled.discs.end());
 
       // Containment in the plane: every part point inside the convex profile.
       for (const Vec2& q : parts) {
@@ -532,7 +546,7 @@ TEST(Body, InPlaneTightnessTable) {
       const double hull_parts = ShoelaceArea(hull);
       const double kgon = ShoelaceArea(CircumscribedKGon(hull, K, s[kTheta]));
       const double hull_rope_discs = ShoelaceArea(ConvexHull(rope_and_discs));
-      const double hull_rope = ShoelaceArea(ConvexHull(rope_pts));
+      const double hull_rope = ShoelaceArea(ConvexHull(sampled.rope));
       const SeedVProfile seed = builder.SeedV(s);
       const double ratio = profile_area / hull_parts;
       worst_ratio = std::max(worst_ratio, ratio);
@@ -563,6 +577,75 @@ TEST(Body, InPlaneTightnessTable) {
       table.str().c_str(), worst_ratio, worst_bound, worst_kgon, circumscribed_disc);
   ::testing::Test::RecordProperty("tightness_table", table.str());
   ::testing::Test::RecordProperty("worst_profile_over_hull", std::to_string(worst_ratio));
+}
+
+// The figures README.md ("V body.") and body.h state for the default body (L = 1.2 m, K = 24):
+// the in-plane area over the area of the hull of exactly the documented parts, sampled densely,
+// on a fixed-seed sample of random states per domain. The hull's long straight tangent edges
+// (UAV disc or offset mount down to the rope) have normals between support directions, so the
+// excess is not the disc's (K/π)tan(π/K) but up to ℓ²·tan(π/K)/4 per edge of length ℓ; it is
+// largest where the hull is narrow (small d, the rope hanging as two nearly vertical strands).
+TEST(Body, InPlaneAreaOverHullWithinTheStatedBound) {
+  const double L = 1.2;
+  const BodyParams params;
+  const BodyBuilder builder(params, L);
+  const int K = params.directions;
+  struct Domain {
+    double d_min_m, d_max_m, theta_max_deg;
+    double stated_max;     // an upper bound, as README.md and body.h state it
+    double stated_median;  // rounded to two decimals, as stated
+    // README.md's figures against the rope and UAV discs alone (rounded).
+    double stated_rope_disc_max, stated_rope_disc_median;
+  };
+  const Domain domains[] = {
+      {0.3, 1.1, 60, 1.14, 1.03, 1.18, 1.09},  // the bundled scenarios' d and default θ range
+      {0.3, 1.1, 85, 1.20, 1.04, 1.23, 1.10},
+      {0.05 * L, 0.98 * L, 85, 1.36, 1.05, 1.41, 1.10},  // nearly the whole d range
+  };
+  constexpr int kStates = 5000;
+  for (const Domain& domain : domains) {
+    std::mt19937_64 rng(20240508);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    auto uniform = [&](double lo, double hi) { return lo + (hi - lo) * unit(rng); };
+    std::vector<double> ratios, rope_disc_ratios;
+    double worst_derived = 0;
+    for (int i = 0; i < kStates; ++i) {
+      FormationState s;
+      s << uniform(-5, 5), uniform(-5, 5), uniform(0, 3), uniform(-M_PI, M_PI),
+          uniform(domain.d_min_m, domain.d_max_m),
+          uniform(-domain.theta_max_deg, domain.theta_max_deg) * kDeg;
+      std::vector<Vec2> profile(K);
+      ASSERT_EQ(builder.Profile(s, profile.data()), CatenaryError::kOk);
+      const double profile_area = ShoelaceArea(profile);
+      const PlaneParts parts = SamplePlaneParts(s, L, params, 501, 180);
+      const std::vector<Vec2> hull = ConvexHull(parts.All());
+      const double hull_area = ShoelaceArea(hull);
+      const double ratio = profile_area / hull_area;
+      // A sampled hull lies inside the exact one, which the profile circumscribes.
+      ASSERT_GE(ratio, 1.0) << "case " << i;
+      // The derived bound for this hull (CircumscriptionExcessBound) holds as well.
+      const double derived = 1 + CircumscriptionExcessBound(hull, K, s[kTheta]) / hull_area;
+      ASSERT_LE(ratio, derived) << "case " << i;
+      worst_derived = std::max(worst_derived, derived);
+      ratios.push_back(ratio);
+      std::vector<Vec2> rope_and_discs = parts.rope;
+      rope_and_discs.insert(rope_and_discs.end(), parts.discs.begin(), parts.discs.end());
+      rope_disc_ratios.push_back(profile_area / ShoelaceArea(ConvexHull(rope_and_discs)));
+    }
+    std::sort(ratios.begin(), ratios.end());
+    std::sort(rope_disc_ratios.begin(), rope_disc_ratios.end());
+    const double worst = ratios.back(), median = ratios[kStates / 2];
+    std::printf(
+        "d in [%.2f, %.3f] m, |theta| <= %.0f deg, %d states: profile / hull(parts) max %.4f, "
+        "median %.4f (largest derived bound %.4f); profile / hull(rope, UAV discs) max %.4f, "
+        "median %.4f\n",
+        domain.d_min_m, domain.d_max_m, domain.theta_max_deg, kStates, worst, median, worst_derived,
+        rope_disc_ratios.back(), rope_disc_ratios[kStates / 2]);
+    EXPECT_LE(worst, domain.stated_max) << "|theta| <= " << domain.theta_max_deg;
+    EXPECT_NEAR(median, domain.stated_median, 0.005) << "|theta| <= " << domain.theta_max_deg;
+    EXPECT_NEAR(rope_disc_ratios.back(), domain.stated_rope_disc_max, 0.005);
+    EXPECT_NEAR(rope_disc_ratios[kStates / 2], domain.stated_rope_disc_median, 0.005);
+  }
 }
 
 // ---------------------------------------------------------------------------------------------
