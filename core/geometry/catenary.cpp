@@ -176,11 +176,8 @@ double HalleyStep(double A0, double residual, double d1, double d2) {
   return A0 - 2 * residual * d1 / (2 * d1 * d1 - residual * d2);
 }
 
-// For very large ratios: Newton on log(sinh(A)/A), which is convex and nearly linear in A.
-double SolveHugeSinhcRatio(double rho) {
-  const double log_r = std::log1p(rho);
-  const double two_r = 2 * (1 + rho);
-  double A = std::log(two_r) + std::log(std::log(two_r));
+// Newton on log(sinh(A)/A) = log_r from A, which is convex and nearly linear in A.
+double NewtonOnLogSinhc(double A, double log_r) {
   for (int i = 0; i < 50; ++i) {
     const double e = std::exp(-2 * A);
     // log(sinh A / A) = A + log1p(−e^{−2A}) − log 2 − log A, stable for any A > 0.
@@ -191,6 +188,12 @@ double SolveHugeSinhcRatio(double rho) {
     if (!(std::abs(step) > 1e-15 * A)) break;
   }
   return A;
+}
+
+// For very large ratios.
+double SolveHugeSinhcRatio(double rho) {
+  const double two_r = 2 * (1 + rho);
+  return NewtonOnLogSinhc(std::log(two_r) + std::log(std::log(two_r)), std::log1p(rho));
 }
 
 inline double SolveSinhcRatioInline(double rho) {
@@ -226,6 +229,44 @@ inline double SolveSinhcRatioInline(double rho) {
     return HalleyStep(A0, (sinhc - 1) - rho, d1, d2);  // sinhc − 1 is exact
   }
   return SolveHugeSinhcRatio(rho);
+}
+
+// The sag of the catenary over a span 0 < dh ≤ kVerticalSpanRatio·L, which Solve() models as
+// hanging straight. The sag is not yet near its dh → 0 limit there: it approaches it only like
+// 1/ln(1/dh) (the tangency point moves to the upper mount as a ratio of two logarithms), so
+// returning the limit for the whole of (0, 1e-9·L] would make it jump at the threshold. a may
+// underflow and cosh(b/a) overflow here, so the sag is assembled without them: it is
+//   drop + m·u − a·(sqrt(1 + m²) − 1),  m = dz/dh, u = b + a·asinh(m),
+// the drop z1 − z_vertex, plus the chord's rise to the tangency point u (chord slope = rope
+// slope), minus the rope's rise there above its vertex. With a = dh/(2A), b = dh/2 − a·atanh(dz/L)
+// and sinh(A) = r·A, the last two terms are dz/2 + dz/(2A)·(asinh(m) − atanh(dz/L) − dz/(|Δ| +
+// dh)), and the drop a·(cosh(A − atanh(dz/L)) − 1) = ((L − dz) + L·q)/2 − a, where
+// q = sqrt(1 + w²) − 1 with w = 2a/sqrt(L² − dz²) = 1/(A·r): no exponential of A, whose rounding
+// it would amplify by A.
+double NearVerticalSag(double dh, double dz, double length) {
+  const double vertical_free = std::sqrt((length - dz) * (length + dz));  // sqrt(L² − dz²)
+  const double distance = std::hypot(dh, dz);
+  double rho = (vertical_free - dh) / dh;  // r − 1; +inf for a subnormal dh
+  if (!(rho > 0)) rho = (length - distance) * (length + distance) / (dh * (vertical_free + dh));
+  double A;
+  if (rho < 1e9) {
+    A = SolveSinhcRatio(rho);  // not inlined: this rare path must not change how Solve() inlines
+  } else {                     // from log r, since r itself may overflow
+    const double log_r = std::log(vertical_free) - std::log(dh);
+    const double log_2r = std::log(2.0) + log_r;
+    A = NewtonOnLogSinhc(log_2r + std::log(log_2r), log_r);
+  }
+  const double a = 0.5 * dh / A;  // may underflow to 0, harmlessly
+  const double w = dh / (A * vertical_free);
+  const double drop = 0.5 * ((length - dz) + length * (w * w / (std::sqrt(1 + w * w) + 1))) - a;
+  const double abs_dz = std::abs(dz);
+  const double atanh_slant =
+      std::copysign(0.5 * std::log((length + abs_dz) / (length - abs_dz)), dz);
+  // asinh(m) = ln(2|m|) + O(1/m²) for |m| > 1e8, without forming m, which may overflow.
+  const double asinh_slope = abs_dz > 1e8 * dh
+                                 ? std::copysign(std::log(2 * abs_dz) - std::log(dh), dz)
+                                 : std::asinh(dz / dh);
+  return drop + 0.5 * dz + dz / (2 * A) * (asinh_slope - atanh_slant - dz / (distance + dh));
 }
 
 }  // namespace
@@ -281,6 +322,8 @@ CatenaryError Catenary::Solve(const Eigen::Vector3d& p1_world, const Eigen::Vect
   rope.span_ = dh;
   if (dh <= kVerticalSpanRatio * length_m) {
     rope.vertical_ = true;
+    // Divided, not multiplied by 1/dh, which overflows for subnormal spans.
+    if (dh > 0) rope.e_u_ = Eigen::Vector3d(dx / dh, dy / dh, 0);
     rope.z_vertex_ = 0.5 * (p1_world.z() + p2_world.z() - length_m);
     *out = rope;
     return CatenaryError::kOk;
@@ -384,7 +427,12 @@ double Catenary::ArcLength(double u0_m, double u1_m) const {
 }
 
 double Catenary::Sag() const {
-  if (vertical_) return std::max(p1_.z(), p2_.z()) - z_vertex_;
+  if (vertical_) {
+    if (span_ > 0) return NearVerticalSag(span_, p2_.z() - p1_.z(), length_);
+    // The limit dh → 0: the chord is farthest above the rope beside the upper mount, where the
+    // rope is at its lowest; so the sag is that point's depth below the upper mount.
+    return std::max(p1_.z(), p2_.z()) - z_vertex_;
+  }
   const double chord_slope = (p2_.z() - p1_.z()) / span_;
   const double u = std::clamp(UWithSlope(chord_slope), 0.0, span_);
   return p1_.z() + chord_slope * u - HeightAt(u);

@@ -27,7 +27,9 @@ const char* ToString(CatenaryError error);
 /// `horizontal_span_m()` (dh) at p2, and the rope height is z(u) = a·cosh((u − b)/a) + c with
 /// sinh(A)/A = sqrt(L² − dz²)/dh, a = dh/(2A), b = dh/2 − a·atanh(dz/L), dz = z2 − z1.
 /// When dh is negligible (dh ≤ 1e-9·L) the mounts are vertically aligned and the rope hangs
-/// straight down from both to a single lowest point; then a = 0 and u is meaningless.
+/// straight down from both to a single lowest point; then a = 0 and u is meaningless. Across
+/// that threshold the lowest point and the vertex height move by less than 1e-9·L, and Sag() and
+/// horizontal_direction() are continuous.
 ///
 /// Evaluations avoid cancellation so that ropes within 1e-12 of taut keep full precision.
 /// Immutable after Solve(); safe to share between threads.
@@ -47,7 +49,7 @@ class Catenary {
   double length_m() const { return length_; }
   /// Horizontal distance dh between the mounts.
   double horizontal_span_m() const { return span_; }
-  /// Unit horizontal direction from p1 to p2 (x axis if the mounts are vertically aligned).
+  /// Unit horizontal direction from p1 to p2 (the x axis if dh = 0).
   const Eigen::Vector3d& horizontal_direction() const { return e_u_; }
   bool is_vertical() const { return vertical_; }
 
@@ -79,8 +81,12 @@ class Catenary {
   Eigen::Vector3d LowestPoint() const;
   /// Arc length of the rope between horizontal coordinates u0 <= u1 (equals L over [0, dh]).
   double ArcLength(double u0_m, double u1_m) const;
-  /// Sag: the largest vertical distance between the chord p1–p2 and the rope (for a vertical
-  /// rope, the limit of that: the depth of the lowest point below the upper mount).
+  /// Sag: the largest vertical distance between the chord p1–p2 and the rope. For vertically
+  /// aligned mounts it is still the catenary's at the span dh > 0, and for dh = 0 its limit: the
+  /// depth (L + |dz|)/2 of the lowest point below the upper mount. The sag tends to that limit
+  /// only like 1/ln(1/dh) (L = 1.2 m, dz = 0.6 m: 0.835 m at dh = 1e-9·L, 0.8965 m at the
+  /// smallest positive double, 0.9 m at dh = 0), and a steep chord makes it ill-conditioned: a
+  /// vertical distance to a chord of slope dz/dh amplifies horizontal errors by that slope.
   double Sag() const;
   /// `n >= 2` points along the rope from p1 to p2, equally spaced in arc length; for a vertical
   /// rope they run down from p1 to the lowest point and up to p2.

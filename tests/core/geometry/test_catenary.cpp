@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <limits>
 #include <random>
 #include <stdexcept>
@@ -204,6 +205,36 @@ ld OwnSinhcMinusOne(ld A) {
 ld OwnSinhcMinusOneDerivative(ld A) {
   if (A < 1e-3L) return A / 3;
   return (std::cosh(A) - std::sinh(A) / A) / A;
+}
+
+// The textbook catenary's sag over a span dh > 0, in long double, whose exponent range holds the
+// e^{±A} of every double span down to the smallest: A by Newton's method on the convex
+// log(sinh(A)/A) = log r from above the root, then the largest chord-minus-rope height over
+// [0, dh] (concave) by golden-section search, with z(u) − z1 = a(cosh((u − b)/a) − cosh(b/a)).
+ld OwnSag(ld dh, ld dz, ld L) {
+  const ld log_r = std::log(std::sqrt((L - dz) * (L + dz))) - std::log(dh);
+  ld A = std::sqrt(6 * log_r) + log_r + 1;
+  for (int i = 0; i < 200; ++i) {
+    const ld h = std::log(std::sinh(A) / A) - log_r;
+    const ld step = h / (1 / std::tanh(A) - 1 / A);
+    A -= step;
+    if (std::abs(step) < 1e-18L * A) break;
+  }
+  const ld a = dh / (2 * A);
+  const ld b = dh / 2 - a * std::atanh(dz / L);
+  const ld cosh_b = std::cosh(b / a);
+  auto gap = [&](ld u) { return dz * (u / dh) - a * (std::cosh((u - b) / a) - cosh_b); };
+  const ld g = (std::sqrt(5.0L) - 1) / 2;
+  ld lo = 0, hi = dh, x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo);
+  ld f1 = gap(x1), f2 = gap(x2);
+  for (int i = 0; i < 200; ++i) {
+    if (f1 > f2) {
+      hi = x2, x2 = x1, f2 = f1, x1 = hi - g * (hi - lo), f1 = gap(x1);
+    } else {
+      lo = x1, x1 = x2, f1 = f2, x2 = lo + g * (hi - lo), f2 = gap(x2);
+    }
+  }
+  return std::max(f1, f2);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -420,8 +451,13 @@ TEST(Catenary, VerticalMountsHangStraightDown) {
     ASSERT_NEAR(rope.vertex_height_m(), z_low, tol);
     ASSERT_LE((rope.LowestPoint().head<2>() - p1.head<2>()).norm(), 1e-11);
     ASSERT_NEAR(rope.ArcLength(0, rope.horizontal_span_m()), L, tol);
-    // The limit of the catenary's sag as dh → 0: the depth below the upper mount.
-    ASSERT_NEAR(rope.Sag(), std::max(p1.z(), p2.z()) - z_low, tol);
+    if (dh == 0) {
+      // The limit of the catenary's sag as dh → 0: the depth below the upper mount.
+      ASSERT_NEAR(rope.Sag(), std::max(p1.z(), p2.z()) - z_low, tol);
+    } else {
+      // A span > 0 keeps the catenary's own sag (SagIsContinuousAcrossTheVerticalThreshold).
+      ASSERT_NEAR(rope.Sag(), double(OwnSag(rope.horizontal_span_m(), p2.z() - p1.z(), L)), tol);
+    }
     ASSERT_TRUE(AllFinite(rope));
     // Samples: down from p1 to the lowest point, then up to p2, L/(n − 1) apart along the rope.
     const int n = 2 + i % 41;
@@ -440,6 +476,84 @@ TEST(Catenary, VerticalMountsHangStraightDown) {
     ASSERT_LE((pts.front() - p1).norm(), tol);
     ASSERT_LE((pts.back() - p2).norm(), tol);
   }
+}
+
+// Sag is the catenary's for every span, the vertical model's (dh ≤ 1e-9·L) included, and its
+// limit (L + |dz|)/2 at dh = 0: continuous across the threshold, where it used to jump from the
+// catenary's value to the limit (L = 1.2 m, dz = 0.6 m: from 0.835 to 0.900 m). The limit is
+// approached only like 1/ln(1/dh), so no double span gets close to it.
+TEST(Catenary, SagIsContinuousAcrossTheVerticalThreshold) {
+  for (double L : {0.2, 1.2, 20.0}) {
+    for (double dz_fraction : {0.5, -0.5, 0.0, 0.9, -0.99}) {
+      const double dz = dz_fraction * L, threshold = 1e-9 * L;
+      std::vector<double> spans = {threshold, std::nextafter(threshold, 1.0),
+                                   std::nextafter(threshold, 0.0)};
+      // Quarter octaves from 1e-6·L down to the subnormals, and the smallest positive double.
+      for (int k = 0;; ++k) {
+        const double dh = std::exp(std::log(1e-6 * L) - 0.25 * std::log(2.0) * k);
+        if (dh == 0) break;
+        spans.push_back(dh);
+      }
+      spans.push_back(std::numeric_limits<double>::denorm_min());
+      std::sort(spans.begin(), spans.end(), std::greater<double>());
+      spans.erase(std::unique(spans.begin(), spans.end()), spans.end());
+      const Vec3 p1(0, 0, 0);
+      const double limit = 0.5 * (L + std::abs(dz));
+      double previous = -1, worst_oracle = 0, worst_step = 0;
+      bool previous_vertical = false, crossed = false;
+      Vec3 previous_low = Vec3::Zero();
+      for (double dh : spans) {
+        Catenary rope;
+        ASSERT_EQ(Catenary::Solve(p1, Vec3(dh, 0, dz), L, &rope), CatenaryError::kOk);
+        ASSERT_EQ(rope.horizontal_span_m(), dh);
+        const double sag = rope.Sag();
+        const double oracle = double(OwnSag(dh, dz, L));
+        worst_oracle = std::max(worst_oracle, std::abs(sag - oracle) / L);
+        ASSERT_NEAR(sag, oracle, 1e-13 * L) << "L=" << L << " dz=" << dz << " dh=" << dh;
+        ASSERT_LE(sag, limit * (1 + 1e-13)) << "dh=" << dh;
+        if (previous >= 0) {
+          // Growing towards the limit as dh shrinks, by small steps (at most ~0.2 % of L per
+          // quarter octave of dh here, the old jump was 5 % of L).
+          ASSERT_GE(sag, previous - 1e-13 * L) << "dh=" << dh;
+          worst_step = std::max(worst_step, sag - previous);
+          ASSERT_LE(sag - previous, 5e-3 * L) << "L=" << L << " dz=" << dz << " dh=" << dh;
+          if (rope.is_vertical() && !previous_vertical) {
+            // The threshold itself: neighbouring spans, one ulp apart.
+            crossed = true;
+            ASSERT_EQ(dh, threshold);
+            ASSERT_NEAR(sag, previous, 1e-14 * L);
+            ASSERT_LE((rope.LowestPoint() - previous_low).norm(), 1e-9 * L);
+          }
+        }
+        previous = sag;
+        previous_vertical = rope.is_vertical();
+        previous_low = rope.LowestPoint();
+      }
+      ASSERT_TRUE(crossed);
+      // Still a few ‰ of |dz| short of the limit at the smallest double span (L = 1.2 m,
+      // dz = 0.6 m: 0.8965 m).
+      ASSERT_LE(limit - previous, 0.01 * std::abs(dz) + 1e-13 * L);
+      Catenary aligned;
+      ASSERT_EQ(Catenary::Solve(p1, Vec3(0, 0, dz), L, &aligned), CatenaryError::kOk);
+      EXPECT_NEAR(aligned.Sag(), limit, 1e-15 * L);
+      EXPECT_EQ(aligned.Sag(), std::max(0.0, dz) - aligned.LowestPoint().z());
+      std::printf(
+          "L = %4.1f, dz = %5.2f L: worst |sag - oracle| = %.1e L, worst step %.1e L, "
+          "sag at the smallest span %.6f of the limit\n",
+          L, dz_fraction, worst_oracle, worst_step / L, previous / limit);
+    }
+  }
+  // The reported example, and the direction, which the vertical model used to report as x.
+  Catenary above, below;
+  ASSERT_EQ(Catenary::Solve(Vec3(0, 0, 0), Vec3(0.6 * 1.3e-9, 0.8 * 1.3e-9, 0.6), 1.2, &above),
+            CatenaryError::kOk);
+  ASSERT_EQ(Catenary::Solve(Vec3(0, 0, 0), Vec3(0.6 * 1.1e-9, 0.8 * 1.1e-9, 0.6), 1.2, &below),
+            CatenaryError::kOk);
+  ASSERT_FALSE(above.is_vertical());
+  ASSERT_TRUE(below.is_vertical());
+  EXPECT_NEAR(above.Sag(), 0.8349, 1e-4);
+  EXPECT_NEAR(below.Sag(), 0.8353, 1e-4);
+  EXPECT_LE((above.horizontal_direction() - below.horizontal_direction()).norm(), 1e-15);
 }
 
 TEST(Catenary, CoincidentMountsHangHalfTheRope) {
