@@ -93,3 +93,27 @@ if(TETHERPLAN_BUILD_BENCH)
     target_link_libraries(${bench_name} PRIVATE tetherplan_core benchmark::benchmark)
   endforeach()
 endif()
+
+# ---- one version (issue #8): project(VERSION) above is the source. The C header's TP_VERSION_*
+# macros and the Python package's __version__ are written out for their users; configuring checks
+# that they say the same, and re-runs when either file changes.
+set(TETHERPLAN_VERSION_FILES ${PROJECT_SOURCE_DIR}/capi/tetherplan.h
+    ${PROJECT_SOURCE_DIR}/python/tetherplan/_version.py)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${TETHERPLAN_VERSION_FILES})
+set(tetherplan_header_version "")
+foreach(part MAJOR MINOR PATCH)
+  file(STRINGS ${PROJECT_SOURCE_DIR}/capi/tetherplan.h line
+       REGEX "^#define TP_VERSION_${part} +[0-9]+ *$")
+  string(REGEX REPLACE "^#define TP_VERSION_${part} +([0-9]+) *$" "\\1" value "${line}")
+  list(APPEND tetherplan_header_version "${value}")
+endforeach()
+list(JOIN tetherplan_header_version "." tetherplan_header_version)
+file(STRINGS ${PROJECT_SOURCE_DIR}/python/tetherplan/_version.py line
+     REGEX "^__version__ = \"[0-9.]+\"$")
+string(REGEX REPLACE "^__version__ = \"([0-9.]+)\"$" "\\1" tetherplan_python_version "${line}")
+if(NOT tetherplan_header_version STREQUAL PROJECT_VERSION
+   OR NOT tetherplan_python_version STREQUAL PROJECT_VERSION)
+  message(FATAL_ERROR "version mismatch: project(VERSION ${PROJECT_VERSION}) in CMakeLists.txt, "
+          "TP_VERSION_* ${tetherplan_header_version} in capi/tetherplan.h, __version__ "
+          "'${tetherplan_python_version}' in python/tetherplan/_version.py: make them equal")
+endif()

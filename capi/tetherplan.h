@@ -419,6 +419,17 @@ TP_API int tp_flight_log(const tp_flight* flight, double* out, size_t capacity_r
 TP_API int tp_flight_write_csv(const tp_flight* flight, const char* sim_csv,
                                const char* trajectory_csv);
 
+/* ---- introspection --------------------------------------------------------------------------- */
+
+/** The layout of a public struct of this header as the library was compiled, for bindings that
+ *  mirror the structs (e.g. Python's ctypes) to check themselves against. `struct_name` is the
+ *  typedef name ("tp_catenary"). With field_name NULL, *out_size = sizeof the struct and
+ *  *out_offset = 0; otherwise *out_size = sizeof the field (a whole array for an array field)
+ *  and *out_offset = its offsetof, in bytes. TP_ERR_INVALID_ARGUMENT names an unknown struct or
+ *  field. */
+TP_API int tp_struct_layout(const char* struct_name, const char* field_name, size_t* out_size,
+                            size_t* out_offset);
+
 #ifdef __cplusplus
 }
 #endif

@@ -5,8 +5,8 @@ formation state is ``[x, y, z, yaw, d, theta]``. Failures raise :class:`Tetherpl
 ``.code`` (a ``tp_status``) and ``.message`` (the library's explanation).
 """
 
-from .lowlevel import TetherplanError
-from .lowlevel import version as _runtime_version
+from ._version import __version__
+from .flight import Flight, Mpc, Sync, Trajectory, simulate, trajectory_pair
 from .geometry import (
     body_mesh,
     catenary,
@@ -16,15 +16,14 @@ from .geometry import (
     rope_lowest_point,
     rope_points,
 )
+from .lowlevel import TetherplanError
+from .lowlevel import version as _runtime_version
 from .scene import Path, PlanStats, Scene, load_path_json
-from .flight import Flight, Mpc, Sync, Trajectory, simulate, trajectory_pair
-
-#: Version of these bindings (the C header they mirror); version() is the loaded library's.
-__version__ = "0.1.0"
 
 
 def version() -> str:
-    """The version of the loaded libtetherplan, "MAJOR.MINOR.PATCH"."""
+    """The version of the loaded libtetherplan, "MAJOR.MINOR.PATCH": ``__version__``, the
+    version of these bindings (importing checks that they are the same)."""
     return _runtime_version()
 
 

@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 import argparse
-import os
 import pathlib
 import sys
-import tempfile
 
 import numpy as np
+
+from . import flight_cli
+from ._files import save_figure_atomically
+from .lowlevel import TetherplanError
+from .scene import Scene, load_path_json
 
 EXIT_SOLVED, EXIT_BAD_INPUT, EXIT_NOT_SOLVED = 0, 1, 2
 
@@ -18,18 +21,12 @@ def _fail(message: str) -> int:
     return EXIT_BAD_INPUT
 
 
-def _load_scene(path):
-    import tetherplan as tp
-    return tp.Scene.load(path)
-
-
 def cmd_plan(args) -> int:
-    import tetherplan as tp
-    scene = _load_scene(args.scenario)
+    scene = Scene.load(args.scenario)
     path = scene.plan(planner=args.planner, time_limit=args.time_limit, seed=args.seed,
                       simplify=False if args.no_simplify else None)
     stats = path.stats
-    summary = (f"{scene.name}: {path.status}")
+    summary = f"{scene.name}: {path.status}"
     if path.status in ("invalid_start", "invalid_goal"):
         summary += f" ({path.failed_rule})"
     summary += (f", {len(path.formation)} waypoints, planning {stats.planning_time * 1e3:.1f} ms"
@@ -44,25 +41,11 @@ def cmd_plan(args) -> int:
     return EXIT_SOLVED if path.status == "solved" else EXIT_NOT_SOLVED
 
 
-def save_figure_atomically(figure, out) -> None:
-    """Saves a matplotlib figure so that ``out`` is either the old file or the complete new one."""
-    out = pathlib.Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(dir=out.parent, prefix=out.name, suffix=".tmp.png")
-    os.close(handle)
-    try:
-        figure.savefig(temporary, dpi=110)
-        os.replace(temporary, out)
-    except BaseException:
-        pathlib.Path(temporary).unlink(missing_ok=True)
-        raise
-
-
 def cmd_view(args) -> int:
-    import tetherplan as tp
-    from . import plots
-    scene = _load_scene(args.scenario)
-    path_data = tp.load_path_json(args.path) if args.path else None
+    from . import plots  # matplotlib: only when drawing
+
+    scene = Scene.load(args.scenario)
+    path_data = load_path_json(args.path) if args.path else None
     if path_data is not None and path_data.get("formation") is not None:
         if np.asarray(path_data["formation"]).ndim != 2:
             return _fail(f"{args.path}: 'formation' must be a list of [x, y, z, yaw, d, theta]")
@@ -98,11 +81,7 @@ def build_parser() -> argparse.ArgumentParser:
     view.add_argument("--png", required=True, help="output PNG")
     view.set_defaults(run=cmd_view)
 
-    try:
-        from . import flight_cli
-        flight_cli.add_parser(sub)
-    except ImportError:
-        pass
+    flight_cli.add_parser(sub)
     return parser
 
 
@@ -110,13 +89,15 @@ def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     import matplotlib
+
     matplotlib.use("Agg")
-    from .lowlevel import TetherplanError
     try:
         return args.run(args)
     except TetherplanError as error:
         return _fail(error.message)
     except (OSError, ValueError, KeyError) as error:
         return _fail(str(error))
+
+
 if __name__ == "__main__":
     sys.exit(main())

@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
-import dataclasses
 import os
-from ctypes import byref, c_double, c_int, c_size_t, c_void_p, create_string_buffer
+from ctypes import byref, c_double, c_int, c_size_t, c_void_p
 from typing import Callable, Optional
 
 import numpy as np
@@ -14,7 +13,7 @@ from . import lowlevel as _ll
 __all__ = ["Flight", "Mpc", "Sync", "Trajectory", "simulate", "trajectory_pair"]
 
 
-class Trajectory(_ll._Handle):
+class Trajectory(_ll.TpTrajectory):
     """One UAV's degree-7 piecewise polynomial (positions in m, time in s)."""
 
     @classmethod
@@ -28,7 +27,7 @@ class Trajectory(_ll._Handle):
                              f"(one per segment), got {len(durations)}")
         handle = c_void_p()
         _ll.tp_trajectory_create(byref(handle), waypoints, len(waypoints), durations)
-        return cls(handle, _ll.tp_trajectory_free)
+        return cls(handle)
 
     @property
     def duration(self) -> float:
@@ -38,11 +37,7 @@ class Trajectory(_ll._Handle):
 
     @property
     def durations(self) -> np.ndarray:
-        count = c_size_t()
-        _ll.query_sizes(lambda: _ll.tp_trajectory_durations(self, None, 0, byref(count)))
-        out = _ll.empty_float64(count.value)
-        _ll.tp_trajectory_durations(self, out, count.value, byref(count))
-        return out
+        return _ll.read_rows(lambda *buffer: _ll.tp_trajectory_durations(self, *buffer))
 
     def evaluate(self, times, derivative: int = 0) -> np.ndarray:
         """Derivative ``derivative`` (0 position … 7) at ``times`` (scalar or (N,)), clamped to
@@ -64,17 +59,17 @@ def trajectory_pair(waypoints1, waypoints2, v_max: float = 1.0, a_max: float = 2
     first, second = c_void_p(), c_void_p()
     _ll.tp_trajectory_pair_create(byref(first), byref(second), w1, w2, len(w1),
                                   _ll.as_double(v_max, "v_max"), _ll.as_double(a_max, "a_max"))
-    return Trajectory(first, _ll.tp_trajectory_free), Trajectory(second, _ll.tp_trajectory_free)
+    return Trajectory(first), Trajectory(second)
 
 
-class Sync(_ll._Handle):
+class Sync(_ll.TpSync):
     """UAV2's side of synchronized execution: ``lookup(wp1)`` finds t with leader(t) = wp1 and
     returns ``(t, follower(t), exact)``. Keeps state between calls; not for several threads."""
 
     def __init__(self, leader: Trajectory, follower: Trajectory, tolerance: float = 1e-6):
         handle = c_void_p()
         _ll.tp_sync_create(byref(handle), leader, follower, _ll.as_double(tolerance, "tolerance"))
-        super().__init__(handle, _ll.tp_sync_free)
+        super().__init__(handle)
 
     def lookup(self, leader_waypoint):
         waypoint = _ll.as_float64(leader_waypoint, (3,), "leader_waypoint")
@@ -83,7 +78,7 @@ class Sync(_ll._Handle):
         return time.value, command, bool(exact.value)
 
 
-class Mpc(_ll._Handle):
+class Mpc(_ll.TpMpc):
     """One UAV's nonlinear MPC (NLopt). State [p(3), v(3), roll, pitch], input [T (m/s²),
     roll_ref, pitch_ref]. Keyword options are the fields of ``tp_mpc_options`` (e.g.
     ``horizon_steps=40, step=0.05, state_weight=[...8], separation_max=1.1``)."""
@@ -106,7 +101,7 @@ class Mpc(_ll._Handle):
         self.horizon_steps = opts.horizon_steps
         handle = c_void_p()
         _ll.tp_mpc_create(byref(handle), byref(opts))
-        super().__init__(handle, _ll.tp_mpc_free)
+        super().__init__(handle)
 
     def solve(self, x0, reference, other_uav=None) -> dict:
         """Solves from ``x0`` (8,) tracking ``reference`` (N + 1, 8); ``other_uav`` (N + 1, 3)
@@ -125,7 +120,7 @@ class Mpc(_ll._Handle):
         _ll.tp_mpc_reset(self)
 
 
-class Flight(_ll._Handle):
+class Flight(_ll.TpFlight):
     """A flown plan: ``valid``, ``problem``, ``summary`` (dict), ``log`` (rows × columns, see
     ``columns``), the two trajectories, and ``save_csv``."""
 
@@ -146,11 +141,7 @@ class Flight(_ll._Handle):
 
     @property
     def problem(self) -> str:
-        required = c_size_t()
-        _ll.query_sizes(lambda: _ll.tp_flight_problem(self, None, 0, byref(required)))
-        buffer = create_string_buffer(required.value)
-        _ll.tp_flight_problem(self, buffer, required.value, byref(required))
-        return buffer.value.decode("utf-8")
+        return _ll.read_text(lambda *buffer: _ll.tp_flight_problem(self, *buffer))
 
     @property
     def columns(self) -> list:
@@ -170,17 +161,20 @@ class Flight(_ll._Handle):
     def trajectory(self, uav: int) -> Trajectory:
         handle = c_void_p()
         _ll.tp_flight_trajectory(self, int(uav), byref(handle))
-        return Trajectory(handle, _ll.tp_trajectory_free)
+        return Trajectory(handle)
 
     def save_csv(self, sim_csv=None, trajectory_csv=None) -> None:
         """Writes sim.csv and/or trajectory.csv (100 Hz), each atomically."""
-        encode = lambda p: None if p is None else os.fsencode(os.fspath(p))  # noqa: E731
-        _ll.tp_flight_write_csv(self, encode(sim_csv), encode(trajectory_csv))
+        _ll.tp_flight_write_csv(self, _encoded(sim_csv), _encoded(trajectory_csv))
 
 
-_FLY_FIELDS = {"v_max", "a_max", "tracking_margin", "physics_rate", "control_rate",
-               "publish_period", "log_rate", "position_noise", "wind", "wind_gust",
-               "command_delay", "seed", "hover_after", "monitor_clearance"}
+def _encoded(path) -> Optional[bytes]:
+    return None if path is None else os.fsencode(os.fspath(path))
+
+
+#: The tp_fly_options fields that simulate() takes as keyword options.
+_FLY_FIELDS = {name for name, _ in _ll.TpFlyOptions._fields_} - {
+    "version", "progress", "progress_user"}
 
 
 def simulate(scene, path, disturbance: bool = False,
@@ -200,8 +194,10 @@ def simulate(scene, path, disturbance: bool = False,
             raise TypeError(f"unknown simulation option {key!r}")
         if key == "wind":
             opts.wind[:] = list(_ll.as_float64(value, (3,), "wind"))
-        elif key in ("seed", "monitor_clearance"):
-            setattr(opts, key, _ll.as_count(value, key, bits=32) if key == "seed" else int(bool(value)))
+        elif key == "seed":
+            opts.seed = _ll.as_count(value, key, bits=32)
+        elif key == "monitor_clearance":
+            opts.monitor_clearance = int(bool(value))
         else:
             setattr(opts, key, _ll.as_double(value, key))
     if progress is not None:
@@ -211,4 +207,4 @@ def simulate(scene, path, disturbance: bool = False,
         opts.progress = callback  # kept alive by this frame for the duration of tp_fly
     handle = c_void_p()
     _ll.tp_fly(scene, path, byref(opts), byref(handle))
-    return Flight(handle, _ll.tp_flight_free)
+    return Flight(handle)

@@ -7,6 +7,11 @@ import sys
 
 import numpy as np
 
+from ._files import save_figure_atomically
+from .flight import simulate
+from .geometry import rope_points
+from .scene import Path, Scene, load_path_json
+
 EXIT_OK, EXIT_BAD_INPUT, EXIT_FAILED = 0, 1, 2
 
 
@@ -25,7 +30,8 @@ class ProgressBar:
             return
         self.last = percent
         filled = self.width * percent // 100
-        self.stream.write(f"\r{self.label} [{'#' * filled}{'.' * (self.width - filled)}] {percent:3d}%")
+        bar = "#" * filled + "." * (self.width - filled)
+        self.stream.write(f"\r{self.label} [{bar}] {percent:3d}%")
         if percent == 100:
             self.stream.write("\n")
         self.stream.flush()
@@ -47,9 +53,6 @@ def flight_figures(scene, flight, out_dir: pathlib.Path) -> list:
     snapshots, tracking error over time and the MPC solve-time histogram."""
     import matplotlib.pyplot as plt
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
-
-    import tetherplan as tp
-    from .cli import save_figure_atomically
 
     log, columns = flight.log, flight.columns
     col = {name: log[:, i] for i, name in enumerate(columns)}
@@ -90,7 +93,7 @@ def flight_figures(scene, flight, out_dir: pathlib.Path) -> list:
     ax.plot(*p2.T, color="tab:orange", lw=1.4, label="UAV2 flown")
     for i in np.linspace(0, len(t) - 1, 10).round().astype(int):
         if np.linalg.norm(p1[i] - p2[i]) < scene.rope_length:
-            rope = tp.rope_points(p1[i], p2[i], scene.rope_length, n=40)
+            rope = rope_points(p1[i], p2[i], scene.rope_length, n=40)
             ax.plot(*rope.T, color="tab:purple", lw=0.9)
     lo, hi = np.array(scene.info.bounds_min[:]), np.array(scene.info.bounds_max[:])
     ax.set_xlim(lo[0], hi[0]), ax.set_ylim(lo[1], hi[1]), ax.set_zlim(lo[2], hi[2])
@@ -127,9 +130,8 @@ def flight_figures(scene, flight, out_dir: pathlib.Path) -> list:
 
 
 def cmd_fly(args) -> int:
-    import tetherplan as tp
     wind = _parse_wind(args.wind)
-    scene = tp.Scene.load(args.scenario)
+    scene = Scene.load(args.scenario)
     out_dir = pathlib.Path(args.out)
     out_dir.mkdir(parents=True, exist_ok=True)
     if args.path:
@@ -149,13 +151,13 @@ def cmd_fly(args) -> int:
     options = {"tracking_margin": args.tracking_margin}
     if isinstance(wind, list):
         options["wind"] = wind
-    flight = tp.simulate(scene, path, disturbance=(wind == "default"),
+    flight = simulate(scene, path, disturbance=(wind == "default"),
                          progress=ProgressBar("flying"), seed=args.seed or 1, **options)
     if not flight.valid:
         print(f"tetherplan: no valid trajectory: {flight.problem}", file=sys.stderr)
         return EXIT_FAILED
     flight.save_csv(out_dir / "sim.csv", out_dir / "trajectory.csv")
-    figures = flight_figures(scene, flight, out_dir)
+    flight_figures(scene, flight, out_dir)
     s = flight.summary
     print(f"{scene.name}: flight {s['flight_time']:.1f} s, tracking error max "
           f"{100 * s['position_error_max_overall']:.1f} cm / RMS "
@@ -169,12 +171,11 @@ def cmd_fly(args) -> int:
 
 def _path_from_json(scene, json_path):
     """The path of a path JSON, re-checked in ``scene`` before it is flown."""
-    import tetherplan as tp
-    data = tp.load_path_json(json_path)
+    data = load_path_json(json_path)
     formation = data.get("formation")
     if data.get("status") != "solved" or formation is None or len(formation) < 2:
         raise ValueError(f"{json_path}: not a solved path (status {data.get('status')!r})")
-    return tp.Path.from_formation(scene, formation)
+    return Path.from_formation(scene, formation)
 
 
 def add_parser(sub) -> None:

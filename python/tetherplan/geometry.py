@@ -9,6 +9,7 @@ positive when UAV1 is higher). ``p1 = c + h``, ``p2 = c − h`` with
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from ctypes import byref, c_int, c_size_t
 from typing import Tuple
@@ -178,18 +179,5 @@ def body_mesh(state, length, uav_radius=0.08, horizontal_offset=0.05, thickness=
     options = _ll.body_options(uav_radius=uav_radius, horizontal_offset=horizontal_offset,
                                thickness=thickness, vertical_margin=vertical_margin,
                                directions=directions)
-    vertex_count, triangle_count = c_size_t(0), c_size_t(0)
-    _ll.query_sizes(lambda: _ll.tp_body_mesh(
-        state, length, byref(options), None, 0, byref(vertex_count), None, 0,
-        byref(triangle_count)))
-    vertices = _ll.empty_float64(vertex_count.value, 3)
-    triangles = np.empty((triangle_count.value, 3), dtype=np.int32)
-    _ll.tp_body_mesh(state, length, byref(options), vertices, vertex_count.value,
-                     byref(vertex_count), triangles, triangle_count.value, byref(triangle_count))
-    if vertex_count.value != len(vertices) or triangle_count.value != len(triangles):
-        raise _ll.error_for(
-            _ll.Status.TP_ERR_INTERNAL,
-            f"tp_body_mesh: sizes changed between calls ({len(vertices)} -> "
-            f"{vertex_count.value} vertices, {len(triangles)} -> {triangle_count.value} "
-            "triangles)")
-    return vertices, triangles
+    return _ll.read_mesh("tp_body_mesh", functools.partial(_ll.tp_body_mesh, state, length,
+                                                           byref(options)))

@@ -4,12 +4,16 @@ This module mirrors the C header one to one and is not meant to be used directly
 API lives in the package (``tetherplan.compose`` etc.). Rules, in the style of
 openslide-python's ``lowlevel.py``:
 
-* the shared library is found by :func:`find_library` (``$TETHERPLAN_LIB``, then the package
-  directory, then ``<repo>/build``) and loaded once at import;
-* every C function is declared in ONE table, :data:`_FUNCTIONS` (restype, argtypes and whether
-  it returns a ``tp_status``);
-* every status-returning function gets :func:`_check_status` as its errcheck, which raises
+* the shared library is found by :func:`load_library` (``$TETHERPLAN_LIB``, then the package
+  directory, then ``<repo>/build``) and loaded once at import; its version must be the
+  package's ``__version__`` (else ImportError);
+* every C function is declared once, at module level, by :func:`_func` with its restype and
+  argtypes: that list of declarations is the one table of the C functions;
+* a function declared with restype :data:`_STATUS` returns a ``tp_status``; its errcheck raises
   :class:`TetherplanError` (a subclass per code) with the message of ``tp_last_error()``;
+* each opaque handle type has its class (:class:`TpScene`, :class:`TpPath`, ...), used as the
+  argtype: an argument of another type raises TypeError and a closed handle ValueError, both
+  before the call reaches C;
 * arrays cross the boundary only after :func:`as_float64` / :func:`empty_float64` made them
   float64, C-contiguous and of the right shape; pointer arguments accept ``None`` (NULL).
 
@@ -31,18 +35,20 @@ from ctypes import (
     c_char_p,
     c_double,
     c_int,
+    c_longlong,
     c_size_t,
     c_uint,
     c_uint32,
-    c_longlong,
     c_void_p,
+    create_string_buffer,
 )
-from typing import Callable, Mapping, Optional, Sequence
+from typing import Callable, ClassVar, Mapping, Optional, Sequence
 
 import numpy as np
 
-# The C header these bindings mirror (TP_VERSION_* and TP_BODY_OPTIONS_VERSION).
-BINDINGS_VERSION = (0, 1, 0)
+from ._version import __version__
+
+# The TP_*_OPTIONS_VERSION of the header these bindings mirror.
 TP_BODY_OPTIONS_VERSION = 1
 TP_PLAN_OPTIONS_VERSION = 1
 TP_MPC_OPTIONS_VERSION = 1
@@ -413,8 +419,131 @@ _F64_OUT = _ndpointer_or_null(np.float64, "C_CONTIGUOUS,ALIGNED,WRITEABLE")
 _I32_OUT = _ndpointer_or_null(np.int32, "C_CONTIGUOUS,ALIGNED,WRITEABLE")
 _SIZE_P = POINTER(c_size_t)
 _INT_P = POINTER(c_int)
+_HANDLE_OUT = POINTER(c_void_p)  # tp_x** of a create: the new handle's address
 
-# ---- the function table -----------------------------------------------------------------------
+# ---- opaque handles ---------------------------------------------------------------------------
+
+
+class _Handle:
+    """Base of the owners of one type of opaque C handle (``tp_x_create`` / ``tp_x_free``).
+
+    A subclass per C type names it (``c_type``) and frees it (``_free``). As an argtype the
+    class passes only its own open instances, as their pointer (``from_param``): anything else
+    raises TypeError naming the expected and the given type, a closed handle ValueError.
+    ``close()`` frees once and is idempotent; the handle is a context manager and closes on
+    garbage collection.
+    """
+
+    c_type: ClassVar[str] = "void"
+
+    def __init__(self, pointer):
+        if not isinstance(pointer, c_void_p):
+            pointer = c_void_p(pointer)
+        if not pointer:
+            raise ValueError(f"{type(self).__name__}: NULL handle")
+        self._pointer: Optional[c_void_p] = pointer
+
+    @classmethod
+    def from_param(cls, obj) -> c_void_p:
+        if not isinstance(obj, cls):
+            raise TypeError(f"expected {cls.__name__} ({cls.c_type}*), got {type(obj).__name__}")
+        if obj.closed:
+            raise ValueError(f"{type(obj).__name__} is closed")
+        return obj._pointer
+
+    @property
+    def closed(self) -> bool:
+        return getattr(self, "_pointer", None) is None
+
+    def _free(self) -> None:
+        """Frees the C object (the handle is still open while this runs)."""
+        raise NotImplementedError
+
+    def close(self) -> None:
+        if self.closed:
+            return
+        try:
+            self._free()
+        finally:
+            self._pointer = None
+
+    def __enter__(self):
+        if self.closed:
+            raise ValueError(f"{type(self).__name__} is closed")
+        return self
+
+    def __exit__(self, *exc_info) -> None:
+        self.close()
+
+    def __del__(self):
+        try:
+            self.close()
+        except Exception:  # interpreter shutdown: the library may be gone already
+            pass
+
+    def __repr__(self) -> str:
+        state = "closed" if self.closed else hex(self._pointer.value)
+        return f"<{type(self).__name__} {state}>"
+
+
+class TpScene(_Handle):
+    """``tp_scene*``; owned by :class:`tetherplan.Scene`."""
+
+    c_type = "tp_scene"
+
+    def _free(self) -> None:
+        tp_scene_free(self)
+
+
+class TpPath(_Handle):
+    """``tp_path*``; owned by :class:`tetherplan.Path`."""
+
+    c_type = "tp_path"
+
+    def _free(self) -> None:
+        tp_path_free(self)
+
+
+class TpTrajectory(_Handle):
+    """``tp_trajectory*``; owned by :class:`tetherplan.Trajectory`."""
+
+    c_type = "tp_trajectory"
+
+    def _free(self) -> None:
+        tp_trajectory_free(self)
+
+
+class TpSync(_Handle):
+    """``tp_sync*``; owned by :class:`tetherplan.Sync`."""
+
+    c_type = "tp_sync"
+
+    def _free(self) -> None:
+        tp_sync_free(self)
+
+
+class TpMpc(_Handle):
+    """``tp_mpc*``; owned by :class:`tetherplan.Mpc`."""
+
+    c_type = "tp_mpc"
+
+    def _free(self) -> None:
+        tp_mpc_free(self)
+
+
+class TpFlight(_Handle):
+    """``tp_flight*``; owned by :class:`tetherplan.Flight`."""
+
+    c_type = "tp_flight"
+
+    def _free(self) -> None:
+        tp_flight_free(self)
+
+
+# ---- the C functions --------------------------------------------------------------------------
+
+#: restype of a function returning a ``tp_status``: c_int, checked by :func:`_check_status`.
+_STATUS = "tp_status"
 
 
 def _check_status(result, func, args):
@@ -424,146 +553,162 @@ def _check_status(result, func, args):
     return result
 
 
-# name: (restype, argtypes, returns a tp_status)
-_FUNCTIONS = {
-    "tp_version": (c_char_p, [], False),
-    "tp_version_number": (c_int, [], False),
-    "tp_last_error": (c_char_p, [], False),
-    "tp_status_string": (c_char_p, [c_int], False),
-    "tp_catenary_solve": (c_int, [_F64_IN, _F64_IN, c_double, POINTER(TpCatenary)], True),
-    "tp_rope_points": (
-        c_int, [_F64_IN, _F64_IN, c_double, c_size_t, _F64_OUT, c_size_t, _SIZE_P], True),
-    "tp_formation_compose": (c_int, [_F64_IN, _F64_IN, _F64_OUT], True),
-    "tp_formation_decompose": (c_int, [_F64_IN, _F64_OUT, _F64_OUT], True),
-    "tp_formation_check_limits": (
-        c_int, [POINTER(TpFormationLimits), c_double, _F64_IN, _INT_P], True),
-    "tp_body_options_init": (c_int, [POINTER(TpBodyOptions), c_uint], True),
-    "tp_body_mesh": (
-        c_int,
-        [_F64_IN, c_double, POINTER(TpBodyOptions),
-         _F64_OUT, c_size_t, _SIZE_P, _I32_OUT, c_size_t, _SIZE_P],
-        True,
-    ),
-    "tp_scene_load": (c_int, [POINTER(c_void_p), c_char_p], True),
-    "tp_scene_free": (None, [c_void_p], False),
-    "tp_state_rule_string": (c_char_p, [c_int], False),
-    "tp_scene_check": (c_int, [c_void_p, _F64_IN, _INT_P], True),
-    "tp_scene_check_many": (c_int, [c_void_p, _F64_IN, c_size_t, _I32_OUT], True),
-    "tp_scene_get_info": (c_int, [c_void_p, POINTER(TpSceneInfo)], True),
-    "tp_scene_name": (c_int, [c_void_p, c_char_p, c_size_t, _SIZE_P], True),
-    "tp_scene_obstacle_mesh": (
-        c_int,
-        [c_void_p, c_size_t, _F64_OUT, c_size_t, _SIZE_P, _I32_OUT, c_size_t, _SIZE_P],
-        True,
-    ),
-    "tp_plan_options_init": (c_int, [POINTER(TpPlanOptions), c_uint], True),
-    "tp_scene_plan_options": (c_int, [c_void_p, POINTER(TpPlanOptions)], True),
-    "tp_plan_status_string": (c_char_p, [c_int], False),
-    "tp_plan": (c_int, [c_void_p, POINTER(TpPlanOptions), POINTER(c_void_p)], True),
-    "tp_path_free": (None, [c_void_p], False),
-    "tp_path_from_formation": (
-        c_int, [c_void_p, _F64_IN, c_size_t, c_double, POINTER(c_void_p)], True),
-    "tp_path_outcome": (c_int, [c_void_p, _INT_P, _INT_P], True),
-    "tp_path_stats": (c_int, [c_void_p, POINTER(TpPlanStats)], True),
-    "tp_path_formation": (c_int, [c_void_p, _F64_OUT, c_size_t, _SIZE_P], True),
-    "tp_path_uav": (c_int, [c_void_p, c_int, _F64_OUT, c_size_t, _SIZE_P], True),
-    "tp_path_save_json": (c_int, [c_void_p, c_char_p], True),
-    "tp_trajectory_create": (c_int, [POINTER(c_void_p), _F64_IN, c_size_t, _F64_IN], True),
-    "tp_trajectory_free": (None, [c_void_p], False),
-    "tp_trajectory_duration": (c_int, [c_void_p, POINTER(c_double)], True),
-    "tp_trajectory_evaluate": (c_int, [c_void_p, _F64_IN, c_size_t, c_int, _F64_OUT], True),
-    "tp_trajectory_durations": (c_int, [c_void_p, _F64_OUT, c_size_t, _SIZE_P], True),
-    "tp_trajectory_pair_create": (
-        c_int,
-        [POINTER(c_void_p), POINTER(c_void_p), _F64_IN, _F64_IN, c_size_t, c_double, c_double],
-        True,
-    ),
-    "tp_sync_create": (c_int, [POINTER(c_void_p), c_void_p, c_void_p, c_double], True),
-    "tp_sync_free": (None, [c_void_p], False),
-    "tp_sync_lookup": (
-        c_int, [c_void_p, _F64_IN, POINTER(c_double), _F64_OUT, _INT_P], True),
-    "tp_mpc_options_init": (c_int, [POINTER(TpMpcOptions), c_uint], True),
-    "tp_mpc_create": (c_int, [POINTER(c_void_p), POINTER(TpMpcOptions)], True),
-    "tp_mpc_free": (None, [c_void_p], False),
-    "tp_mpc_solve": (
-        c_int, [c_void_p, _F64_IN, _F64_IN, _F64_IN, POINTER(TpMpcSolution)], True),
-    "tp_mpc_reset": (c_int, [c_void_p], True),
-    "tp_scene_with_margin": (c_int, [c_void_p, c_double, POINTER(c_void_p)], True),
-    "tp_fly_options_init": (c_int, [POINTER(TpFlyOptions), c_uint], True),
-    "tp_scene_fly_options": (c_int, [c_void_p, POINTER(TpFlyOptions)], True),
-    "tp_fly_options_default_disturbance": (c_int, [POINTER(TpFlyOptions)], True),
-    "tp_fly": (c_int, [c_void_p, c_void_p, POINTER(TpFlyOptions), POINTER(c_void_p)], True),
-    "tp_flight_free": (None, [c_void_p], False),
-    "tp_flight_summary_get": (c_int, [c_void_p, POINTER(TpFlightSummary)], True),
-    "tp_flight_problem": (c_int, [c_void_p, c_char_p, c_size_t, _SIZE_P], True),
-    "tp_flight_trajectory": (c_int, [c_void_p, c_int, POINTER(c_void_p)], True),
-    "tp_flight_log_header": (c_char_p, [], False),
-    "tp_flight_log": (c_int, [c_void_p, _F64_OUT, c_size_t, _SIZE_P, _SIZE_P], True),
-    "tp_flight_write_csv": (c_int, [c_void_p, c_char_p, c_char_p], True),
-}
-
-
-def _declare(name: str, restype, argtypes, returns_status: bool):
+def _func(name: str, restype, argtypes: list):
+    """The library's function ``name`` with its restype (or :data:`_STATUS`) and argtypes."""
     try:
         func = getattr(_lib, name)
     except AttributeError as error:
         raise ImportError(
             f"{LIBRARY_PATH} has no symbol {name}: it is older than these bindings "
-            f"({'.'.join(map(str, BINDINGS_VERSION))}); rebuild the tetherplan target"
-        ) from error
-    func.restype = restype
+            f"({__version__}); rebuild the tetherplan target") from error
     func.argtypes = argtypes
-    if returns_status:
+    if restype is _STATUS:
+        func.restype = c_int
         func.errcheck = _check_status
-    if c_void_p in argtypes:
-        return _refusing_closed_handles(func)
-    return func
+    else:
+        func.restype = restype
+    handles = [(index, argtype) for index, argtype in enumerate(argtypes)
+               if isinstance(argtype, type) and issubclass(argtype, _Handle)]
+    return _raising_handle_errors(func, handles) if handles else func
 
 
-def _refusing_closed_handles(func):
-    """``func`` raising the ValueError of a closed :class:`_Handle` argument itself: ctypes
-    would wrap it in ``ctypes.ArgumentError``. Other argument errors pass unchanged; the raw
-    function is ``__wrapped__``."""
+def _raising_handle_errors(func, handles: list):
+    """``func`` raising the TypeError / ValueError of a refused handle argument itself, naming
+    the function and argument (ctypes would wrap it in ``ctypes.ArgumentError``). Other
+    argument errors pass unchanged; the ctypes function is ``__wrapped__``."""
 
     @functools.wraps(func)
     def call(*args):
         try:
             return func(*args)
         except ctypes.ArgumentError as error:
-            for arg in args:
-                if isinstance(arg, _Handle) and arg.closed:
-                    raise ValueError(f"{type(arg).__name__} is closed") from error
+            for index, handle_type in handles:
+                if index < len(args):
+                    try:
+                        handle_type.from_param(args[index])
+                    except (TypeError, ValueError) as refused:
+                        raise type(refused)(
+                            f"{func.__name__} argument {index + 1}: {refused}") from error
             raise
 
     return call
 
 
-for _name, (_restype, _argtypes, _returns_status) in _FUNCTIONS.items():
-    globals()[_name] = _declare(_name, _restype, _argtypes, _returns_status)
-del _name, _restype, _argtypes, _returns_status
+def check_version(runtime: str) -> None:
+    """Raises ImportError unless ``runtime`` (the loaded library's version) is ``__version__``:
+    these bindings mirror the header of exactly their own version."""
+    if runtime != __version__:
+        raise ImportError(
+            f"{LIBRARY_PATH} is libtetherplan {runtime}, but these bindings are {__version__}: "
+            f"build the tetherplan target of this source tree or point {ENV_VAR} at a "
+            f"libtetherplan {__version__}")
+
+
+# The library and its version, checked before anything else is declared.
+tp_version = _func("tp_version", c_char_p, [])
+check_version(tp_version().decode("ascii"))
+tp_version_number = _func("tp_version_number", c_int, [])
+tp_last_error = _func("tp_last_error", c_char_p, [])
+tp_status_string = _func("tp_status_string", c_char_p, [c_int])
+
+# Rope, formation state, V body.
+tp_catenary_solve = _func("tp_catenary_solve", _STATUS,
+                          [_F64_IN, _F64_IN, c_double, POINTER(TpCatenary)])
+tp_rope_points = _func("tp_rope_points", _STATUS,
+                       [_F64_IN, _F64_IN, c_double, c_size_t, _F64_OUT, c_size_t, _SIZE_P])
+tp_formation_compose = _func("tp_formation_compose", _STATUS, [_F64_IN, _F64_IN, _F64_OUT])
+tp_formation_decompose = _func("tp_formation_decompose", _STATUS, [_F64_IN, _F64_OUT, _F64_OUT])
+tp_formation_check_limits = _func("tp_formation_check_limits", _STATUS,
+                                  [POINTER(TpFormationLimits), c_double, _F64_IN, _INT_P])
+tp_body_options_init = _func("tp_body_options_init", _STATUS, [POINTER(TpBodyOptions), c_uint])
+tp_body_mesh = _func("tp_body_mesh", _STATUS,
+                     [_F64_IN, c_double, POINTER(TpBodyOptions),
+                      _F64_OUT, c_size_t, _SIZE_P, _I32_OUT, c_size_t, _SIZE_P])
+
+# Scenes and state validity.
+tp_scene_load = _func("tp_scene_load", _STATUS, [_HANDLE_OUT, c_char_p])
+tp_scene_free = _func("tp_scene_free", None, [TpScene])
+tp_state_rule_string = _func("tp_state_rule_string", c_char_p, [c_int])
+tp_state_rule_name = _func("tp_state_rule_name", c_char_p, [c_int])
+tp_scene_check = _func("tp_scene_check", _STATUS, [TpScene, _F64_IN, _INT_P])
+tp_scene_check_many = _func("tp_scene_check_many", _STATUS, [TpScene, _F64_IN, c_size_t, _I32_OUT])
+tp_scene_get_info = _func("tp_scene_get_info", _STATUS, [TpScene, POINTER(TpSceneInfo)])
+tp_scene_name = _func("tp_scene_name", _STATUS, [TpScene, c_char_p, c_size_t, _SIZE_P])
+tp_scene_obstacle_mesh = _func("tp_scene_obstacle_mesh", _STATUS,
+                               [TpScene, c_size_t, _F64_OUT, c_size_t, _SIZE_P,
+                                _I32_OUT, c_size_t, _SIZE_P])
+
+# Planning.
+tp_plan_options_init = _func("tp_plan_options_init", _STATUS, [POINTER(TpPlanOptions), c_uint])
+tp_scene_plan_options = _func("tp_scene_plan_options", _STATUS,
+                              [TpScene, POINTER(TpPlanOptions)])
+tp_plan_status_string = _func("tp_plan_status_string", c_char_p, [c_int])
+tp_plan = _func("tp_plan", _STATUS, [TpScene, POINTER(TpPlanOptions), _HANDLE_OUT])
+tp_path_free = _func("tp_path_free", None, [TpPath])
+tp_path_from_formation = _func("tp_path_from_formation", _STATUS,
+                               [TpScene, _F64_IN, c_size_t, c_double, _HANDLE_OUT])
+tp_path_outcome = _func("tp_path_outcome", _STATUS, [TpPath, _INT_P, _INT_P])
+tp_path_stats = _func("tp_path_stats", _STATUS, [TpPath, POINTER(TpPlanStats)])
+tp_path_formation = _func("tp_path_formation", _STATUS, [TpPath, _F64_OUT, c_size_t, _SIZE_P])
+tp_path_uav = _func("tp_path_uav", _STATUS, [TpPath, c_int, _F64_OUT, c_size_t, _SIZE_P])
+tp_path_save_json = _func("tp_path_save_json", _STATUS, [TpPath, c_char_p])
+
+# Trajectories and synchronized execution.
+tp_trajectory_create = _func("tp_trajectory_create", _STATUS,
+                             [_HANDLE_OUT, _F64_IN, c_size_t, _F64_IN])
+tp_trajectory_free = _func("tp_trajectory_free", None, [TpTrajectory])
+tp_trajectory_duration = _func("tp_trajectory_duration", _STATUS,
+                               [TpTrajectory, POINTER(c_double)])
+tp_trajectory_evaluate = _func("tp_trajectory_evaluate", _STATUS,
+                               [TpTrajectory, _F64_IN, c_size_t, c_int, _F64_OUT])
+tp_trajectory_durations = _func("tp_trajectory_durations", _STATUS,
+                                [TpTrajectory, _F64_OUT, c_size_t, _SIZE_P])
+tp_trajectory_pair_create = _func("tp_trajectory_pair_create", _STATUS,
+                                  [_HANDLE_OUT, _HANDLE_OUT, _F64_IN, _F64_IN, c_size_t,
+                                   c_double, c_double])
+tp_sync_create = _func("tp_sync_create", _STATUS,
+                       [_HANDLE_OUT, TpTrajectory, TpTrajectory, c_double])
+tp_sync_free = _func("tp_sync_free", None, [TpSync])
+tp_sync_lookup = _func("tp_sync_lookup", _STATUS,
+                       [TpSync, _F64_IN, POINTER(c_double), _F64_OUT, _INT_P])
+
+# Model predictive control.
+tp_mpc_options_init = _func("tp_mpc_options_init", _STATUS, [POINTER(TpMpcOptions), c_uint])
+tp_mpc_create = _func("tp_mpc_create", _STATUS, [_HANDLE_OUT, POINTER(TpMpcOptions)])
+tp_mpc_free = _func("tp_mpc_free", None, [TpMpc])
+tp_mpc_solve = _func("tp_mpc_solve", _STATUS,
+                     [TpMpc, _F64_IN, _F64_IN, _F64_IN, POINTER(TpMpcSolution)])
+tp_mpc_reset = _func("tp_mpc_reset", _STATUS, [TpMpc])
+
+# Flying a plan.
+tp_scene_with_margin = _func("tp_scene_with_margin", _STATUS, [TpScene, c_double, _HANDLE_OUT])
+tp_fly_options_init = _func("tp_fly_options_init", _STATUS, [POINTER(TpFlyOptions), c_uint])
+tp_scene_fly_options = _func("tp_scene_fly_options", _STATUS, [TpScene, POINTER(TpFlyOptions)])
+tp_fly_options_default_disturbance = _func("tp_fly_options_default_disturbance", _STATUS,
+                                           [POINTER(TpFlyOptions)])
+tp_fly = _func("tp_fly", _STATUS, [TpScene, TpPath, POINTER(TpFlyOptions), _HANDLE_OUT])
+tp_flight_free = _func("tp_flight_free", None, [TpFlight])
+tp_flight_summary_get = _func("tp_flight_summary_get", _STATUS,
+                              [TpFlight, POINTER(TpFlightSummary)])
+tp_flight_problem = _func("tp_flight_problem", _STATUS, [TpFlight, c_char_p, c_size_t, _SIZE_P])
+tp_flight_trajectory = _func("tp_flight_trajectory", _STATUS, [TpFlight, c_int, _HANDLE_OUT])
+tp_flight_log_header = _func("tp_flight_log_header", c_char_p, [])
+tp_flight_log = _func("tp_flight_log", _STATUS, [TpFlight, _F64_OUT, c_size_t, _SIZE_P, _SIZE_P])
+tp_flight_write_csv = _func("tp_flight_write_csv", _STATUS, [TpFlight, c_char_p, c_char_p])
+
+# Introspection.
+tp_struct_layout = _func("tp_struct_layout", _STATUS, [c_char_p, c_char_p, _SIZE_P, _SIZE_P])
 
 
 def last_error() -> str:
     """This thread's ``tp_last_error()`` as text."""
-    return tp_last_error().decode("utf-8", errors="replace")  # noqa: F821 (declared above)
+    return tp_last_error().decode("utf-8", errors="replace")
 
 
 def version() -> str:
     """The runtime library's version string, "MAJOR.MINOR.PATCH"."""
-    return tp_version().decode("ascii")  # noqa: F821
+    return tp_version().decode("ascii")
 
-
-def _check_runtime_version() -> None:
-    number = tp_version_number()  # noqa: F821
-    runtime = (number // 10000, number // 100 % 100, number % 100)
-    if runtime[0] != BINDINGS_VERSION[0] or runtime < BINDINGS_VERSION:
-        raise ImportError(
-            f"{LIBRARY_PATH} is version {version()}, but these bindings need "
-            f"{BINDINGS_VERSION[0]}.x >= {'.'.join(map(str, BINDINGS_VERSION))}"
-        )
-
-
-_check_runtime_version()
 
 # ---- argument helpers -------------------------------------------------------------------------
 
@@ -583,12 +728,13 @@ def as_float64(value, shape: tuple, name: str) -> np.ndarray:
         try:
             array = np.asarray(value)
         except (TypeError, ValueError) as error:
-            raise ValueError(f"{name} must be an array of shape {_shape_text(shape)}: {error}")
+            raise ValueError(
+                f"{name} must be an array of shape {_shape_text(shape)}: {error}") from error
         if array.dtype.kind not in "iuf":
             raise TypeError(
                 f"{name} must hold real numbers, got {type(value).__name__} of dtype {array.dtype}")
     if array.ndim != len(shape) or any(
-            want not in (-1, got) for want, got in zip(shape, array.shape)):
+            want not in (-1, got) for want, got in zip(shape, array.shape, strict=True)):
         raise ValueError(
             f"{name} must have shape {_shape_text(shape)}, got {tuple(array.shape)}")
     return np.ascontiguousarray(array, dtype=np.float64)
@@ -631,7 +777,7 @@ def body_options(**fields) -> TpBodyOptions:
     """A ``tp_body_options`` filled by ``tp_body_options_init`` (defaults of
     TP_BODY_OPTIONS_VERSION), with the given fields overridden (lengths in m)."""
     options = TpBodyOptions()
-    tp_body_options_init(byref(options), TP_BODY_OPTIONS_VERSION)  # noqa: F821
+    tp_body_options_init(byref(options), TP_BODY_OPTIONS_VERSION)
     for key, value in fields.items():
         if key == "directions":
             options.directions = as_count(value, key, bits=8 * ctypes.sizeof(c_int), signed=True)
@@ -651,55 +797,41 @@ def query_sizes(call: Callable[[], object]) -> None:
         pass
 
 
-# ---- opaque handles ---------------------------------------------------------------------------
+# ---- the buffer protocol: a size query (capacity 0), then the call with the buffers ----------
 
 
-class _Handle:
-    """Base of the Python owners of opaque C handles (``tp_x_create`` / ``tp_x_free``).
+def read_text(call: Callable[[Optional[ctypes.Array], int, object], object]) -> str:
+    """The NUL-terminated text of ``call(buffer, capacity, byref(required))``."""
+    required = c_size_t()
+    query_sizes(lambda: call(None, 0, byref(required)))
+    buffer = create_string_buffer(required.value)
+    call(buffer, required.value, byref(required))
+    return buffer.value.decode("utf-8")
 
-    Holds a ``c_void_p``; passes as that pointer to ctypes (``_as_parameter_``) while open and
-    raises ValueError once closed. ``close()`` frees once and is idempotent; the handle is a
-    context manager and closes on garbage collection.
-    """
 
-    def __init__(self, pointer: c_void_p, free: Callable[[c_void_p], object]):
-        if not isinstance(pointer, c_void_p):
-            pointer = c_void_p(pointer)
-        if not pointer:
-            raise ValueError(f"{type(self).__name__}: NULL handle")
-        self._pointer: Optional[c_void_p] = pointer
-        self._free = free
+def read_rows(call: Callable[[Optional[np.ndarray], int, object], object],
+              *row_shape: int) -> np.ndarray:
+    """The float64 array (count, *row_shape) of ``call(out, capacity, byref(count))``."""
+    count = c_size_t()
+    query_sizes(lambda: call(None, 0, byref(count)))
+    out = empty_float64(count.value, *row_shape)
+    call(out, count.value, byref(count))
+    return out
 
-    @property
-    def closed(self) -> bool:
-        return getattr(self, "_pointer", None) is None
 
-    @property
-    def _as_parameter_(self) -> c_void_p:
-        if self.closed:
-            raise ValueError(f"{type(self).__name__} is closed")
-        return self._pointer
-
-    def close(self) -> None:
-        pointer = getattr(self, "_pointer", None)
-        if pointer is None:
-            return
-        self._pointer = None
-        self._free(pointer)
-
-    def __enter__(self):
-        self._as_parameter_  # refuse to enter a closed handle
-        return self
-
-    def __exit__(self, *exc_info) -> None:
-        self.close()
-
-    def __del__(self):
-        try:
-            self.close()
-        except Exception:  # interpreter shutdown: the library may be gone already
-            pass
-
-    def __repr__(self) -> str:
-        state = "closed" if self.closed else hex(self._pointer.value)
-        return f"<{type(self).__name__} {state}>"
+def read_mesh(name: str, call: Callable[..., object]) -> tuple:
+    """``(vertices (V, 3) float64, triangles (T, 3) int32)`` of ``call(vertices, vertex_capacity,
+    byref(vertex_count), triangles, triangle_capacity, byref(triangle_count))``, the C function
+    ``name``'s mesh protocol."""
+    vertex_count, triangle_count = c_size_t(0), c_size_t(0)
+    query_sizes(lambda: call(None, 0, byref(vertex_count), None, 0, byref(triangle_count)))
+    vertices = empty_float64(vertex_count.value, 3)
+    triangles = np.empty((triangle_count.value, 3), dtype=np.int32)
+    call(vertices, len(vertices), byref(vertex_count), triangles, len(triangles),
+         byref(triangle_count))
+    if vertex_count.value != len(vertices) or triangle_count.value != len(triangles):
+        raise error_for(
+            Status.TP_ERR_INTERNAL,
+            f"{name}: sizes changed between calls ({len(vertices)} -> {vertex_count.value} "
+            f"vertices, {len(triangles)} -> {triangle_count.value} triangles)")
+    return vertices, triangles

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .geometry import body_mesh, decompose, rope_points
+
 
 def _obstacle_polys(meshes, max_triangles=6000):
     polys = []
@@ -28,13 +30,12 @@ def scene_figure(scene, path_data=None, snapshots=8):
     from matplotlib.collections import PolyCollection
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-    import tetherplan as tp
-
     info = scene.info
     meshes = scene.obstacle_meshes()
     polys = _obstacle_polys(meshes)
     # A floor under the bounds would hide everything in the top view.
-    above_floor = _obstacle_polys([m for m in meshes if m[0][:, 2].max() > info.bounds_min[2] + 0.01])
+    above_floor = _obstacle_polys(
+        [m for m in meshes if m[0][:, 2].max() > info.bounds_min[2] + 0.01])
     figure = plt.figure(figsize=(15, 5.5))
     ax3 = figure.add_subplot(1, 3, 1, projection="3d")
     top = figure.add_subplot(1, 3, 2)
@@ -64,13 +65,14 @@ def scene_figure(scene, path_data=None, snapshots=8):
             ax3.plot(*points.T, color=colour, lw=1.2, label=label)
             top.plot(points[:, 0], points[:, 1], color=colour, lw=1.2, label=label)
             side.plot(points[:, 0], points[:, 2], color=colour, lw=1.2, label=label)
-        states += [(None, formation[i], "tab:purple") for i in _snapshot_indices(formation, snapshots)]
+        states += [(None, formation[i], "tab:purple")
+                   for i in _snapshot_indices(formation, snapshots)]
 
     length = info.rope_length
     for label, state, colour in states:
-        p1, p2 = tp.decompose(state)
-        rope = tp.rope_points(p1, p2, length, n=60)
-        vertices, triangles = tp.body_mesh(state, length, **scene.body_options)
+        p1, p2 = decompose(state)
+        rope = rope_points(p1, p2, length, n=60)
+        vertices, triangles = body_mesh(state, length, **scene.body_options)
         ax3.add_collection3d(Poly3DCollection(vertices[triangles], facecolor=colour,
                                               edgecolor="none", alpha=0.12))
         for ax, (i, j) in ((top, (0, 1)), (side, (0, 2))):
@@ -83,7 +85,8 @@ def scene_figure(scene, path_data=None, snapshots=8):
 
     title = f"{scene.name}"
     if path_data is not None:
-        title += f" — {path_data.get('status', '')}, {len(path_data.get('formation', []))} waypoints"
+        waypoints = len(path_data.get("formation", []))
+        title += f" — {path_data.get('status', '')}, {waypoints} waypoints"
     ax3.set_title(title)
     ax3.set_xlabel("x [m]"), ax3.set_ylabel("y [m]"), ax3.set_zlabel("z [m]")
     top.set_title("top view (x, y)"), top.set_xlabel("x [m]"), top.set_ylabel("y [m]")

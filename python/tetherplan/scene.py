@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import dataclasses
+import functools
 import json
 import os
 import pathlib
-from ctypes import byref, c_int, c_size_t, c_void_p, create_string_buffer
+from ctypes import byref, c_int, c_void_p
 from typing import Optional
 
 import numpy as np
@@ -15,15 +16,26 @@ from . import lowlevel as _ll
 
 __all__ = ["Path", "PlanStats", "Scene", "PLAN_STATUSES", "STATE_RULES"]
 
-#: tp_plan_status values, in order.
-PLAN_STATUSES = ("solved", "approximate", "timeout", "invalid_start", "invalid_goal")
-#: tp_state_rule values, in order.
-STATE_RULES = ("valid", "non_finite", "out_of_bounds", "distance_below_min",
-               "distance_above_max", "theta_below_min", "theta_above_max", "taut_rope",
-               "collision", "inside_obstacle")
 
 
-class Scene(_ll._Handle):
+def _names(name_of) -> tuple:
+    """The library's names of an enum's values 0, 1, ... (up to the first "unknown")."""
+    names = []
+    for value in range(256):
+        name = name_of(value).decode("ascii")
+        if name == "unknown":
+            return tuple(names)
+        names.append(name)
+    raise _ll.error_for(_ll.Status.TP_ERR_INTERNAL, f"{name_of.__name__}: no end of the names")
+
+
+#: tp_plan_status values, in order: "solved", "approximate", "timeout", ...
+PLAN_STATUSES = _names(_ll.tp_plan_status_string)
+#: tp_state_rule values, in order: "valid", "non_finite", "out_of_bounds", ...
+STATE_RULES = _names(_ll.tp_state_rule_name)
+
+
+class Scene(_ll.TpScene):
     """A loaded scenario: rope, margins, limits, obstacles, start and goal.
 
     ``Scene.load(path)`` reads the YAML file and its meshes; errors raise TetherplanError naming
@@ -34,7 +46,7 @@ class Scene(_ll._Handle):
     def load(cls, path) -> "Scene":
         handle = c_void_p()
         _ll.tp_scene_load(byref(handle), os.fsencode(os.fspath(path)))
-        scene = cls(handle, _ll.tp_scene_free)
+        scene = cls(handle)
         scene.path = pathlib.Path(path)
         return scene
 
@@ -46,11 +58,7 @@ class Scene(_ll._Handle):
 
     @property
     def name(self) -> str:
-        required = c_size_t()
-        _ll.query_sizes(lambda: _ll.tp_scene_name(self, None, 0, byref(required)))
-        buffer = create_string_buffer(required.value)
-        _ll.tp_scene_name(self, buffer, required.value, byref(required))
-        return buffer.value.decode("utf-8")
+        return _ll.read_text(lambda *buffer: _ll.tp_scene_name(self, *buffer))
 
     @property
     def rope_length(self) -> float:
@@ -74,17 +82,9 @@ class Scene(_ll._Handle):
 
     def obstacle_meshes(self) -> list:
         """Every obstacle as ``(vertices (V, 3) float64, triangles (T, 3) int32)``, world frame."""
-        meshes = []
-        for index in range(self.info.obstacle_count):
-            nv, nt = c_size_t(), c_size_t()
-            _ll.query_sizes(lambda: _ll.tp_scene_obstacle_mesh(
-                self, index, None, 0, byref(nv), None, 0, byref(nt)))
-            vertices = _ll.empty_float64(nv.value, 3)
-            triangles = np.empty((nt.value, 3), dtype=np.int32)
-            _ll.tp_scene_obstacle_mesh(self, index, vertices, nv.value, byref(nv), triangles,
-                                       nt.value, byref(nt))
-            meshes.append((vertices, triangles))
-        return meshes
+        return [_ll.read_mesh("tp_scene_obstacle_mesh",
+                              functools.partial(_ll.tp_scene_obstacle_mesh, self, index))
+                for index in range(self.info.obstacle_count)]
 
     def check(self, states) -> np.ndarray:
         """The rule each state breaks, as indices into STATE_RULES (0 = valid).
@@ -108,7 +108,7 @@ class Scene(_ll._Handle):
         the original, leaving about ``margin`` for tracking errors."""
         handle = c_void_p()
         _ll.tp_scene_with_margin(self, _ll.as_double(margin, "margin"), byref(handle))
-        scene = Scene(handle, _ll.tp_scene_free)
+        scene = Scene(handle)
         scene.path = getattr(self, "path", None)
         return scene
 
@@ -151,7 +151,7 @@ class Scene(_ll._Handle):
                                     simplify=simplify, **more)
         handle = c_void_p()
         _ll.tp_plan(self, byref(options), byref(handle))
-        return Path(handle, _ll.tp_path_free, scene_name=self.name, rope_length=self.rope_length)
+        return Path(handle, scene_name=self.name, rope_length=self.rope_length)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -165,13 +165,13 @@ class PlanStats:
     uav2_length: float          #: m
 
 
-class Path(_ll._Handle):
+class Path(_ll.TpPath):
     """A planning result: ``status`` ("solved", "approximate", "timeout", "invalid_start",
     "invalid_goal"), ``failed_rule`` for invalid endpoints, ``formation`` (N, 6), ``uav1`` and
     ``uav2`` (N, 3), ``stats``."""
 
-    def __init__(self, pointer, free, scene_name: str = "", rope_length: float = 0.0):
-        super().__init__(pointer, free)
+    def __init__(self, pointer, scene_name: str = "", rope_length: float = 0.0):
+        super().__init__(pointer)
         self.scene_name = scene_name
         self.rope_length = rope_length
 
@@ -186,7 +186,7 @@ class Path(_ll._Handle):
         _ll.tp_path_from_formation(scene, formation, len(formation),
                                    _ll.as_double(motion_resolution, "motion_resolution"),
                                    byref(handle))
-        return cls(handle, _ll.tp_path_free, scene_name=scene.name, rope_length=scene.rope_length)
+        return cls(handle, scene_name=scene.name, rope_length=scene.rope_length)
 
     @property
     def status(self) -> str:
@@ -206,18 +206,10 @@ class Path(_ll._Handle):
 
     @property
     def formation(self) -> np.ndarray:
-        count = c_size_t()
-        _ll.query_sizes(lambda: _ll.tp_path_formation(self, None, 0, byref(count)))
-        out = _ll.empty_float64(count.value, 6)
-        _ll.tp_path_formation(self, out, count.value, byref(count))
-        return out
+        return _ll.read_rows(lambda *buffer: _ll.tp_path_formation(self, *buffer), 6)
 
     def _uav(self, uav: int) -> np.ndarray:
-        count = c_size_t()
-        _ll.query_sizes(lambda: _ll.tp_path_uav(self, uav, None, 0, byref(count)))
-        out = _ll.empty_float64(count.value, 3)
-        _ll.tp_path_uav(self, uav, out, count.value, byref(count))
-        return out
+        return _ll.read_rows(lambda *buffer: _ll.tp_path_uav(self, uav, *buffer), 3)
 
     @property
     def uav1(self) -> np.ndarray:

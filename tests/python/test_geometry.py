@@ -1,4 +1,6 @@
-"""Tests of tetherplan's geometry API (rope, formation state, V body) and of lowlevel.py."""
+"""Tests of tetherplan's geometry API (rope, formation state, V body) and, through it, of
+lowlevel.py's errors, argument checks, buffers and library discovery (its handles, struct
+layouts and version: test_lowlevel.py)."""
 
 import ctypes
 import gc
@@ -74,26 +76,7 @@ ROPES = [
 ]
 VERTICAL_ROPE = ([0.0, 0.0, 0.0], [0.0, 0.0, 0.5], 1.0)
 
-# ---- version, structures ---------------------------------------------------------------------
-
-
-def test_version():
-    assert isinstance(tetherplan.version(), str)
-    number = ll.tp_version_number()
-    assert tetherplan.version() == f"{number // 10000}.{number // 100 % 100}.{number % 100}"
-    assert tetherplan.__version__.count(".") == 2
-
-
-def test_structures_match_the_c_layout():
-    # sizeof/offsetof of the C structs on x86-64/aarch64 (LP64), as printed by a C99 program.
-    assert ctypes.sizeof(ll.TpCatenary) == 96
-    assert ll.TpCatenary.direction.offset == 32
-    assert ll.TpCatenary.lowest_point.offset == 56
-    assert ll.TpCatenary.vertical.offset == 88
-    assert ctypes.sizeof(ll.TpFormationLimits) == 32
-    assert ctypes.sizeof(ll.TpBodyOptions) == 48
-    assert ll.TpBodyOptions.uav_radius.offset == 8
-    assert ll.TpBodyOptions.directions.offset == 40
+# ---- body options ---------------------------------------------------------------------------
 
 
 def test_body_options_init_fills_version_and_defaults():
@@ -623,64 +606,3 @@ def test_import_fails_clearly_without_the_library(tmp_path):
     assert result.returncode != 0
     assert "libtetherplan could not be loaded" in result.stderr
     assert "missing.so" in result.stderr
-
-
-# ---- _Handle ----------------------------------------------------------------------------------
-
-
-class FakeFree:
-    def __init__(self):
-        self.freed = []
-
-    def __call__(self, pointer):
-        self.freed.append(pointer.value)
-
-
-def test_handle_close_is_idempotent_and_refuses_use_after_close():
-    free = FakeFree()
-    handle = ll._Handle(ctypes.c_void_p(0x1234), free)
-    assert not handle.closed
-    assert ctypes.c_void_p.from_param(handle)  # passes as its pointer while open
-    assert handle._as_parameter_.value == 0x1234
-    handle.close()
-    handle.close()
-    assert free.freed == [0x1234]
-    assert handle.closed and "closed" in repr(handle)
-    with pytest.raises(ValueError, match="_Handle is closed"):
-        handle._as_parameter_
-    with pytest.raises(ValueError, match="closed"):
-        ctypes.c_void_p.from_param(handle)
-    with pytest.raises(ValueError, match="closed"):
-        with handle:
-            pass
-
-
-def test_handle_refuses_closed_handle_in_a_ctypes_call():
-    free = FakeFree()
-
-    class Thing(ll._Handle):
-        pass
-
-    prototype = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p)
-    seen = []
-    callback = prototype(lambda p: seen.append(p) or 0)
-    thing = Thing(0x5678, free)
-    assert callback(thing) == 0 and seen == [0x5678]
-    thing.close()
-    with pytest.raises(ctypes.ArgumentError, match="Thing is closed"):
-        callback(thing)
-    assert seen == [0x5678] and free.freed == [0x5678]
-
-
-def test_handle_context_manager_and_del():
-    free = FakeFree()
-    with ll._Handle(1, free) as handle:
-        assert not handle.closed
-    assert handle.closed and free.freed == [1]
-    handle = ll._Handle(2, free)
-    del handle
-    gc.collect()
-    assert free.freed == [1, 2]
-    with pytest.raises(ValueError, match="NULL"):
-        ll._Handle(None, free)
-    assert free.freed == [1, 2]  # a refused NULL is not freed
