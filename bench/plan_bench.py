@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import concurrent.futures
+import functools
 import math
 import os
 import pathlib
@@ -37,6 +38,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path[:0] = [str(ROOT / "python"), str(ROOT / "tests" / "python")]
 
 import tetherplan as tp  # noqa: E402
+
 import dense_check  # noqa: E402
 import ompl_reference  # noqa: E402  (the parent side only: it imports neither ompl nor fcl)
 
@@ -155,8 +157,8 @@ def main(argv=None) -> int:
             limit = limits[planner]
             log(f"[{name} / {planner}] {len(seeds)} seeds, {limit:g} s ...")
             with concurrent.futures.ThreadPoolExecutor(max(1, args.jobs)) as pool:
-                records = list(pool.map(
-                    lambda seed: run_one(scene, planner, seed, limit, checkers.get(name)), seeds))
+                records = list(pool.map(functools.partial(
+                    run_one, scene, planner, time_limit=limit, checker=checkers.get(name)), seeds))
             results[name, planner] = records
             solved = sum(r["status"] == "solved" for r in records)
             bad = sum(not r.get("dense_ok", True) for r in records)

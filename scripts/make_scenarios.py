@@ -195,17 +195,26 @@ def read_stl(path):
 
 
 def mesh_topology(tris):
-    """Vertex ids (N,3), shell id per triangle and the per-file edge report of a triangle soup
-    (vertices identified by exact coordinates)."""
+    """Vertex ids (N,3), shell id per triangle and whether the triangle soup is closed (vertices
+    identified by exact coordinates)."""
     flat = np.ascontiguousarray(tris.reshape(-1, 3))
     _, ids = np.unique(flat, axis=0, return_inverse=True)
     ids = ids.reshape(-1, 3)
+    return ids, shell_ids(ids), is_closed(ids)
+
+
+def is_closed(ids):
+    """True if every directed edge of the triangles ``ids`` (N,3 vertex ids) is used exactly
+    once and its reverse once: closed and consistently oriented."""
     directed = np.concatenate([ids[:, [0, 1]], ids[:, [1, 2]], ids[:, [2, 0]]])
     keys, counts = np.unique(directed, axis=0, return_counts=True)
     present = {tuple(k) for k in keys.tolist()}
-    each_once = bool(np.all(counts == 1))
-    reverse_present = all((b, a) in present for a, b in present)
-    # shells: union-find over vertex ids
+    return bool(np.all(counts == 1)) and all((b, a) in present for a, b in present)
+
+
+def shell_ids(ids):
+    """The shell (connected component: triangles linked by shared vertices) of each triangle of
+    ``ids`` (N,3 vertex ids), numbered 0, 1, ...; union-find over the vertex ids."""
     parent = list(range(int(ids.max()) + 1))
 
     def find(i):
@@ -219,7 +228,7 @@ def mesh_topology(tris):
         parent[find(rc)] = ra
     roots = np.array([find(a) for a in ids[:, 0].tolist()])
     _, shell = np.unique(roots, return_inverse=True)
-    return ids, shell, each_once and reverse_present
+    return shell
 
 
 def signed_volumes(tris, shell):
@@ -522,7 +531,7 @@ def interpolate(a, b, t):
 
 def densify(waypoints, step_m=0.01, step_deg=1.0):
     states = [np.asarray(waypoints[0], float)]
-    for a, b in zip(waypoints[:-1], waypoints[1:]):
+    for a, b in zip(waypoints[:-1], waypoints[1:], strict=True):
         a, b = np.asarray(a, float), np.asarray(b, float)
         dyaw = abs((b[3] - a[3] + 180.0) % 360.0 - 180.0)
         n = max(1, int(math.ceil(max(np.linalg.norm(b[:3] - a[:3]) / step_m,

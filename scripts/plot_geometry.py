@@ -8,12 +8,9 @@ of all bodies. The PNG is written atomically and its path printed.
 """
 
 import argparse
-import contextlib
 import math
-import os
 import pathlib
 import sys
-import tempfile
 
 REPO = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "python"))
@@ -97,7 +94,7 @@ def draw_plane(ax, title, state, geometry, colour, rope_length, limits):
 
 
 def draw_3d(ax, states, geometries, rope_length):
-    for (title, state), geometry, colour in zip(states, geometries, COLOURS):
+    for (title, state), geometry, colour in zip(states, geometries, COLOURS, strict=False):
         faces = geometry["vertices"][geometry["triangles"]]
         ax.add_collection3d(Poly3DCollection(faces, facecolor=colour, alpha=0.18,
                                              edgecolor=colour, linewidth=0.25))
@@ -139,7 +136,7 @@ def figure(tetherplan, rope_length):
     grid = fig.add_gridspec(2, len(states), height_ratios=[1.0, 1.9], hspace=0.08,
                             wspace=0.28, top=0.93)
     limits = plane_limits(states, geometries)
-    for i, ((title, state), geometry) in enumerate(zip(states, geometries)):
+    for i, ((title, state), geometry) in enumerate(zip(states, geometries, strict=True)):
         ax = fig.add_subplot(grid[0, i])
         draw_plane(ax, title, state, geometry, COLOURS[i], rope_length, limits)
         if i == 0:
@@ -154,26 +151,6 @@ def figure(tetherplan, rope_length):
     return fig
 
 
-def save_atomically(fig, out, dpi):
-    """Writes the PNG to a temporary file in out's directory, then renames it over out."""
-    out.parent.mkdir(parents=True, exist_ok=True)
-    descriptor, temporary = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".tmp",
-                                             dir=out.parent)
-    try:
-        with os.fdopen(descriptor, "wb") as stream:
-            fig.savefig(stream, format="png", dpi=dpi, bbox_inches="tight")
-            stream.flush()
-            os.fsync(stream.fileno())
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(temporary, 0o666 & ~umask)  # mkstemp makes it 0600
-        os.replace(temporary, out)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(temporary)
-        raise
-
-
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--out", type=pathlib.Path, default=DEFAULT_OUT,
@@ -186,11 +163,12 @@ def main(argv=None):
         parser.error("--rope-length must be a positive number of metres")
     try:
         import tetherplan
+        from tetherplan._files import save_figure_atomically
     except ImportError as error:
         sys.exit(f"plot_geometry: {error}")
     fig = figure(tetherplan, args.rope_length)
     out = args.out.resolve()
-    save_atomically(fig, out, args.dpi)
+    save_figure_atomically(fig, out, dpi=args.dpi, bbox_inches="tight")
     plt.close(fig)
     print(out)
     return 0

@@ -22,8 +22,10 @@ non-zero for at least two of the three rays, so that a ray grazing an edge canno
 verdict. Unlike plain parity over a whole file this is right where shells of one file overlap
 (winding 2) and in cavities (an inward-facing inner shell cancels the outer one).
 
-Only numpy and ``tetherplan.rope_points`` are used; the UAV positions are computed here from
-the state (``p1,2 = c ± (d/2)(cos θ cos ψ, cos θ sin ψ, sin θ)``).
+Only numpy, ``tetherplan.rope_points`` and the scenario generator's mesh topology
+(``scripts/make_scenarios.py``: which triangles form a shell, whether it is closed) are used;
+the UAV positions are computed here from the state
+(``p1,2 = c ± (d/2)(cos θ cos ψ, cos θ sin ψ, sin θ)``).
 
     checker = DenseChecker.from_scene(scene)
     report = checker.check(path.formation)
@@ -33,9 +35,11 @@ the state (``p1,2 = c ± (d/2)(cos θ cos ψ, cos θ sin ψ, sin θ)``).
 from __future__ import annotations
 
 import dataclasses
+import importlib.util
 import math
 import os
 import pathlib
+import sys
 from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
@@ -51,6 +55,23 @@ _RAY_DIRECTIONS = np.array([[0.8017837, 0.2672612, 0.5345225],
                             [-0.3015113, 0.9045340, -0.3015113],
                             [0.2182179, -0.4364358, -0.8728716]])
 
+
+REPO = pathlib.Path(__file__).resolve().parents[2]
+
+
+def _load_make_scenarios():
+    """scripts/make_scenarios.py as a module (once per process): the numpy mesh topology of the
+    generator's own checks serves these too."""
+    name = "make_scenarios"
+    if name not in sys.modules:
+        spec = importlib.util.spec_from_file_location(name, REPO / "scripts" / f"{name}.py")
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[name] = module
+        spec.loader.exec_module(module)
+    return sys.modules[name]
+
+
+make_scenarios = _load_make_scenarios()
 
 # ---- geometry ----------------------------------------------------------------------------------
 
@@ -178,31 +199,11 @@ def split_shells(vertices: np.ndarray, triangles: np.ndarray,
     by exact coordinates: every directed edge used once and its reverse once), and the number
     of components that are not (skipped by the inside test)."""
     coords = np.asarray(vertices, dtype=np.float64)[np.asarray(triangles)]   # (T, 3, 3)
-    _, ids = np.unique(coords.reshape(-1, 3), axis=0, return_inverse=True)
-    ids = ids.reshape(-1, 3)
-    parent = np.arange(ids.max() + 1)
-
-    def find(i):
-        root = i
-        while parent[root] != root:
-            root = parent[root]
-        while parent[i] != root:
-            parent[i], i = root, parent[i]
-        return root
-
-    for x, y, z in ids.tolist():
-        rx, ry, rz = find(x), find(y), find(z)
-        parent[ry] = rx
-        parent[find(rz)] = rx
-    roots = np.array([find(i) for i in ids[:, 0].tolist()])
+    ids, shell_of, _ = make_scenarios.mesh_topology(coords)
     shells, open_count = [], 0
-    for root in np.unique(roots):
-        mask = roots == root
-        sid = ids[mask]
-        directed = np.concatenate([sid[:, [0, 1]], sid[:, [1, 2]], sid[:, [2, 0]]])
-        _, counts = np.unique(directed, axis=0, return_counts=True)
-        forward = {tuple(e) for e in directed.tolist()}
-        if not (np.all(counts == 1) and all((b, a) in forward for a, b in forward)):
+    for shell in range(shell_of.max() + 1):
+        mask = shell_of == shell
+        if not make_scenarios.is_closed(ids[mask]):
             open_count += 1
             continue
         t = coords[mask]
@@ -434,7 +435,6 @@ def dense_check(scene, path, **kwargs) -> DenseReport:
 
 # ---- the shipped scenarios (shared by the tests and bench/plan_bench.py) ------------------------
 
-REPO = pathlib.Path(__file__).resolve().parents[2]
 SCENARIOS_ENV = "TETHERPLAN_SCENARIOS"
 
 

@@ -66,12 +66,16 @@ def run_reference(scenario, seed: int, time_limit: float, simplify: bool = True,
 # ---- the child process --------------------------------------------------------------------------
 
 def plan(scenario_path, seed: int, time_limit: float, simplify: bool = True) -> dict:
-    import numpy as np
     import fcl
-    from ompl import base as ob, geometric as og, util as ou
+    import numpy as np
+    from ompl import base as ob
+    from ompl import geometric as og
+    from ompl import util as ou
 
     import tetherplan as tp
+
     import dense_check
+    import fcl_scene
 
     ou.setLogLevel(ou.LOG_ERROR)
     ou.RNG.setSeed(int(seed))
@@ -83,19 +87,10 @@ def plan(scenario_path, seed: int, time_limit: float, simplify: bool = True) -> 
     limits = info.limits
 
     # obstacles: one BVH of every mesh, plus closed shells for the inside test
-    meshes = scene.obstacle_meshes()
-    vertices = np.concatenate([v for v, _ in meshes])
-    offsets = np.cumsum([0] + [len(v) for v, _ in meshes])[:-1]
-    triangles = np.concatenate([t + o for (_, t), o in zip(meshes, offsets)])
-    model = fcl.BVHModel()
-    model.beginModel(len(vertices), len(triangles))
-    model.addSubModel(vertices, triangles)
-    model.endModel()
-    obstacles = fcl.CollisionObject(model, fcl.Transform())
+    obstacles, _ = fcl_scene.obstacles(scene)
     checker = dense_check.DenseChecker.from_scene(scene)
     shell_boxes = [(shell.lo.tolist(), shell.hi.tolist()) for shell in checker.shells]
     request = fcl.CollisionRequest()
-    faces = None  # the body's topology is the same for every state
 
     # the space
     space = ob.CompoundStateSpace()
@@ -139,13 +134,9 @@ def plan(scenario_path, seed: int, time_limit: float, simplify: bool = True) -> 
         return False
 
     def is_valid(state):
-        nonlocal faces
         checks[0] += 1
         s = to_array(state)  # the planner samples within the space's bounds and limits
-        v, t = tp.body_mesh(s, length, **body_options)
-        if faces is None:
-            faces = np.column_stack([np.full(len(t), 3), t]).ravel()
-        body = fcl.CollisionObject(fcl.Convex(v, len(t), faces), fcl.Transform())
+        body = fcl_scene.convex_object(*tp.body_mesh(s, length, **body_options))
         if fcl.collide(body, obstacles, request, fcl.CollisionResult()) > 0:
             return False
         return not centre_inside(s[:3])

@@ -34,6 +34,7 @@ from tetherplan.scene import STATE_RULES
 import dense_check
 
 fcl = pytest.importorskip("fcl")
+import fcl_scene  # noqa: E402  (imports fcl: after the skip)
 
 SCENARIOS = dense_check.scenario_paths()
 SAMPLES = 24_000
@@ -93,16 +94,7 @@ class Reference:
         self.scene = scene
         self.length = scene.rope_length
         self.options = scene.body_options
-        meshes = scene.obstacle_meshes()
-        vertices = np.concatenate([v for v, _ in meshes])
-        offsets = np.cumsum([0] + [len(v) for v, _ in meshes])[:-1]
-        triangles = np.concatenate([t + o for (_, t), o in zip(meshes, offsets)])
-        model = fcl.BVHModel()
-        model.beginModel(len(vertices), len(triangles))
-        model.addSubModel(vertices, triangles)
-        model.endModel()
-        self.obstacles = fcl.CollisionObject(model, fcl.Transform())
-        self.obstacle_vertices = vertices
+        self.obstacles, self.obstacle_vertices = fcl_scene.obstacles(scene)
         self.checker = dense_check.DenseChecker.from_scene(scene)
         self.inside = self.checker.inside
 
@@ -112,18 +104,13 @@ class Reference:
             centre = np.asarray(state[:3])
             rel = vertices - centre
             vertices = centre + rel * (1 + grow_m / np.linalg.norm(rel, axis=1).max())
-        faces = np.column_stack([np.full(len(triangles), 3), triangles]).ravel()
-        return fcl.CollisionObject(fcl.Convex(vertices, len(triangles), faces), fcl.Transform())
+        return fcl_scene.convex_object(vertices, triangles)
 
     def collides_triangles(self, state):
         """Exact triangle-triangle test (body as an fcl.BVHModel: no GJK), plus containment of
         an obstacle vertex in the convex body, which a surface-only test would miss."""
         vertices, triangles = tp.body_mesh(state, self.length, **self.options)
-        model = fcl.BVHModel()
-        model.beginModel(len(vertices), len(triangles))
-        model.addSubModel(vertices, triangles)
-        model.endModel()
-        body = fcl.CollisionObject(model, fcl.Transform())
+        body = fcl_scene.mesh_object(vertices, triangles)
         if fcl.collide(body, self.obstacles, fcl.CollisionRequest(), fcl.CollisionResult()) > 0:
             return True
         a, b, c = (vertices[triangles[:, i]] for i in range(3))

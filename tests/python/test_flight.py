@@ -114,8 +114,8 @@ def test_minimum_snap_matches_numpy_oracle(waypoints, durations):
     assert trajectory.duration == pytest.approx(sum(durations), abs=1e-12)
     np.testing.assert_array_equal(trajectory.durations, durations)
     times = np.linspace(0, sum(durations), 401)
-    np.testing.assert_allclose(trajectory.evaluate(times), evaluate_oracle(oracle, durations, times),
-                               rtol=0, atol=1e-6)
+    np.testing.assert_allclose(trajectory.evaluate(times),
+                               evaluate_oracle(oracle, durations, times), rtol=0, atol=1e-6)
     for order in range(1, 7):  # the oracle's C³ constraints give C⁶ at the optimum, as documented
         np.testing.assert_allclose(trajectory.evaluate(times, derivative=order),
                                    evaluate_oracle(oracle, durations, times, order),
@@ -141,7 +141,8 @@ def test_minimum_snap_hits_waypoints_and_rests_at_both_ends():
     # scalar times give (3,), clamping outside [0, T]
     assert trajectory.evaluate(0.3).shape == (3,)
     np.testing.assert_array_equal(trajectory.evaluate(-1.0), trajectory.evaluate(0.0))
-    np.testing.assert_array_equal(trajectory.evaluate(knots[-1] + 5), trajectory.evaluate(knots[-1]))
+    np.testing.assert_array_equal(trajectory.evaluate(knots[-1] + 5),
+                                  trajectory.evaluate(knots[-1]))
 
 
 def test_minimum_snap_rejects_bad_input():
@@ -351,10 +352,11 @@ def test_simulate_without_disturbance(name, planned, tmp_path):
     assert not collided.any(), (
         f"{name}: {collided.sum()} collision samples, first at t = {data['t'][collided][0]:.2f} s")
     assert (data["taut"] == 0).all(), f"{name}: {int((data['taut'] != 0).sum())} taut samples"
-    for uav, error in zip((1, 2), tracking_errors(data)):
+    for uav, error in zip((1, 2), tracking_errors(data), strict=True):
         rms = math.sqrt(np.mean(error ** 2))
         assert rms <= RMS_MAX_M, f"{name}: UAV{uav} tracking RMS {100 * rms:.2f} cm"
-        assert error.max() <= ERROR_MAX_M, f"{name}: UAV{uav} tracking max {100 * error.max():.2f} cm"
+        assert error.max() <= ERROR_MAX_M, (
+            f"{name}: UAV{uav} tracking max {100 * error.max():.2f} cm")
     distance_error = np.abs(data["d"] - data["d_ref"])
     assert distance_error.max() <= DISTANCE_ERROR_MAX_M, (
         f"{name}: |d - d_ref| up to {100 * distance_error.max():.2f} cm")

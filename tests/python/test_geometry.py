@@ -3,7 +3,6 @@ lowlevel.py's errors, argument checks, buffers and library discovery (its handle
 layouts and version: test_lowlevel.py)."""
 
 import ctypes
-import gc
 import math
 import os
 import subprocess
@@ -100,7 +99,7 @@ def test_decompose_matches_numpy_on_10k_states():
 def test_compose_matches_numpy_and_round_trips_on_10k_states():
     states = random_states(np.random.default_rng(RNG_SEED + 1), 10_000)
     p1, p2 = np_decompose(states)
-    got = np.array([tetherplan.compose(a, b) for a, b in zip(p1, p2)])
+    got = np.array([tetherplan.compose(a, b) for a, b in zip(p1, p2, strict=True)])
     want = np_compose(p1, p2)
     np.testing.assert_allclose(got[:, :3], want[:, :3], rtol=0, atol=1e-12)
     np.testing.assert_allclose(wrap(got[:, 3] - want[:, 3]), 0, atol=1e-9)
@@ -111,7 +110,7 @@ def test_compose_matches_numpy_and_round_trips_on_10k_states():
     np.testing.assert_allclose(got[:, 4], states[:, 4], rtol=1e-12, atol=0)
     np.testing.assert_allclose(got[:, 5], states[:, 5], rtol=0, atol=1e-9)
     # decompose(compose(p1, p2)) == (p1, p2)
-    for s, a, b in zip(got[:200], p1[:200], p2[:200]):
+    for s, a, b in zip(got[:200], p1[:200], p2[:200], strict=True):
         q1, q2 = tetherplan.decompose(s)
         np.testing.assert_allclose(q1, a, atol=1e-12)
         np.testing.assert_allclose(q2, b, atol=1e-12)

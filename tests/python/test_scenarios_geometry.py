@@ -9,7 +9,6 @@
   naive straight start->goal path collides.
 """
 
-import importlib.util
 import math
 import struct
 import subprocess
@@ -19,19 +18,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from dense_check import make_scenarios as gen
+
 ROOT = Path(__file__).resolve().parents[2]
 GENERATOR = ROOT / "scripts" / "make_scenarios.py"
 SCENARIOS = ROOT / "scenarios"
-
-
-def _load_generator():
-    spec = importlib.util.spec_from_file_location("make_scenarios", GENERATOR)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-gen = _load_generator()
 
 
 def _scenario_names():
@@ -104,21 +95,8 @@ def test_stl_is_closed_oriented_and_positive(path):
     # positive signed volume, overall and per connected shell
     vol = np.einsum("ij,ij->i", tris[:, 0], np.cross(tris[:, 1], tris[:, 2])) / 6.0
     assert vol.sum() > 0
-    parent = list(range(int(ids.max()) + 1))
-
-    def find(i):
-        while parent[i] != i:
-            parent[i] = parent[parent[i]]
-            i = parent[i]
-        return i
-    for a, b, c in ids.tolist():
-        parent[find(b)] = find(a)
-        parent[find(c)] = find(a)
-    shell_vol = {}
-    for tri_ids, v in zip(ids.tolist(), vol):
-        root = find(tri_ids[0])
-        shell_vol[root] = shell_vol.get(root, 0.0) + v
-    assert all(v > 1e-6 for v in shell_vol.values())
+    shell_volumes = np.bincount(gen.shell_ids(ids), weights=vol)
+    assert np.all(shell_volumes > 1e-6), shell_volumes
     # non-degenerate triangles
     area2 = np.linalg.norm(np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0]), axis=1)
     assert area2.min() > 1e-8

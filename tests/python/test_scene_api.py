@@ -311,7 +311,7 @@ def test_path_properties(tunnel, tunnel_path):
     np.testing.assert_array_equal(formation[0], tunnel.start)
     np.testing.assert_array_equal(formation[-1], tunnel.goal)
     assert (tunnel.check(formation) == 0).all()
-    for state, p1, p2 in zip(formation, uav1, uav2):
+    for state, p1, p2 in zip(formation, uav1, uav2, strict=True):
         q1, q2 = tp.decompose(state)
         np.testing.assert_allclose(p1, q1, atol=1e-12)
         np.testing.assert_allclose(p2, q2, atol=1e-12)
