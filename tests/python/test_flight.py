@@ -19,6 +19,7 @@ import numpy as np
 import pytest
 
 import tetherplan as tp
+from tetherplan.scene import STATE_RULES
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 SCENARIOS = {p.parent.name: p for p in sorted((ROOT / "scenarios").glob("*/scenario.yaml"))}
@@ -30,7 +31,7 @@ G = 9.81
 RMS_MAX_M = 0.03
 ERROR_MAX_M = 0.10
 DISTANCE_ERROR_MAX_M = 0.05
-COLLISION_RULES = (8, 9)  # tp_state_rule: collision, inside_obstacle
+COLLISION_RULES = (STATE_RULES.index("collision"), STATE_RULES.index("inside_obstacle"))
 
 
 # ---- the min-snap oracle ------------------------------------------------------------------------

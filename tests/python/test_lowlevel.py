@@ -9,7 +9,8 @@
 * every struct of the header has a ctypes mirror with its fields in order, and the sizes and
   offsets the library reports (``tp_struct_layout``);
 * the version: the library's is the package's, and a mismatch fails the import;
-* the enum names (STATE_RULES, PLAN_STATUSES) come from the library in the header's order.
+* the enum names (STATE_RULES, PLAN_STATUSES) come from the library in the header's order;
+  the enums and option versions lowlevel mirrors are the header's.
 """
 
 import ctypes
@@ -68,10 +69,18 @@ def header_functions() -> dict:
     return functions
 
 
-def header_enum(name: str) -> list:
-    """The enumerator names of ``typedef enum name {...}`` in order."""
+def header_enum(name: str) -> dict:
+    """``{enumerator: value}`` of ``typedef enum name {...}``, in order (every enumerator of the
+    header has an explicit value)."""
     body = re.search(rf"typedef\s+enum\s+{name}\s*\{{(.*?)\}}", _header_text(), flags=re.S)[1]
-    return [item.split("=")[0].strip() for item in body.split(",") if item.strip()]
+    items = [item.split("=") for item in body.split(",") if item.strip()]
+    return {key.strip(): int(value) for key, value in items}
+
+
+def header_defines(prefix: str) -> dict:
+    """``{name: int}`` of the header's ``#define <prefix>... <integer>`` lines."""
+    return {name: int(value) for name, value in
+            re.findall(rf"^#define ({prefix}\w*) (\d+)$", HEADER.read_text(), flags=re.M)}
 
 
 def declared_functions() -> dict:
@@ -399,10 +408,20 @@ def test_importing_against_another_version_fails_clearly(tmp_path):
 
 
 def test_state_rules_and_plan_statuses_come_from_the_library_in_enum_order():
-    assert STATE_RULES == tuple(e[len("TP_RULE_"):].lower() for e in header_enum("tp_state_rule"))
-    assert PLAN_STATUSES == tuple(e[len("TP_PLAN_"):].lower()
-                                  for e in header_enum("tp_plan_status"))
+    for names, enum, prefix in ((STATE_RULES, "tp_state_rule", "TP_RULE_"),
+                                (PLAN_STATUSES, "tp_plan_status", "TP_PLAN_")):
+        values = header_enum(enum)
+        assert list(values.values()) == list(range(len(values))), enum
+        assert names == tuple(e[len(prefix):].lower() for e in values), enum
     for value, name in enumerate(STATE_RULES):
         assert ll.tp_state_rule_name(value).decode() == name
     assert ll.tp_state_rule_name(len(STATE_RULES)) == b"unknown"
     assert ll.tp_plan_status_string(len(PLAN_STATUSES)) == b"unknown"
+
+
+def test_mirrored_enums_and_option_versions_are_the_headers():
+    assert {e.name: e.value for e in ll.Status} == header_enum("tp_status")
+    assert {e.name: e.value for e in ll.LimitRule} == header_enum("tp_limit_rule")
+    versions = {k: v for k, v in header_defines("TP_").items()
+                if k.endswith("_OPTIONS_VERSION")}
+    assert versions and versions == {k: getattr(ll, k) for k in versions}
