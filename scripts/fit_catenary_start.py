@@ -305,7 +305,7 @@ def main(argv=None):
         results.append((name, index, func, lo, hi, exact, [float(c) for c in exact]))
 
     large_printed = False
-    for name, index, func, lo, hi, _, coefficients in results:
+    for name, index, _func, _lo, _hi, _, coefficients in results:
         if index is None:
             print(cpp_array(name, index, coefficients))
         else:
@@ -317,7 +317,7 @@ def main(argv=None):
 
     print("\nmaximum relative fit error (kLargeGuess: of the worst binade)")
     worst_by_table = {}
-    for name, index, func, lo, hi, exact, _ in results:
+    for name, _index, func, lo, hi, exact, _ in results:
         error = fit_error(name, func, exact, lo, hi)
         worst_by_table[name] = max(worst_by_table.get(name, 0.0), error)
     failed = False
@@ -332,7 +332,7 @@ def main(argv=None):
     committed = parse_cpp(CATENARY_CPP.read_text())
     mismatches = 0
     worst_difference = 0.0
-    for name, index, func, lo, hi, _, coefficients in results:
+    for name, index, _func, _lo, _hi, _, coefficients in results:
         table = committed[name] if index is None else committed[name][index]
         if len(table) != len(coefficients):
             print(f"{name}{'' if index is None else f'[{index}]'}: {len(table)} coefficients in "

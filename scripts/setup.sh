@@ -1,7 +1,11 @@
 #!/usr/bin/env bash
 # Shared set-up for demo.sh and test.sh: installs what is missing (Debian packages, the
 # project-local .venv), then configures and builds. Re-running it only rebuilds what changed.
+#   --no-build   stop after the dependencies (scripts/lint.sh uses this)
+# Under CI (CI=true) warnings are errors.
 set -euo pipefail
+build=1
+[ "${1:-}" = "--no-build" ] && build=0
 
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$root"
@@ -9,7 +13,7 @@ cd "$root"
 debian_packages=(build-essential cmake pkg-config python3 python3-venv
   libeigen3-dev libompl-dev libfcl-dev libassimp-dev libnlopt-cxx-dev libyaml-cpp-dev
   libgtest-dev libbenchmark-dev libboost-serialization-dev libboost-filesystem-dev
-  libboost-system-dev)
+  libboost-system-dev clang-format clang-tidy)
 
 missing=()
 for pkg in "${debian_packages[@]}"; do
@@ -52,10 +56,15 @@ if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
   echo "$want" > "$stamp"
 fi
 
+[ $build -eq 1 ] || exit 0
+
 # Build (Release by default). Two jobs: the machines have two cores.
 jobs=${TETHERPLAN_JOBS:-2}
 if [ ! -f "$root/build/CMakeCache.txt" ]; then
-  cmake -S "$root" -B "$root/build" -DCMAKE_BUILD_TYPE=Release > "$root/build.configure.log" 2>&1 ||
+  werror=OFF
+  [ "${CI:-}" = true ] && werror=ON
+  cmake -S "$root" -B "$root/build" -DCMAKE_BUILD_TYPE=Release -DTETHERPLAN_WERROR=$werror \
+    > "$root/build.configure.log" 2>&1 ||
     { cat "$root/build.configure.log" >&2; exit 1; }
 fi
 echo "setup: building (log: build/build.log)"

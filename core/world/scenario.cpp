@@ -106,15 +106,8 @@ std::string Describe(const FormationState& s) {
   return out.str();
 }
 
-}  // namespace
-
-const std::vector<std::string>& PlannerNames() {
-  static const std::vector<std::string> names = {
-      "rrt", "rrtconnect", "rrtstar", "informed_rrtstar", "bitstar", "prm", "lazyprm", "kpiece"};
-  return names;
-}
-
-Scenario LoadScenario(const std::string& path) {
+// The YAML document of a scenario file, or ScenarioError (kIo, kParse) naming the file.
+YAML::Node ReadYaml(const std::string& path) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) {
@@ -129,6 +122,92 @@ Scenario LoadScenario(const std::string& path) {
   } catch (const YAML::BadFile&) {
     throw ScenarioError(ScenarioError::Kind::kIo, "scenario '" + path + "': cannot be read");
   }
+  return root;
+}
+
+void ReadBody(const Reader& in, const YAML::Node& body, BodyParams* params) {
+  in.RequireMap(body, "body", {"horizontal_offset", "thickness", "vertical_margin", "directions"});
+  params->horizontal_offset_m =
+      in.Number(body, "horizontal_offset", "body.horizontal_offset", params->horizontal_offset_m);
+  params->thickness_m = in.Number(body, "thickness", "body.thickness", params->thickness_m);
+  params->vertical_margin_m =
+      in.Number(body, "vertical_margin", "body.vertical_margin", params->vertical_margin_m);
+  const double directions = in.Number(body, "directions", "body.directions", params->directions);
+  ScenarioKeys(in.file()).Require(
+      directions == std::floor(directions) && std::abs(directions) < 1e6, "body.directions",
+      "an integer", directions);
+  params->directions = static_cast<int>(directions);
+}
+
+std::vector<ObstacleSpec> ReadObstacles(const Reader& in, const YAML::Node& obstacles,
+                                        const std::filesystem::path& directory) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  std::vector<ObstacleSpec> specs;
+  if (!obstacles.IsSequence()) in.Fail("obstacles", "must be a list");
+  for (size_t i = 0; i < obstacles.size(); ++i) {
+    const std::string key = "obstacles[" + std::to_string(i) + "]";
+    const YAML::Node item = obstacles[i];
+    in.RequireMap(item, key, {"mesh", "position", "rpy_deg", "scale"});
+    ObstacleSpec obstacle;
+    const YAML::Node mesh = in.Required(item, "mesh");
+    if (!mesh.IsScalar()) in.Fail(key + ".mesh", "must be a file name");
+    fs::path mesh_path(mesh.Scalar());
+    if (mesh_path.is_relative()) mesh_path = directory / mesh_path;
+    if (!fs::is_regular_file(mesh_path, ec)) {
+      in.Fail(key + ".mesh", "file '" + mesh_path.string() + "' does not exist");
+    }
+    obstacle.mesh_path = mesh_path.lexically_normal().string();
+    if (item["position"]) obstacle.position_m = in.Vector3(item["position"], key + ".position");
+    if (item["rpy_deg"])
+      obstacle.rpy_rad = in.Vector3(item["rpy_deg"], key + ".rpy_deg") * kDegToRad;
+    if (const YAML::Node scale = item["scale"]) {
+      obstacle.scale = scale.IsScalar()
+                           ? Eigen::Vector3d::Constant(in.Number(scale, key + ".scale"))
+                           : in.Vector3(scale, key + ".scale");
+      if ((obstacle.scale.array() == 0).any()) in.Fail(key + ".scale", "must not be zero");
+    }
+    specs.push_back(obstacle);
+  }
+  return specs;
+}
+
+void ReadPlanner(const Reader& in, const YAML::Node& planner, PlannerSettings* settings) {
+  in.RequireMap(
+      planner, "planner",
+      {"algorithm", "time_limit_s", "seed", "simplify", "motion_resolution_m", "simplify_time_s"});
+  if (const YAML::Node algorithm = planner["algorithm"]) settings->algorithm = algorithm.Scalar();
+  settings->time_limit_s =
+      in.Number(planner, "time_limit_s", "planner.time_limit_s", settings->time_limit_s);
+  const double seed = in.Number(planner, "seed", "planner.seed", settings->seed);
+  if (seed < 0 || seed > 4294967295.0 || seed != std::floor(seed)) {
+    in.Fail("planner.seed", "must be an integer in [0, 2^32), got " + std::to_string(seed));
+  }
+  settings->seed = static_cast<std::uint32_t>(seed);
+  if (const YAML::Node simplify = planner["simplify"]) {
+    try {
+      settings->simplify = simplify.as<bool>();
+    } catch (const YAML::Exception&) {
+      in.Fail("planner.simplify", "must be true or false, got '" + simplify.Scalar() + "'");
+    }
+  }
+  settings->motion_resolution_m = in.Number(
+      planner, "motion_resolution_m", "planner.motion_resolution_m", settings->motion_resolution_m);
+  settings->simplify_time_s =
+      in.Number(planner, "simplify_time_s", "planner.simplify_time_s", settings->simplify_time_s);
+}
+
+}  // namespace
+
+const std::vector<std::string>& PlannerNames() {
+  static const std::vector<std::string> names = {
+      "rrt", "rrtconnect", "rrtstar", "informed_rrtstar", "bitstar", "prm", "lazyprm", "kpiece"};
+  return names;
+}
+
+Scenario LoadScenario(const std::string& path) {
+  namespace fs = std::filesystem;
+  const YAML::Node root = ReadYaml(path);
   const Reader in(path);
   if (!root.IsMap()) {
     throw ScenarioError(ScenarioError::Kind::kParse, "scenario '" + path + "': must be a mapping");
@@ -146,19 +225,7 @@ Scenario LoadScenario(const std::string& path) {
   }
   s.rope_length_m = in.Number(in.Required(root, "rope_length"), "rope_length");
   s.body.uav_radius_m = in.Number(in.Required(root, "uav_radius"), "uav_radius");
-  if (const YAML::Node body = root["body"]) {
-    in.RequireMap(body, "body",
-                  {"horizontal_offset", "thickness", "vertical_margin", "directions"});
-    s.body.horizontal_offset_m =
-        in.Number(body, "horizontal_offset", "body.horizontal_offset", s.body.horizontal_offset_m);
-    s.body.thickness_m = in.Number(body, "thickness", "body.thickness", s.body.thickness_m);
-    s.body.vertical_margin_m =
-        in.Number(body, "vertical_margin", "body.vertical_margin", s.body.vertical_margin_m);
-    const double directions = in.Number(body, "directions", "body.directions", s.body.directions);
-    ScenarioKeys(path).Require(directions == std::floor(directions) && std::abs(directions) < 1e6,
-                               "body.directions", "an integer", directions);
-    s.body.directions = static_cast<int>(directions);
-  }
+  if (const YAML::Node body = root["body"]) ReadBody(in, body, &s.body);
 
   const YAML::Node bounds = in.Required(root, "bounds");
   in.RequireMap(bounds, "bounds", {"min", "max"});
@@ -174,60 +241,12 @@ Scenario LoadScenario(const std::string& path) {
   }
 
   if (const YAML::Node obstacles = root["obstacles"]) {
-    if (!obstacles.IsSequence()) in.Fail("obstacles", "must be a list");
-    for (size_t i = 0; i < obstacles.size(); ++i) {
-      const std::string key = "obstacles[" + std::to_string(i) + "]";
-      const YAML::Node item = obstacles[i];
-      in.RequireMap(item, key, {"mesh", "position", "rpy_deg", "scale"});
-      ObstacleSpec obstacle;
-      const YAML::Node mesh = in.Required(item, "mesh");
-      if (!mesh.IsScalar()) in.Fail(key + ".mesh", "must be a file name");
-      fs::path mesh_path(mesh.Scalar());
-      if (mesh_path.is_relative()) mesh_path = directory / mesh_path;
-      if (!fs::is_regular_file(mesh_path, ec)) {
-        in.Fail(key + ".mesh", "file '" + mesh_path.string() + "' does not exist");
-      }
-      obstacle.mesh_path = mesh_path.lexically_normal().string();
-      if (item["position"]) obstacle.position_m = in.Vector3(item["position"], key + ".position");
-      if (item["rpy_deg"])
-        obstacle.rpy_rad = in.Vector3(item["rpy_deg"], key + ".rpy_deg") * kDegToRad;
-      if (const YAML::Node scale = item["scale"]) {
-        obstacle.scale = scale.IsScalar()
-                             ? Eigen::Vector3d::Constant(in.Number(scale, key + ".scale"))
-                             : in.Vector3(scale, key + ".scale");
-        if ((obstacle.scale.array() == 0).any()) in.Fail(key + ".scale", "must not be zero");
-      }
-      s.obstacles.push_back(obstacle);
-    }
+    s.obstacles = ReadObstacles(in, obstacles, directory);
   }
   s.start = in.State(in.Required(root, "start"), "start");
   s.goal = in.State(in.Required(root, "goal"), "goal");
 
-  if (const YAML::Node planner = root["planner"]) {
-    in.RequireMap(planner, "planner",
-                  {"algorithm", "time_limit_s", "seed", "simplify", "motion_resolution_m",
-                   "simplify_time_s"});
-    if (const YAML::Node algorithm = planner["algorithm"]) s.planner.algorithm = algorithm.Scalar();
-    s.planner.time_limit_s =
-        in.Number(planner, "time_limit_s", "planner.time_limit_s", s.planner.time_limit_s);
-    const double seed = in.Number(planner, "seed", "planner.seed", s.planner.seed);
-    if (seed < 0 || seed > 4294967295.0 || seed != std::floor(seed)) {
-      in.Fail("planner.seed", "must be an integer in [0, 2^32), got " + std::to_string(seed));
-    }
-    s.planner.seed = static_cast<std::uint32_t>(seed);
-    if (const YAML::Node simplify = planner["simplify"]) {
-      try {
-        s.planner.simplify = simplify.as<bool>();
-      } catch (const YAML::Exception&) {
-        in.Fail("planner.simplify", "must be true or false, got '" + simplify.Scalar() + "'");
-      }
-    }
-    s.planner.motion_resolution_m =
-        in.Number(planner, "motion_resolution_m", "planner.motion_resolution_m",
-                  s.planner.motion_resolution_m);
-    s.planner.simplify_time_s =
-        in.Number(planner, "simplify_time_s", "planner.simplify_time_s", s.planner.simplify_time_s);
-  }
+  if (const YAML::Node planner = root["planner"]) ReadPlanner(in, planner, &s.planner);
   if (const YAML::Node limits = root["limits"]) {
     in.RequireMap(limits, "limits", {"v_max", "a_max"});
     s.flight.v_max_mps = in.Number(limits, "v_max", "limits.v_max", s.flight.v_max_mps);
