@@ -1,43 +1,22 @@
 #include "core/execution/quadrotor.h"
 
+#include "core/util/validation.h"
+
+#include <algorithm>
 #include <cmath>
-#include <stdexcept>
-#include <string>
 
 namespace tetherplan {
-namespace {
-
-void RequireFinite(double value, const char* field) {
-  if (!std::isfinite(value)) {
-    throw std::invalid_argument(std::string("QuadrotorModel::") + field + " must be finite");
-  }
-}
-
-void RequirePositive(double value, const char* field) {
-  if (!(std::isfinite(value) && value > 0.0)) {
-    throw std::invalid_argument(std::string("QuadrotorModel::") + field +
-                                " must be finite and > 0");
-  }
-}
-
-void RequireNonNegative(double value, const char* field) {
-  if (!(std::isfinite(value) && value >= 0.0)) {
-    throw std::invalid_argument(std::string("QuadrotorModel::") + field +
-                                " must be finite and >= 0");
-  }
-}
-
-}  // namespace
 
 void QuadrotorModel::Validate() const {
-  RequirePositive(g_mps2, "g_mps2");
-  RequireNonNegative(drag_x, "drag_x");
-  RequireNonNegative(drag_y, "drag_y");
-  RequireNonNegative(drag_z, "drag_z");
-  RequireFinite(gain_roll, "gain_roll");
-  RequireFinite(gain_pitch, "gain_pitch");
-  RequirePositive(tau_roll_s, "tau_roll_s");
-  RequirePositive(tau_pitch_s, "tau_pitch_s");
+  const Validation v("QuadrotorModel::");
+  v.Positive(g_mps2, "g_mps2");
+  v.NonNegative(drag_x, "drag_x");
+  v.NonNegative(drag_y, "drag_y");
+  v.NonNegative(drag_z, "drag_z");
+  v.Finite(gain_roll, "gain_roll");
+  v.Finite(gain_pitch, "gain_pitch");
+  v.Positive(tau_roll_s, "tau_roll_s");
+  v.Positive(tau_pitch_s, "tau_pitch_s");
 }
 
 Vector8d QuadrotorModel::Derivative(const Vector8d& x, const Eigen::Vector3d& u) const {
@@ -58,11 +37,17 @@ Vector8d QuadrotorModel::EulerStep(const Vector8d& x, const Eigen::Vector3d& u, 
   return x + dt * Derivative(x, u);
 }
 
-Vector8d QuadrotorModel::Rk4Step(const Vector8d& x, const Eigen::Vector3d& u, double dt) const {
-  const Vector8d k1 = Derivative(x, u);
-  const Vector8d k2 = Derivative(x + 0.5 * dt * k1, u);
-  const Vector8d k3 = Derivative(x + 0.5 * dt * k2, u);
-  const Vector8d k4 = Derivative(x + dt * k3, u);
+Vector8d QuadrotorModel::Rk4Step(const Vector8d& x, const Eigen::Vector3d& u, double dt,
+                                 const Eigen::Vector3d& w_mps2) const {
+  const auto f = [&](const Vector8d& s) {
+    Vector8d ds = Derivative(s, u);
+    ds.segment<3>(3) += w_mps2;
+    return ds;
+  };
+  const Vector8d k1 = f(x);
+  const Vector8d k2 = f(x + 0.5 * dt * k1);
+  const Vector8d k3 = f(x + 0.5 * dt * k2);
+  const Vector8d k4 = f(x + dt * k3);
   return x + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
 }
 
@@ -125,6 +110,13 @@ void QuadrotorModel::EulerStepAdjoint(const Vector8d& x, const Eigen::Vector3d& 
   gu[0] = dt * (dir_x * lv0 + dir_y * lv1 + dir_z * lv2);
   gu[1] = dt * gain_roll / tau_roll_s * l_roll;
   gu[2] = dt * gain_pitch / tau_pitch_s * l_pitch;
+}
+
+std::optional<Eigen::Vector3d> ThrustAndAttitude(const Eigen::Vector3d& f_mps2) {
+  const double thrust = f_mps2.norm();
+  if (!(thrust > 1e-9)) return std::nullopt;
+  return Eigen::Vector3d(thrust, std::asin(std::clamp(-f_mps2.y() / thrust, -1.0, 1.0)),
+                         std::atan2(f_mps2.x(), f_mps2.z()));
 }
 
 }  // namespace tetherplan

@@ -2,6 +2,8 @@
 
 #include <Eigen/Core>
 
+#include <optional>
+
 namespace tetherplan {
 
 /// Quadrotor state [p_world (m, 3), v_world (m/s, 3), roll φ (rad), pitch θ (rad)].
@@ -37,8 +39,11 @@ struct QuadrotorModel {
   /// Explicit Euler step x + dt·f(x, u); this is the MPC's prediction model. dt in s.
   Vector8d EulerStep(const Vector8d& x, const Eigen::Vector3d& u, double dt) const;
 
-  /// Classical fourth-order Runge–Kutta step with u held constant over dt (s).
-  Vector8d Rk4Step(const Vector8d& x, const Eigen::Vector3d& u, double dt) const;
+  /// Classical fourth-order Runge–Kutta step with u held constant over dt (s), plus a constant
+  /// disturbance acceleration w_mps2 (m/s², world frame) added to v̇. A zero w reproduces the
+  /// undisturbed step (adding +0.0 changes at most the sign of a zero).
+  Vector8d Rk4Step(const Vector8d& x, const Eigen::Vector3d& u, double dt,
+                   const Eigen::Vector3d& w_mps2 = Eigen::Vector3d::Zero()) const;
 
   /// Jacobians of EulerStep: a = ∂x⁺/∂x (8×8), b = ∂x⁺/∂u (8×3). Both pointers non-null.
   void EulerStepJacobians(const Vector8d& x, const Eigen::Vector3d& u, double dt, Matrix8d* a,
@@ -54,5 +59,11 @@ struct QuadrotorModel {
   /// Input that holds a level hover: [g, 0, 0].
   Eigen::Vector3d HoverInput() const { return {g_mps2, 0.0, 0.0}; }
 };
+
+/// The model's thrust direction inverted: [T (m/s²), φ (rad), θ (rad)] with
+/// T·(cos φ sin θ, −sin φ, cos φ cos θ) = f for a mass-normalised thrust vector f (m/s², world
+/// frame), i.e. T = |f|, φ = asin(−f_y/T), θ = atan2(f_x, f_z). std::nullopt unless |f| > 1e-9
+/// (no direction).
+std::optional<Eigen::Vector3d> ThrustAndAttitude(const Eigen::Vector3d& f_mps2);
 
 }  // namespace tetherplan

@@ -2,6 +2,7 @@
 
 #include "core/execution/sync.h"
 #include "core/geometry/catenary.h"
+#include "core/util/validation.h"
 
 #include <algorithm>
 #include <chrono>
@@ -12,6 +13,7 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <utility>
 
 namespace tetherplan {
@@ -19,21 +21,47 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-[[noreturn]] void ThrowOption(const std::string& field, const char* requirement) {
-  throw std::invalid_argument("SimOptions::" + field + " must be " + requirement);
-}
+constexpr char kWholeFraction[] = "a whole fraction of physics_rate_hz";
+constexpr char kWholeMultiple[] = "a whole multiple of the physics step 1/physics_rate_hz";
 
-bool FinitePositive(double v) { return std::isfinite(v) && v > 0; }
-bool FiniteNonNegative(double v) { return std::isfinite(v) && v >= 0; }
-
-// period / dt as a whole number of physics steps (>= 1), or throws naming `field`.
-long StepsOf(double period_s, double dt_s, const char* field) {
+// period_s / dt_s as a whole number of physics steps (>= 1); fails naming `field` (whose value
+// is `value`) otherwise.
+long StepsOf(double period_s, double dt_s, std::string_view field, std::string_view rule,
+             double value) {
   const double ratio = period_s / dt_s;
   const long steps = std::lround(ratio);
-  if (steps < 1 || std::abs(ratio - steps) > 1e-6 * std::max(1.0, ratio)) {
-    ThrowOption(field, "a whole multiple of the physics step 1/physics_rate_hz");
-  }
+  const bool whole = steps >= 1 && !(std::abs(ratio - steps) > 1e-6 * std::max(1.0, ratio));
+  Validation("SimOptions::").Require(whole, field, rule, value);
   return steps;
+}
+
+// The loop's periods in physics steps.
+struct Schedule {
+  double dt_s = 0;
+  long control_steps = 0, publish_steps = 0, log_steps = 0, delay_steps = 0, total_steps = 0;
+  double flight_time_s = 0;
+};
+
+// The control, publish and log periods as whole numbers of physics steps of schedule->dt_s.
+void SetPeriodSteps(const SimOptions& o, Schedule* s) {
+  s->control_steps = StepsOf(1.0 / o.control_rate_hz, s->dt_s, "control_rate_hz", kWholeFraction,
+                             o.control_rate_hz);
+  s->publish_steps =
+      StepsOf(o.publish_period_s, s->dt_s, "publish_period_s", kWholeMultiple, o.publish_period_s);
+  s->log_steps =
+      StepsOf(1.0 / o.log_rate_hz, s->dt_s, "log_rate_hz", kWholeFraction, o.log_rate_hz);
+}
+
+// The schedule of valid options `o` for a flight of flight_time_s.
+Schedule ScheduleOf(const SimOptions& o, double flight_time_s) {
+  Schedule s;
+  s.dt_s = 1.0 / o.physics_rate_hz;
+  SetPeriodSteps(o, &s);
+  s.delay_steps = std::lround(o.command_delay_s / s.dt_s);
+  s.flight_time_s = flight_time_s;
+  const double end_time = flight_time_s + o.hover_after_s;
+  s.total_steps = static_cast<long>(std::ceil(end_time / s.dt_s - 1e-9));
+  return s;
 }
 
 // The MPC reference state of a trajectory at t (clamped to its duration): position, velocity
@@ -46,13 +74,11 @@ Vector8d ReferenceState(const PiecewisePolynomial& tr, double t_s, const Quadrot
   if (attitude_feedforward) {
     const Eigen::Vector3d a = tr.Evaluate(t_s, 2);
     const Eigen::Vector3d v = x.segment<3>(3);
-    // T·(cos φ sin θ, −sin φ, cos φ cos θ) = a + g·e_z + D·v.
+    // The thrust vector that gives a: a + g·e_z + D·v.
     const Eigen::Vector3d f(a.x() + model.drag_x * v.x(), a.y() + model.drag_y * v.y(),
                             a.z() + model.g_mps2 + model.drag_z * v.z());
-    const double thrust = f.norm();
-    if (thrust > 1e-9) {
-      x[6] = std::asin(std::clamp(-f.y() / thrust, -1.0, 1.0));
-      x[7] = std::atan2(f.x(), f.z());
+    if (const std::optional<Eigen::Vector3d> attitude = ThrustAndAttitude(f)) {
+      x.tail<2>() = attitude->tail<2>();
     }
   }
   return x;
@@ -69,29 +95,12 @@ Eigen::Vector3d Compensate(const Eigen::Vector3d& u, const Eigen::Vector3d& w_ha
   const Eigen::Vector3d a = u[0] * Eigen::Vector3d(std::cos(phi) * std::sin(theta), -std::sin(phi),
                                                    std::cos(phi) * std::cos(theta)) -
                             w_hat;
-  const double thrust = a.norm();
-  if (!(thrust > 1e-9)) return u;
+  const std::optional<Eigen::Vector3d> attitude = ThrustAndAttitude(a);
+  if (!attitude) return u;
   return Eigen::Vector3d(
-      std::clamp(thrust, mpc.thrust_min_mps2, mpc.thrust_max_mps2),
-      std::clamp(std::asin(std::clamp(-a.y() / thrust, -1.0, 1.0)) / model.gain_roll,
-                 -mpc.roll_ref_max_rad, mpc.roll_ref_max_rad),
-      std::clamp(std::atan2(a.x(), a.z()) / model.gain_pitch, -mpc.pitch_ref_max_rad,
-                 mpc.pitch_ref_max_rad));
-}
-
-// One classical RK4 step of the model plus a constant acceleration w.
-Vector8d Rk4(const QuadrotorModel& model, const Vector8d& x, const Eigen::Vector3d& u,
-             const Eigen::Vector3d& w, double dt) {
-  const auto f = [&](const Vector8d& s) {
-    Vector8d ds = model.Derivative(s, u);
-    ds.segment<3>(3) += w;
-    return ds;
-  };
-  const Vector8d k1 = f(x);
-  const Vector8d k2 = f(x + 0.5 * dt * k1);
-  const Vector8d k3 = f(x + 0.5 * dt * k2);
-  const Vector8d k4 = f(x + dt * k3);
-  return x + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+      std::clamp((*attitude)[0], mpc.thrust_min_mps2, mpc.thrust_max_mps2),
+      std::clamp((*attitude)[1] / model.gain_roll, -mpc.roll_ref_max_rad, mpc.roll_ref_max_rad),
+      std::clamp((*attitude)[2] / model.gain_pitch, -mpc.pitch_ref_max_rad, mpc.pitch_ref_max_rad));
 }
 
 double Percentile(std::vector<double> values, double q) {
@@ -100,6 +109,328 @@ double Percentile(std::vector<double> values, double q) {
                             static_cast<size_t>(std::ceil(q * values.size())) - (q > 0 ? 1 : 0));
   std::nth_element(values.begin(), values.begin() + k, values.end());
   return values[k];
+}
+
+// RK4's factor for ẏ = −y/τ over one step dt (the plant's attitude loop is linear).
+double Rk4Decay(double dt_s, double tau_s) {
+  const double r = dt_s / tau_s;
+  return 1 - r + r * r / 2 - r * r * r / 6 + r * r * r * r / 24;
+}
+
+// options.mpc, with the scene's separation band when options.separation_from_scene.
+MpcOptions SimMpcOptions(const Scene& scene, const SimOptions& options) {
+  MpcOptions mpc = options.mpc;
+  if (options.separation_from_scene) {
+    const Scenario& scenario = scene.scenario();
+    mpc.separation_min_m =
+        std::max(0.0, scenario.limits.distance_min_m - options.separation_margin_m);
+    mpc.separation_max_m =
+        std::max(mpc.separation_min_m + 1e-3, scenario.rope_length_m - options.separation_margin_m);
+  }
+  return mpc;
+}
+
+// What every step of a UAV's control loop reads besides that UAV's own state.
+struct LoopContext {
+  LoopContext(const SimOptions& sim_options, const MpcOptions& mpc_options, Schedule loop_schedule)
+      : options(sim_options),
+        model(sim_options.model),
+        mpc(mpc_options),
+        schedule(loop_schedule),
+        attitude_decay(Rk4Decay(loop_schedule.dt_s, model.tau_roll_s),
+                       Rk4Decay(loop_schedule.dt_s, model.tau_pitch_s)),
+        attitude_gain(model.gain_roll, model.gain_pitch),
+        control_period_s(loop_schedule.control_steps * loop_schedule.dt_s),
+        gust_decay(std::exp(-loop_schedule.dt_s / sim_options.gust_time_constant_s)),
+        gust_kick(sim_options.wind_gust_mps2 *
+                  std::sqrt(std::max(0.0, 1.0 - gust_decay * gust_decay))) {}
+
+  const SimOptions& options;
+  const QuadrotorModel& model;
+  const MpcOptions& mpc;  // with the separation band in use
+  Schedule schedule;
+  Eigen::Vector2d attitude_decay;  // per physics step, roll and pitch
+  Eigen::Vector2d attitude_gain;   // K_φ, K_θ
+  double control_period_s;
+  double gust_decay, gust_kick;  // Ornstein–Uhlenbeck factors per physics step
+};
+
+// The run's one noise source: position noise and gusts draw from it in loop order.
+struct Noise {
+  explicit Noise(std::uint32_t seed) : rng(seed) {}
+  double Draw() { return normal(rng); }
+  std::mt19937 rng;
+  std::normal_distribution<double> normal{0.0, 1.0};
+};
+
+// One UAV's control loop: its true state, its MPC with the references of the horizon, the
+// delayed and compensated inputs, the disturbance observer and its gust.
+struct UavLoop {
+  UavLoop(const PiecewisePolynomial& own_trajectory, const PiecewisePolynomial& other_trajectory,
+          const QuadrotorModel& model, const MpcOptions& mpc_options)
+      : own(own_trajectory),
+        other(other_trajectory),
+        mpc(model, mpc_options),
+        mpc_input(model.HoverInput()),
+        input(mpc_input),
+        reference(mpc_options.horizon_steps + 1),
+        other_reference(mpc_options.horizon_steps + 1) {
+    x.head<3>() = own.Evaluate(0);
+    predictor = x;
+  }
+
+  const PiecewisePolynomial& own;    // this UAV's trajectory
+  const PiecewisePolynomial& other;  // the other UAV's (the separation term's references)
+  Mpc mpc;
+  Vector8d x = Vector8d::Zero();  // true state: at rest, level, on the trajectory's start
+  Eigen::Vector3d mpc_input;      // the MPC's latest applied input
+  Eigen::Vector3d input;          // what reaches the motors (compensated)
+  // Disturbance observer: estimate, model predictor since the last solve, and the attitude
+  // share of the compensation (roll, pitch) that the MPC must not see.
+  Eigen::Vector3d w_hat = Eigen::Vector3d::Zero();
+  Vector8d predictor;
+  Eigen::Vector2d attitude_offset = Eigen::Vector2d::Zero();
+  Eigen::Vector3d gust = Eigen::Vector3d::Zero();
+  std::deque<std::pair<long, Eigen::Vector3d>> pending;  // (physics step to apply at, input)
+  std::vector<Vector8d> reference;
+  std::vector<Eigen::Vector3d> other_reference;
+  double mpc_ms = 0;  // last solve time
+};
+
+// The UAV's MPC solve at physics step n against its trajectory from t_ref_s: the horizon's
+// references, the (noisy) measurement corrected by the observer, then the solve, whose input is
+// applied after the command delay.
+Mpc::Solution SolveMpc(const LoopContext& c, long n, double t_ref_s, Noise* noise, UavLoop* uav) {
+  const double h = c.mpc.step_s;
+  for (int k = 0; k <= c.mpc.horizon_steps; ++k) {
+    uav->reference[k] =
+        ReferenceState(uav->own, t_ref_s + k * h, c.model, c.options.attitude_feedforward);
+    uav->other_reference[k] = uav->other.Evaluate(t_ref_s + k * h);
+  }
+  Vector8d measured = uav->x;
+  if (c.options.position_noise_m > 0) {
+    for (int j = 0; j < 3; ++j) measured[j] += c.options.position_noise_m * noise->Draw();
+  }
+  if (c.options.disturbance_observer) {
+    if (n > 0) {
+      uav->w_hat += (c.options.observer_gain / c.control_period_s) *
+                    (measured.segment<3>(3) - uav->predictor.segment<3>(3));
+      const double norm = uav->w_hat.norm();
+      if (norm > c.options.observer_limit_mps2) uav->w_hat *= c.options.observer_limit_mps2 / norm;
+    }
+    uav->predictor = measured;
+    measured.tail<2>() -= uav->attitude_offset;
+  }
+  const Mpc::Solution s = uav->mpc.Solve(measured, uav->reference, &uav->other_reference);
+  uav->mpc_ms = 1e3 * s.solve_time_s;
+  uav->pending.emplace_back(n + c.schedule.delay_steps, s.u0);
+  return s;
+}
+
+// Applies the inputs due at physics step n and compensates them for the estimated disturbance.
+void ApplyDueInputs(const LoopContext& c, long n, UavLoop* uav) {
+  while (!uav->pending.empty() && uav->pending.front().first <= n) {
+    uav->mpc_input = uav->pending.front().second;
+    uav->pending.pop_front();
+  }
+  uav->input = c.options.disturbance_observer
+                   ? Compensate(uav->mpc_input, uav->w_hat, c.model, c.mpc)
+                   : uav->mpc_input;
+}
+
+// One physics step: RK4 with the held input and this step's disturbance, and the observer's
+// predictor and attitude share alongside.
+void StepPhysics(const LoopContext& c, Noise* noise, UavLoop* uav) {
+  const double dt = c.schedule.dt_s;
+  if (c.options.wind_gust_mps2 > 0) {
+    for (int j = 0; j < 3; ++j)
+      uav->gust[j] = c.gust_decay * uav->gust[j] + c.gust_kick * noise->Draw();
+  }
+  uav->x = c.model.Rk4Step(uav->x, uav->input, dt, c.options.wind_mps2 + uav->gust);
+  if (c.options.disturbance_observer) {
+    uav->predictor = c.model.Rk4Step(uav->predictor, uav->input, dt, uav->w_hat);
+    const Eigen::Vector2d shift =
+        c.attitude_gain.cwiseProduct(uav->input.tail<2>() - uav->mpc_input.tail<2>());
+    uav->attitude_offset = c.attitude_decay.cwiseProduct(uav->attitude_offset) +
+                           (Eigen::Vector2d::Ones() - c.attitude_decay).cwiseProduct(shift);
+  }
+}
+
+// UAV2's view of the time line: the time recovered from UAV1's latest published set-point,
+// advanced by the time since publication.
+struct FollowerClock {
+  FollowerClock(const PiecewisePolynomial& tr1, const PiecewisePolynomial& tr2)
+      : follower(tr1, tr2) {}
+  double Now(double t_s) const { return recovered_t_s + (t_s - published_at_s); }
+  SyncFollower follower;
+  double recovered_t_s = 0;   // recovered time of the latest publication
+  double published_at_s = 0;  // when it was published
+};
+
+// Running figures of the summary, finished when the run ends.
+class SummaryAccumulator {
+ public:
+  SummaryAccumulator(bool monitor_clearance, const Schedule& schedule)
+      : monitor_clearance_(monitor_clearance) {
+    sum_.min_clearance_m = monitor_clearance ? std::numeric_limits<double>::infinity()
+                                             : std::numeric_limits<double>::quiet_NaN();
+    solve_ms_.reserve(static_cast<size_t>(2 * (schedule.total_steps / schedule.control_steps + 2)));
+  }
+
+  // A lookup of the follower (nullptr: the set-point was not finite) at the true time
+  // true_time_s (clamped to the leader's duration), which took lookup_s of wall-clock time.
+  void AddLookup(const SyncFollower::Result* r, double true_time_s, double lookup_s) {
+    lookup_s_sum_ += lookup_s;
+    ++sum_.sync_lookups;
+    if (r == nullptr) return;
+    if (!r->exact) ++sum_.sync_inexact;
+    const double error = std::abs(r->t_s - true_time_s);
+    sync_error_sum_ += error;
+    sum_.sync_error_max_s = std::max(sum_.sync_error_max_s, error);
+  }
+
+  void AddSolve(const Mpc::Solution& s) {
+    solve_ms_.push_back(1e3 * s.solve_time_s);
+    ++sum_.mpc_solves;
+    if (s.nlopt_result < 0) ++sum_.mpc_failures;
+    evaluations_ += s.evaluations;
+  }
+
+  void AddRow(const SimRow& row);
+
+  SimSummary Finish(const Schedule& schedule, size_t rows, Clock::time_point wall_start);
+
+ private:
+  bool monitor_clearance_;
+  SimSummary sum_;
+  std::vector<double> solve_ms_;
+  double sync_error_sum_ = 0;
+  double evaluations_ = 0;
+  double lookup_s_sum_ = 0;
+  double sq1_ = 0, sq2_ = 0;
+};
+
+void SummaryAccumulator::AddRow(const SimRow& row) {
+  const double e1 = (row.p1 - row.r1).norm();
+  const double e2 = (row.p2 - row.r2).norm();
+  sum_.position_error_max_m[0] = std::max(sum_.position_error_max_m[0], e1);
+  sum_.position_error_max_m[1] = std::max(sum_.position_error_max_m[1], e2);
+  sq1_ += e1 * e1;
+  sq2_ += e2 * e2;
+  sum_.yaw_error_max_rad =
+      std::max(sum_.yaw_error_max_rad, std::abs(WrapAngle(row.yaw - row.yaw_ref)));
+  sum_.distance_error_max_m = std::max(sum_.distance_error_max_m, std::abs(row.d - row.d_ref));
+  sum_.theta_error_max_rad =
+      std::max(sum_.theta_error_max_rad, std::abs(row.theta - row.theta_ref));
+  if (row.rule == StateRule::kCollision || row.rule == StateRule::kInsideObstacle) {
+    ++sum_.collisions;
+  } else if (row.rule != StateRule::kValid) {
+    ++sum_.rule_violations;
+  }
+  if (row.taut) ++sum_.taut_samples;
+  if (monitor_clearance_ && !std::isnan(row.clearance_m)) {
+    sum_.min_clearance_m = std::min(sum_.min_clearance_m, row.clearance_m);
+  }
+}
+
+SimSummary SummaryAccumulator::Finish(const Schedule& schedule, size_t rows,
+                                      Clock::time_point wall_start) {
+  SimSummary sum = sum_;
+  sum.flight_time_s = schedule.flight_time_s;
+  sum.simulated_time_s = schedule.total_steps * schedule.dt_s;
+  sum.samples = static_cast<int>(rows);
+  const double samples = std::max(1, sum.samples);
+  sum.position_error_rms_m[0] = std::sqrt(sq1_ / samples);
+  sum.position_error_rms_m[1] = std::sqrt(sq2_ / samples);
+  sum.position_error_max_overall_m =
+      std::max(sum.position_error_max_m[0], sum.position_error_max_m[1]);
+  sum.position_error_rms_overall_m = std::sqrt((sq1_ + sq2_) / (2 * samples));
+  sum.mpc_ms_median = Percentile(solve_ms_, 0.5);
+  sum.mpc_ms_p99 = Percentile(solve_ms_, 0.99);
+  sum.mpc_ms_max = solve_ms_.empty() ? 0 : *std::max_element(solve_ms_.begin(), solve_ms_.end());
+  sum.mpc_evaluations_mean = sum.mpc_solves > 0 ? evaluations_ / sum.mpc_solves : 0;
+  sum.sync_error_mean_s = sum.sync_lookups > 0 ? sync_error_sum_ / sum.sync_lookups : 0;
+  sum.sync_lookup_us_mean = sum.sync_lookups > 0 ? 1e6 * lookup_s_sum_ / sum.sync_lookups : 0;
+  sum.wall_time_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  sum.real_time_factor = sum.wall_time_s > 0 ? sum.simulated_time_s / sum.wall_time_s : 0;
+  return sum;
+}
+
+// The execution monitor: each logged sample of the true positions, classified by
+// Scene::CheckUavs (plus Scene::Clearance and the rope), beside the plan at the true time.
+class ExecutionMonitor {
+ public:
+  ExecutionMonitor(const Scene& scene, const PiecewisePolynomial& tr1,
+                   const PiecewisePolynomial& tr2, bool clearance)
+      : scene_(scene), tr1_(tr1), tr2_(tr2), clearance_(clearance), scratch_(scene) {}
+
+  // The row of time t_s without the loop's own columns (sync error, solve times).
+  SimRow Sample(double t_s, const Eigen::Vector3d& p1, const Eigen::Vector3d& p2);
+
+ private:
+  const Scene& scene_;
+  const PiecewisePolynomial& tr1_;
+  const PiecewisePolynomial& tr2_;
+  bool clearance_;
+  CollisionScratch scratch_;
+};
+
+SimRow ExecutionMonitor::Sample(double t_s, const Eigen::Vector3d& p1, const Eigen::Vector3d& p2) {
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  const double rope_length = scene_.scenario().rope_length_m;
+  SimRow row;
+  row.t_s = t_s;
+  row.p1 = p1;
+  row.p2 = p2;
+  row.r1 = tr1_.Evaluate(t_s);
+  row.r2 = tr2_.Evaluate(t_s);
+  const double distance = (row.p1 - row.p2).norm();
+  row.taut = distance >= rope_length;
+  // CheckUavs writes the state only when the formation exists; Compose's d is never NaN then.
+  FormationState actual = FormationState::Constant(kNaN);
+  row.rule = scene_.CheckUavs(row.p1, row.p2, &scratch_, &actual);
+  if (!std::isnan(actual[kDistance])) {
+    row.yaw = actual[kYaw];
+    row.d = actual[kDistance];
+    row.theta = actual[kTheta];
+    row.clearance_m = clearance_ ? scene_.Clearance(actual, &scratch_) : kNaN;
+  } else {
+    row.d = distance;
+    row.clearance_m = kNaN;
+  }
+  const FormationState planned = Compose(row.r1, row.r2);
+  row.yaw_ref = planned[kYaw];
+  row.d_ref = planned[kDistance];
+  row.theta_ref = planned[kTheta];
+  Catenary rope;
+  row.rope_low_z = Catenary::Solve(row.p1, row.p2, rope_length, &rope) == CatenaryError::kOk
+                       ? rope.LowestPoint().z()
+                       : kNaN;
+  return row;
+}
+
+// UAV1 publishes its set-point at t_s; UAV2's clock recovers the time from it.
+void Publish(double t_s, const PiecewisePolynomial& tr1, FollowerClock* clock,
+             SummaryAccumulator* summary) {
+  const Eigen::Vector3d wp1 = tr1.Evaluate(t_s);
+  const Clock::time_point start = Clock::now();
+  const std::optional<SyncFollower::Result> r = clock->follower.TryLookup(wp1);
+  const double lookup_s = std::chrono::duration<double>(Clock::now() - start).count();
+  if (r) {
+    clock->recovered_t_s = r->t_s;
+    clock->published_at_s = t_s;
+  }
+  summary->AddLookup(r ? &*r : nullptr, std::min(t_s, tr1.duration_s()), lookup_s);
+}
+
+void RequireTwoSeparateStarts(const SynchronizedTrajectories& trajectories) {
+  if (trajectories.uav.size() != 2) {
+    throw std::invalid_argument("Simulate: expected 2 trajectories (UAV1, UAV2), got " +
+                                std::to_string(trajectories.uav.size()));
+  }
+  if ((trajectories.uav[0].Evaluate(0) - trajectories.uav[1].Evaluate(0)).norm() <= 1e-9) {
+    throw std::invalid_argument("Simulate: the trajectories start with both UAVs at one point");
+  }
 }
 
 }  // namespace
@@ -124,34 +455,28 @@ SimOptions DefaultDisturbance() {
 }
 
 void ValidateSimOptions(const SimOptions& o) {
-  if (!FinitePositive(o.physics_rate_hz)) ThrowOption("physics_rate_hz", "finite and > 0");
-  if (!FinitePositive(o.control_rate_hz)) ThrowOption("control_rate_hz", "finite and > 0");
-  if (!FinitePositive(o.publish_period_s)) ThrowOption("publish_period_s", "finite and > 0");
-  if (!FinitePositive(o.log_rate_hz)) ThrowOption("log_rate_hz", "finite and > 0");
-  const double dt = 1.0 / o.physics_rate_hz;
-  StepsOf(1.0 / o.control_rate_hz, dt, "control_rate_hz");
-  StepsOf(o.publish_period_s, dt, "publish_period_s");
-  StepsOf(1.0 / o.log_rate_hz, dt, "log_rate_hz");
-  if (!FiniteNonNegative(o.position_noise_m)) ThrowOption("position_noise_m", "finite and >= 0");
-  if (!o.wind_mps2.allFinite()) ThrowOption("wind_mps2", "finite");
-  if (!FiniteNonNegative(o.wind_gust_mps2)) ThrowOption("wind_gust_mps2", "finite and >= 0");
-  if (!FinitePositive(o.gust_time_constant_s)) {
-    ThrowOption("gust_time_constant_s", "finite and > 0");
-  }
-  if (!FiniteNonNegative(o.command_delay_s)) ThrowOption("command_delay_s", "finite and >= 0");
-  if (!FiniteNonNegative(o.hover_after_s)) ThrowOption("hover_after_s", "finite and >= 0");
-  if (!(o.observer_gain > 0 && o.observer_gain <= 1)) ThrowOption("observer_gain", "in (0, 1]");
-  if (!FinitePositive(o.observer_limit_mps2)) {
-    ThrowOption("observer_limit_mps2", "finite and > 0");
-  }
-  if (!FiniteNonNegative(o.separation_margin_m)) {
-    ThrowOption("separation_margin_m", "finite and >= 0");
-  }
+  const Validation v("SimOptions::");
+  v.Positive(o.physics_rate_hz, "physics_rate_hz");
+  v.Positive(o.control_rate_hz, "control_rate_hz");
+  v.Positive(o.publish_period_s, "publish_period_s");
+  v.Positive(o.log_rate_hz, "log_rate_hz");
+  Schedule periods;
+  periods.dt_s = 1.0 / o.physics_rate_hz;
+  SetPeriodSteps(o, &periods);
+  v.NonNegative(o.position_noise_m, "position_noise_m");
+  v.Require(o.wind_mps2.allFinite(), "wind_mps2", "finite");
+  v.NonNegative(o.wind_gust_mps2, "wind_gust_mps2");
+  v.Positive(o.gust_time_constant_s, "gust_time_constant_s");
+  v.NonNegative(o.command_delay_s, "command_delay_s");
+  v.NonNegative(o.hover_after_s, "hover_after_s");
+  v.Require(o.observer_gain > 0 && o.observer_gain <= 1, "observer_gain", "in (0, 1]",
+            o.observer_gain);
+  v.Positive(o.observer_limit_mps2, "observer_limit_mps2");
+  v.NonNegative(o.separation_margin_m, "separation_margin_m");
   o.model.Validate();
   o.mpc.Validate();
-  if (std::abs(o.control_rate_hz * o.mpc.step_s - 1.0) > 1e-9) {
-    ThrowOption("control_rate_hz", "1 / mpc.step_s (the MPC solves once per prediction step)");
-  }
+  v.Require(!(std::abs(o.control_rate_hz * o.mpc.step_s - 1.0) > 1e-9), "control_rate_hz",
+            "1 / mpc.step_s (the MPC solves once per prediction step)", o.control_rate_hz);
 }
 
 SimResult Simulate(const Scene& scene, const SynchronizedTrajectories& trajectories,
@@ -159,258 +484,47 @@ SimResult Simulate(const Scene& scene, const SynchronizedTrajectories& trajector
                    const std::function<void(double fraction)>& progress) {
   const Clock::time_point wall_start = Clock::now();
   ValidateSimOptions(options);
-  if (trajectories.uav.size() != 2) {
-    throw std::invalid_argument("Simulate: expected 2 trajectories (UAV1, UAV2), got " +
-                                std::to_string(trajectories.uav.size()));
-  }
+  RequireTwoSeparateStarts(trajectories);
   const PiecewisePolynomial& tr1 = trajectories.uav[0];
   const PiecewisePolynomial& tr2 = trajectories.uav[1];
-  if ((tr1.Evaluate(0) - tr2.Evaluate(0)).norm() <= 1e-9) {
-    throw std::invalid_argument("Simulate: the trajectories start with both UAVs at one point");
-  }
-  const Scenario& scenario = scene.scenario();
-  const double rope_length = scenario.rope_length_m;
-  const QuadrotorModel& model = options.model;
-
-  MpcOptions mpc_options = options.mpc;
-  if (options.separation_from_scene) {
-    mpc_options.separation_min_m =
-        std::max(0.0, scenario.limits.distance_min_m - options.separation_margin_m);
-    mpc_options.separation_max_m =
-        std::max(mpc_options.separation_min_m + 1e-3, rope_length - options.separation_margin_m);
-  }
-  Mpc mpc1(model, mpc_options);
-  Mpc mpc2(model, mpc_options);
-  SyncFollower follower(tr1, tr2);
-  CollisionScratch scratch(scene);
-
-  const double dt = 1.0 / options.physics_rate_hz;
-  const long control_steps = StepsOf(1.0 / options.control_rate_hz, dt, "control_rate_hz");
-  const long publish_steps = StepsOf(options.publish_period_s, dt, "publish_period_s");
-  const long log_steps = StepsOf(1.0 / options.log_rate_hz, dt, "log_rate_hz");
-  const long delay_steps = std::lround(options.command_delay_s / dt);
-  const double flight_time = std::max(tr1.duration_s(), tr2.duration_s());
-  const double end_time = flight_time + options.hover_after_s;
-  const long total_steps = static_cast<long>(std::ceil(end_time / dt - 1e-9));
-  const int horizon = mpc_options.horizon_steps;
-  const double h = mpc_options.step_s;
-
-  std::mt19937 rng(options.seed);
-  std::normal_distribution<double> normal(0.0, 1.0);
-
-  // State of both UAVs: at rest, level, on their trajectories' starts.
-  std::array<Vector8d, 2> x;
-  x[0] = Vector8d::Zero();
-  x[1] = Vector8d::Zero();
-  x[0].head<3>() = tr1.Evaluate(0);
-  x[1].head<3>() = tr2.Evaluate(0);
-  // The MPC's latest applied input, and what reaches the motors (compensated).
-  std::array<Eigen::Vector3d, 2> mpc_input{{model.HoverInput(), model.HoverInput()}};
-  std::array<Eigen::Vector3d, 2> input = mpc_input;
-  // Disturbance observer: estimate, model predictor since the last solve, and the attitude
-  // share of the compensation (roll, pitch) that the MPC must not see.
-  std::array<Eigen::Vector3d, 2> w_hat{{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()}};
-  std::array<Vector8d, 2> predictor = x;
-  std::array<Eigen::Vector2d, 2> attitude_offset{
-      {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()}};
-  // RK4's factor for ẏ = −y/τ over one physics step (the plant's attitude loop is linear).
-  const auto rk4_decay = [dt](double tau) {
-    const double r = dt / tau;
-    return 1 - r + r * r / 2 - r * r * r / 6 + r * r * r * r / 24;
-  };
-  const Eigen::Vector2d attitude_decay(rk4_decay(model.tau_roll_s), rk4_decay(model.tau_pitch_s));
-  const Eigen::Vector2d attitude_gain(model.gain_roll, model.gain_pitch);
-  const double control_period = control_steps * dt;
-  std::array<Eigen::Vector3d, 2> gust{{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()}};
-  std::array<std::deque<std::pair<long, Eigen::Vector3d>>, 2> pending;
-  const double gust_decay = std::exp(-dt / options.gust_time_constant_s);
-  const double gust_kick =
-      options.wind_gust_mps2 * std::sqrt(std::max(0.0, 1.0 - gust_decay * gust_decay));
-
-  std::vector<Vector8d> ref1(horizon + 1), ref2(horizon + 1);
-  std::vector<Eigen::Vector3d> other1(horizon + 1), other2(horizon + 1);
-
-  // Follower's view of the time line.
-  double sync_t_s = 0;      // recovered time of the latest publication
-  double sync_pub_t_s = 0;  // when it was published
-  double mpc_ms[2] = {0, 0};
+  const MpcOptions mpc_options = SimMpcOptions(scene, options);
+  const LoopContext c(options, mpc_options,
+                      ScheduleOf(options, std::max(tr1.duration_s(), tr2.duration_s())));
+  const Schedule& schedule = c.schedule;
+  std::array<UavLoop, 2> uavs{{UavLoop(tr1, tr2, options.model, mpc_options),
+                               UavLoop(tr2, tr1, options.model, mpc_options)}};
+  FollowerClock clock(tr1, tr2);
+  ExecutionMonitor monitor(scene, tr1, tr2, options.monitor_clearance);
+  Noise noise(options.seed);
+  SummaryAccumulator summary(options.monitor_clearance, schedule);
 
   SimResult result;
-  SimSummary& sum = result.summary;
-  result.rows.reserve(static_cast<size_t>(total_steps / log_steps) + 2);
-  std::vector<double> solve_ms;
-  solve_ms.reserve(static_cast<size_t>(2 * (total_steps / control_steps + 2)));
-  double sync_error_sum = 0;
-  double evaluations = 0;
-  double lookup_s_sum = 0;
-  double sq1 = 0, sq2 = 0;
-  sum.min_clearance_m = options.monitor_clearance ? std::numeric_limits<double>::infinity()
-                                                  : std::numeric_limits<double>::quiet_NaN();
+  result.rows.reserve(static_cast<size_t>(schedule.total_steps / schedule.log_steps) + 2);
+  const long total_steps = schedule.total_steps;
   const long progress_every = std::max(1L, total_steps / 100);
-
   for (long n = 0; n <= total_steps; ++n) {
-    const double t = n * dt;
-
-    // UAV1 publishes; UAV2 recovers the time.
-    if (n % publish_steps == 0) {
-      const Eigen::Vector3d wp1 = tr1.Evaluate(t);
-      const Clock::time_point start = Clock::now();
-      const std::optional<SyncFollower::Result> r = follower.TryLookup(wp1);
-      lookup_s_sum += std::chrono::duration<double>(Clock::now() - start).count();
-      ++sum.sync_lookups;
-      if (r) {
-        sync_t_s = r->t_s;
-        sync_pub_t_s = t;
-        if (!r->exact) ++sum.sync_inexact;
-        const double error = std::abs(r->t_s - std::min(t, tr1.duration_s()));
-        sync_error_sum += error;
-        sum.sync_error_max_s = std::max(sum.sync_error_max_s, error);
-      }
+    const double t = n * schedule.dt_s;
+    if (n % schedule.publish_steps == 0) Publish(t, tr1, &clock, &summary);
+    if (n % schedule.control_steps == 0) {
+      // UAV1 at the true time, UAV2 at the time it recovered.
+      summary.AddSolve(SolveMpc(c, n, t, &noise, &uavs[0]));
+      summary.AddSolve(SolveMpc(c, n, clock.Now(t), &noise, &uavs[1]));
     }
-
-    // Both MPCs solve.
-    if (n % control_steps == 0) {
-      const double t1 = t;
-      const double t2 = sync_t_s + (t - sync_pub_t_s);
-      for (int k = 0; k <= horizon; ++k) {
-        ref1[k] = ReferenceState(tr1, t1 + k * h, model, options.attitude_feedforward);
-        other1[k] = tr2.Evaluate(t1 + k * h);
-        ref2[k] = ReferenceState(tr2, t2 + k * h, model, options.attitude_feedforward);
-        other2[k] = tr1.Evaluate(t2 + k * h);
-      }
-      Mpc* mpcs[2] = {&mpc1, &mpc2};
-      const std::vector<Vector8d>* refs[2] = {&ref1, &ref2};
-      const std::vector<Eigen::Vector3d>* others[2] = {&other1, &other2};
-      for (int i = 0; i < 2; ++i) {
-        Vector8d measured = x[i];
-        if (options.position_noise_m > 0) {
-          for (int j = 0; j < 3; ++j) measured[j] += options.position_noise_m * normal(rng);
-        }
-        if (options.disturbance_observer) {
-          if (n > 0) {
-            w_hat[i] += (options.observer_gain / control_period) *
-                        (measured.segment<3>(3) - predictor[i].segment<3>(3));
-            const double norm = w_hat[i].norm();
-            if (norm > options.observer_limit_mps2) w_hat[i] *= options.observer_limit_mps2 / norm;
-          }
-          predictor[i] = measured;
-          measured.tail<2>() -= attitude_offset[i];
-        }
-        const Mpc::Solution s = mpcs[i]->Solve(measured, *refs[i], others[i]);
-        mpc_ms[i] = 1e3 * s.solve_time_s;
-        solve_ms.push_back(mpc_ms[i]);
-        ++sum.mpc_solves;
-        if (s.nlopt_result < 0) ++sum.mpc_failures;
-        evaluations += s.evaluations;
-        pending[i].emplace_back(n + delay_steps, s.u0);
-      }
-    }
-    for (int i = 0; i < 2; ++i) {
-      while (!pending[i].empty() && pending[i].front().first <= n) {
-        mpc_input[i] = pending[i].front().second;
-        pending[i].pop_front();
-      }
-      input[i] = options.disturbance_observer
-                     ? Compensate(mpc_input[i], w_hat[i], model, mpc_options)
-                     : mpc_input[i];
-    }
-
-    // Execution monitor and log.
-    if (n % log_steps == 0) {
-      SimRow row;
-      row.t_s = t;
-      row.p1 = x[0].head<3>();
-      row.p2 = x[1].head<3>();
-      row.r1 = tr1.Evaluate(t);
-      row.r2 = tr2.Evaluate(t);
-      const double distance = (row.p1 - row.p2).norm();
-      row.taut = distance >= rope_length;
-      if (distance > 1e-9 && row.p1.allFinite() && row.p2.allFinite()) {
-        const FormationState actual = Compose(row.p1, row.p2);
-        row.yaw = actual[kYaw];
-        row.d = actual[kDistance];
-        row.theta = actual[kTheta];
-        row.rule = scene.Check(actual, &scratch);
-        row.clearance_m = options.monitor_clearance ? scene.Clearance(actual, &scratch)
-                                                    : std::numeric_limits<double>::quiet_NaN();
-      } else {
-        row.rule = row.p1.allFinite() && row.p2.allFinite() ? StateRule::kDistanceBelowMin
-                                                            : StateRule::kNonFinite;
-        row.d = distance;
-        row.clearance_m = std::numeric_limits<double>::quiet_NaN();
-      }
-      const FormationState planned = Compose(row.r1, row.r2);
-      row.yaw_ref = planned[kYaw];
-      row.d_ref = planned[kDistance];
-      row.theta_ref = planned[kTheta];
-      row.sync_error_s =
-          std::min(sync_t_s + (t - sync_pub_t_s), tr1.duration_s()) - std::min(t, tr1.duration_s());
-      row.mpc_ms1 = mpc_ms[0];
-      row.mpc_ms2 = mpc_ms[1];
-      Catenary rope;
-      row.rope_low_z = Catenary::Solve(row.p1, row.p2, rope_length, &rope) == CatenaryError::kOk
-                           ? rope.LowestPoint().z()
-                           : std::numeric_limits<double>::quiet_NaN();
-
-      const double e1 = (row.p1 - row.r1).norm();
-      const double e2 = (row.p2 - row.r2).norm();
-      sum.position_error_max_m[0] = std::max(sum.position_error_max_m[0], e1);
-      sum.position_error_max_m[1] = std::max(sum.position_error_max_m[1], e2);
-      sq1 += e1 * e1;
-      sq2 += e2 * e2;
-      sum.yaw_error_max_rad =
-          std::max(sum.yaw_error_max_rad, std::abs(WrapAngle(row.yaw - row.yaw_ref)));
-      sum.distance_error_max_m = std::max(sum.distance_error_max_m, std::abs(row.d - row.d_ref));
-      sum.theta_error_max_rad =
-          std::max(sum.theta_error_max_rad, std::abs(row.theta - row.theta_ref));
-      if (row.rule == StateRule::kCollision || row.rule == StateRule::kInsideObstacle) {
-        ++sum.collisions;
-      } else if (row.rule != StateRule::kValid) {
-        ++sum.rule_violations;
-      }
-      if (row.taut) ++sum.taut_samples;
-      if (options.monitor_clearance && !std::isnan(row.clearance_m)) {
-        sum.min_clearance_m = std::min(sum.min_clearance_m, row.clearance_m);
-      }
+    for (UavLoop& uav : uavs) ApplyDueInputs(c, n, &uav);
+    if (n % schedule.log_steps == 0) {
+      SimRow row = monitor.Sample(t, uavs[0].x.head<3>(), uavs[1].x.head<3>());
+      row.sync_error_s = std::min(clock.Now(t), tr1.duration_s()) - std::min(t, tr1.duration_s());
+      row.mpc_ms1 = uavs[0].mpc_ms;
+      row.mpc_ms2 = uavs[1].mpc_ms;
+      summary.AddRow(row);
       result.rows.push_back(row);
     }
     if (n == total_steps) break;
-
-    // Physics: RK4 with the held input and the disturbance of this step.
-    for (int i = 0; i < 2; ++i) {
-      if (options.wind_gust_mps2 > 0) {
-        for (int j = 0; j < 3; ++j) gust[i][j] = gust_decay * gust[i][j] + gust_kick * normal(rng);
-      }
-      x[i] = Rk4(model, x[i], input[i], options.wind_mps2 + gust[i], dt);
-      if (options.disturbance_observer) {
-        predictor[i] = Rk4(model, predictor[i], input[i], w_hat[i], dt);
-        const Eigen::Vector2d shift =
-            attitude_gain.cwiseProduct(input[i].tail<2>() - mpc_input[i].tail<2>());
-        attitude_offset[i] = attitude_decay.cwiseProduct(attitude_offset[i]) +
-                             (Eigen::Vector2d::Ones() - attitude_decay).cwiseProduct(shift);
-      }
-    }
+    for (UavLoop& uav : uavs) StepPhysics(c, &noise, &uav);
     if (progress && n % progress_every == 0) progress(static_cast<double>(n) / total_steps);
   }
   if (progress) progress(1.0);
-
-  sum.flight_time_s = flight_time;
-  sum.simulated_time_s = total_steps * dt;
-  sum.samples = static_cast<int>(result.rows.size());
-  const double samples = std::max(1, sum.samples);
-  sum.position_error_rms_m[0] = std::sqrt(sq1 / samples);
-  sum.position_error_rms_m[1] = std::sqrt(sq2 / samples);
-  sum.position_error_max_overall_m =
-      std::max(sum.position_error_max_m[0], sum.position_error_max_m[1]);
-  sum.position_error_rms_overall_m = std::sqrt((sq1 + sq2) / (2 * samples));
-  sum.mpc_ms_median = Percentile(solve_ms, 0.5);
-  sum.mpc_ms_p99 = Percentile(solve_ms, 0.99);
-  sum.mpc_ms_max = solve_ms.empty() ? 0 : *std::max_element(solve_ms.begin(), solve_ms.end());
-  sum.mpc_evaluations_mean = sum.mpc_solves > 0 ? evaluations / sum.mpc_solves : 0;
-  sum.sync_error_mean_s = sum.sync_lookups > 0 ? sync_error_sum / sum.sync_lookups : 0;
-  sum.sync_lookup_us_mean = sum.sync_lookups > 0 ? 1e6 * lookup_s_sum / sum.sync_lookups : 0;
-  sum.wall_time_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
-  sum.real_time_factor = sum.wall_time_s > 0 ? sum.simulated_time_s / sum.wall_time_s : 0;
+  result.summary = summary.Finish(schedule, result.rows.size(), wall_start);
   return result;
 }
 
