@@ -1,7 +1,10 @@
 #include "core/execution/mpc.h"
 
+#include "core/util/validation.h"
+
 #include <algorithm>
 #include <chrono>
+#include <climits>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -14,20 +17,16 @@ namespace {
 
 constexpr double kHalfPi = 1.57079632679489661923;
 
-[[noreturn]] void ThrowOption(const char* field, const char* requirement) {
-  throw std::invalid_argument(std::string("MpcOptions::") + field + " must be " + requirement);
-}
-
+// Weights must be finite, symmetric and positive semidefinite.
 template <typename Matrix>
-void RequireWeight(const Matrix& weight, const char* field) {
-  if (!weight.allFinite()) ThrowOption(field, "finite");
+void RequireWeight(const Validation& v, const Matrix& weight, const char* field) {
+  v.Require(weight.allFinite(), field, "finite");
   const double scale = std::max(1.0, weight.cwiseAbs().maxCoeff());
-  if ((weight - weight.transpose()).cwiseAbs().maxCoeff() > 1e-12 * scale) {
-    ThrowOption(field, "symmetric");
-  }
+  v.Require(!((weight - weight.transpose()).cwiseAbs().maxCoeff() > 1e-12 * scale), field,
+            "symmetric");
   // Pivoted LDLᵀ handles semidefinite matrices; a negative pivot means an indefinite weight.
   const Eigen::LDLT<Matrix> ldlt(weight);
-  if (ldlt.vectorD().minCoeff() < -1e-12 * scale) ThrowOption(field, "positive semidefinite");
+  v.Require(!(ldlt.vectorD().minCoeff() < -1e-12 * scale), field, "positive semidefinite");
 }
 
 template <int n>
@@ -47,52 +46,40 @@ void RequireSize(const std::vector<Eigen::Matrix<double, n, 1>>& values, size_t 
 }  // namespace
 
 void MpcOptions::Validate() const {
-  if (horizon_steps < 1) ThrowOption("horizon_steps", ">= 1");
-  if (!(std::isfinite(step_s) && step_s > 0.0)) ThrowOption("step_s", "finite and > 0");
-  RequireWeight(state_weight, "state_weight");
-  RequireWeight(terminal_state_weight, "terminal_state_weight");
-  RequireWeight(input_weight, "input_weight");
-  RequireWeight(input_rate_weight, "input_rate_weight");
-  if (!(std::isfinite(thrust_min_mps2) && thrust_min_mps2 >= 0.0)) {
-    ThrowOption("thrust_min_mps2", "finite and >= 0");
-  }
-  if (!(std::isfinite(thrust_max_mps2) && thrust_max_mps2 > thrust_min_mps2)) {
-    ThrowOption("thrust_max_mps2", "finite and > thrust_min_mps2");
-  }
-  if (!(roll_ref_max_rad > 0.0 && roll_ref_max_rad < kHalfPi)) {
-    ThrowOption("roll_ref_max_rad", "in (0, pi/2)");
-  }
-  if (!(pitch_ref_max_rad > 0.0 && pitch_ref_max_rad < kHalfPi)) {
-    ThrowOption("pitch_ref_max_rad", "in (0, pi/2)");
-  }
-  if (!(std::isfinite(separation_weight) && separation_weight >= 0.0)) {
-    ThrowOption("separation_weight", "finite and >= 0");
-  }
-  if (!(std::isfinite(separation_min_m) && separation_min_m >= 0.0)) {
-    ThrowOption("separation_min_m", "finite and >= 0");
-  }
-  if (!(separation_max_m > separation_min_m)) {
-    ThrowOption("separation_max_m", "> separation_min_m (or +inf)");
-  }
-  if (algorithm != MpcAlgorithm::kLbfgs && algorithm != MpcAlgorithm::kTruncatedNewton &&
-      algorithm != MpcAlgorithm::kSlsqp) {
-    ThrowOption("algorithm", "an MpcAlgorithm enumerator");
-  }
-  if (!(std::isfinite(ftol_rel) && ftol_rel >= 0.0)) ThrowOption("ftol_rel", "finite and >= 0");
-  if (!(std::isfinite(xtol_rel) && xtol_rel >= 0.0)) ThrowOption("xtol_rel", "finite and >= 0");
-  if (max_evaluations < 1) ThrowOption("max_evaluations", ">= 1");
-  if (!(std::isfinite(max_time_s) && max_time_s >= 0.0)) {
-    ThrowOption("max_time_s", "finite and >= 0");
-  }
+  const Validation v("MpcOptions::");
+  v.IntInRange(horizon_steps, 1, INT_MAX, "horizon_steps");
+  v.Positive(step_s, "step_s");
+  RequireWeight(v, state_weight, "state_weight");
+  RequireWeight(v, terminal_state_weight, "terminal_state_weight");
+  RequireWeight(v, input_weight, "input_weight");
+  RequireWeight(v, input_rate_weight, "input_rate_weight");
+  v.NonNegative(thrust_min_mps2, "thrust_min_mps2");
+  v.Require(std::isfinite(thrust_max_mps2) && thrust_max_mps2 > thrust_min_mps2, "thrust_max_mps2",
+            "finite and > thrust_min_mps2", thrust_max_mps2);
+  v.Require(roll_ref_max_rad > 0.0 && roll_ref_max_rad < kHalfPi, "roll_ref_max_rad",
+            "in (0, pi/2)", roll_ref_max_rad);
+  v.Require(pitch_ref_max_rad > 0.0 && pitch_ref_max_rad < kHalfPi, "pitch_ref_max_rad",
+            "in (0, pi/2)", pitch_ref_max_rad);
+  v.NonNegative(separation_weight, "separation_weight");
+  v.NonNegative(separation_min_m, "separation_min_m");
+  v.Require(separation_max_m > separation_min_m, "separation_max_m", "> separation_min_m (or +inf)",
+            separation_max_m);
+  v.Require(algorithm == MpcAlgorithm::kLbfgs || algorithm == MpcAlgorithm::kTruncatedNewton ||
+                algorithm == MpcAlgorithm::kSlsqp,
+            "algorithm", "an MpcAlgorithm enumerator", static_cast<int>(algorithm));
+  v.NonNegative(ftol_rel, "ftol_rel");
+  v.NonNegative(xtol_rel, "xtol_rel");
+  v.IntInRange(max_evaluations, 1, INT_MAX, "max_evaluations");
+  v.NonNegative(max_time_s, "max_time_s");
 }
 
 Mpc::Mpc(const QuadrotorModel& model, const MpcOptions& options)
     : model_(model), options_(options) {
   model_.Validate();
   options_.Validate();
-  if (!(options_.step_s < 2.0 * std::min(model_.tau_roll_s, model_.tau_pitch_s))) {
-    ThrowOption("step_s", "< 2·min(tau_roll_s, tau_pitch_s) for a stable Euler prediction");
-  }
+  Validation("MpcOptions::")
+      .Require(options_.step_s < 2.0 * std::min(model_.tau_roll_s, model_.tau_pitch_s), "step_s",
+               "< 2·min(tau_roll_s, tau_pitch_s) for a stable Euler prediction", options_.step_s);
 
   const auto set_weight = [](const auto& matrix, auto* weight) {
     weight->full = matrix;

@@ -85,7 +85,7 @@ std::vector<double> AllocateDurations(
 struct SynchronizedTrajectories {
   std::vector<PiecewisePolynomial> uav;  ///< uav[j] follows waypoint_sets[j].
   std::vector<double> durations_s;       ///< The shared segment durations (s).
-  double scale_applied;                  ///< Factor (>= 1) applied to the allocated durations.
+  double scale_applied = 1.0;            ///< Factor (>= 1) applied to the allocated durations.
 };
 
 /// Allocates shared durations, solves MinimumSnap for every UAV with them and stretches all
