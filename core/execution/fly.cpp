@@ -1,0 +1,68 @@
+#include "core/execution/fly.h"
+
+#include "core/util/validation.h"
+
+#include <string>
+
+namespace tetherplan {
+namespace {
+
+// The scene the pipeline plans and checks in. The one place that grows a scene: a switch to
+// Scene::WithMargin (sharing meshes and BVH) is one line.
+std::shared_ptr<const Scene> Grown(const Scene& scene, double margin_m) {
+  return std::make_shared<const Scene>(WithTrackingMargin(scene.scenario(), margin_m));
+}
+
+// Checks the trajectories of `formation_path` in result->grown_scene, flies them in `scene`.
+void Fly(const Scene& scene, const std::vector<FormationState>& formation_path,
+         const FlyOptions& options, const std::function<void(double fraction)>& progress,
+         FlyResult* result) {
+  result->flight_plan =
+      PlanFlight(*result->grown_scene, formation_path, options.limits, options.flight_plan);
+  if (result->flight_plan.valid) {
+    result->sim = Simulate(scene, result->flight_plan.trajectories, options.sim, progress);
+  }
+}
+
+}  // namespace
+
+FlyOptions FlyOptionsFromScenario(const Scenario& scenario) {
+  FlyOptions options;
+  options.limits = LimitsFromScenario(scenario);
+  return options;
+}
+
+void ValidateFlyOptions(const FlyOptions& options) {
+  const Validation v("FlyOptions::");
+  v.NonNegative(options.tracking_margin_m, "tracking_margin_m");
+  v.Positive(options.limits.v_max_mps, "limits.v_max_mps");
+  v.Positive(options.limits.a_max_mps2, "limits.a_max_mps2");
+  ValidateFlightPlanOptions(options.flight_plan);
+  ValidateSimOptions(options.sim);
+}
+
+FlyResult FlyPath(const Scene& scene, const std::vector<FormationState>& formation_path,
+                  const FlyOptions& options, const std::function<void(double fraction)>& progress) {
+  ValidateFlyOptions(options);
+  FlyResult result;
+  result.grown_scene = Grown(scene, options.tracking_margin_m);
+  Fly(scene, formation_path, options, progress, &result);
+  return result;
+}
+
+FlyResult PlanAndFly(const Scene& scene, const PlanRequest& request, const FlyOptions& options,
+                     const std::function<void(double fraction)>& progress) {
+  ValidateFlyOptions(options);
+  FlyResult result;
+  result.grown_scene = Grown(scene, options.tracking_margin_m);
+  result.path = PlanFormationPath(*result.grown_scene, request);
+  if (result.path->status == PlanStatus::kSolved) {
+    Fly(scene, result.path->formation, options, progress, &result);
+  } else {
+    result.flight_plan.problem =
+        std::string("not flown: the path is ") + ToString(result.path->status) + ", not solved";
+  }
+  return result;
+}
+
+}  // namespace tetherplan
