@@ -3,6 +3,7 @@
 // Scenario directory: scenarios/ of the repository, or TETHERPLAN_SCENARIO_DIR.
 
 #include "core/execution/flight_plan.h"
+#include "core/execution/fly.h"
 #include "core/execution/sim.h"
 #include "core/planning/formation_planner.h"
 #include "core/world/scene.h"
@@ -25,12 +26,13 @@ std::string ScenarioPath(const std::string& name) {
 }
 
 struct Tunnel {
-  std::shared_ptr<const Scene> scene;
-  PlanResult path;
-  FlightPlan plan;
+  std::shared_ptr<const Scene> scene;  // nominal
+  FlyOptions options;                  // the scenario's defaults
+  FlyResult fly;
 };
 
-// Planned once: RRT, seed 1, 10 s, then PlanFlight with the scenario's limits.
+// Planned and flown once by the pipeline: RRT, seed 1, 10 s, in the scene grown by the default
+// tracking margin.
 const Tunnel& GetTunnel() {
   static const Tunnel tunnel = [] {
     Tunnel t;
@@ -39,10 +41,13 @@ const Tunnel& GetTunnel() {
     request.algorithm = "rrt";
     request.seed = 1;
     request.time_limit_s = 10;
-    t.path = PlanFormationPath(*t.scene, request);
-    if (t.path.formation.size() < 2) throw std::runtime_error("bench_sim: tunnel not planned");
-    t.plan = PlanFlight(*t.scene, t.path.formation, LimitsFromScenario(t.scene->scenario()));
-    if (!t.plan.valid) throw std::runtime_error("bench_sim: " + t.plan.problem);
+    t.options = FlyOptionsFromScenario(t.scene->scenario());
+    t.fly = PlanAndFly(*t.scene, request, t.options);
+    if (t.fly.path->status != PlanStatus::kSolved) {
+      throw std::runtime_error(std::string("bench_sim: tunnel ") + ToString(t.fly.path->status));
+    }
+    if (!t.fly.flight_plan.valid)
+      throw std::runtime_error("bench_sim: " + t.fly.flight_plan.problem);
     return t;
   }();
   return tunnel;
@@ -66,7 +71,7 @@ void RunSim(benchmark::State& state, const SimOptions& options) {
   SimSummary last;
   double simulated = 0;
   for (auto _ : state) {
-    const SimResult r = Simulate(*t.scene, t.plan.trajectories, options);
+    const SimResult r = Simulate(*t.scene, t.fly.flight_plan.trajectories, options);
     benchmark::DoNotOptimize(r.rows.data());
     last = r.summary;
     simulated += r.summary.simulated_time_s;
@@ -91,10 +96,10 @@ BENCHMARK(BM_SimulateTunnelNoClearance)->Unit(benchmark::kMillisecond)->UseRealT
 
 void BM_PlanFlightTunnel(benchmark::State& state) {
   const Tunnel& t = GetTunnel();
-  const TrajectoryLimits limits = LimitsFromScenario(t.scene->scenario());
   FlightPlan plan;
   for (auto _ : state) {
-    plan = PlanFlight(*t.scene, t.path.formation, limits);
+    plan = PlanFlight(*t.fly.grown_scene, t.fly.path->formation, t.options.limits,
+                      t.options.flight_plan);
     benchmark::DoNotOptimize(plan.valid);
   }
   state.counters["valid"] = plan.valid;
@@ -105,21 +110,21 @@ void BM_PlanFlightTunnel(benchmark::State& state) {
 }
 BENCHMARK(BM_PlanFlightTunnel)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// Cost of one execution-monitor sample: Check and Clearance of a flown tunnel state.
+// Cost of one execution-monitor sample: Scene::CheckUavs and Clearance of a flown tunnel state.
 void BM_MonitorSample(benchmark::State& state) {
   const Tunnel& t = GetTunnel();
   CollisionScratch scratch(*t.scene);
-  const PiecewisePolynomial& tr1 = t.plan.trajectories.uav[0];
-  const PiecewisePolynomial& tr2 = t.plan.trajectories.uav[1];
+  const PiecewisePolynomial& tr1 = t.fly.flight_plan.trajectories.uav[0];
+  const PiecewisePolynomial& tr2 = t.fly.flight_plan.trajectories.uav[1];
   const bool clearance = state.range(0) != 0;
   int i = 0;
   for (auto _ : state) {
     const double time = (i++ % 1000) * 1e-3 * tr1.duration_s();
-    const FormationState s = Compose(tr1.Evaluate(time), tr2.Evaluate(time));
+    const Eigen::Vector3d p1 = tr1.Evaluate(time), p2 = tr2.Evaluate(time);
     if (clearance) {
-      benchmark::DoNotOptimize(t.scene->Clearance(s, &scratch));
+      benchmark::DoNotOptimize(t.scene->Clearance(Compose(p1, p2), &scratch));
     } else {
-      benchmark::DoNotOptimize(t.scene->Check(s, &scratch));
+      benchmark::DoNotOptimize(t.scene->CheckUavs(p1, p2, &scratch));
     }
   }
 }

@@ -63,4 +63,11 @@ inline bool PlanStatusFromC(int status, PlanStatus* out) {
   return true;
 }
 
+/// A C tp_mpc_algorithm as MpcAlgorithm; false for a number outside the enum.
+inline bool MpcAlgorithmFromC(int algorithm, MpcAlgorithm* out) {
+  if (algorithm < TP_MPC_LBFGS || algorithm > TP_MPC_SLSQP) return false;
+  *out = static_cast<MpcAlgorithm>(algorithm);
+  return true;
+}
+
 }  // namespace tetherplan::capi

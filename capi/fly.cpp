@@ -1,21 +1,25 @@
-// C entry points for flying a plan: flight trajectories and the closed-loop simulation.
+// C entry points for flying a plan: the flight pipeline (trajectories checked in the scene
+// grown by the tracking margin, closed-loop simulation in the nominal scene) and its results.
 
+#include "core/execution/fly.h"
 #include "capi/firewall.h"
 #include "capi/handles.h"
-#include "core/execution/flight_plan.h"
-#include "core/execution/sim.h"
+#include "capi/plan_options.h"
 #include "core/util/atomic_file.h"
 
 #include <algorithm>
 #include <cstring>
+#include <functional>
 #include <memory>
+#include <string>
+#include <utility>
 
 using tetherplan::capi::Error;
 using tetherplan::capi::Guard;
 using tetherplan::capi::RequireCapacity;
-using tetherplan::capi::RequireFinite;
 using tetherplan::capi::RequireNonNull;
 using tetherplan::capi::RequireVersion;
+using tetherplan::capi::ToPlanRequest;
 
 struct tp_flight {
   tetherplan::FlightPlan plan;
@@ -26,21 +30,59 @@ namespace {
 
 constexpr int kLogColumns = 26;  // the columns of tetherplan::SimCsvHeader()
 
-tetherplan::SimOptions ToSimOptions(const tp_fly_options& o) {
-  tetherplan::SimOptions sim;
-  sim.physics_rate_hz = o.physics_rate;
-  sim.control_rate_hz = o.control_rate;
-  sim.publish_period_s = o.publish_period;
-  sim.log_rate_hz = o.log_rate;
-  sim.position_noise_m = o.position_noise;
-  sim.wind_mps2 = Eigen::Vector3d(o.wind[0], o.wind[1], o.wind[2]);
-  sim.wind_gust_mps2 = o.wind_gust;
-  sim.command_delay_s = o.command_delay;
-  sim.seed = o.seed;
-  sim.hover_after_s = o.hover_after;
-  sim.monitor_clearance = o.monitor_clearance != 0;
-  tetherplan::ValidateSimOptions(sim);
-  return sim;
+// The fields of `fly` that tp_fly_options carries, into *o (version and callback untouched).
+void SetCOptions(const tetherplan::FlyOptions& fly, tp_fly_options* o) {
+  const tetherplan::SimOptions& sim = fly.sim;
+  o->v_max = fly.limits.v_max_mps;
+  o->a_max = fly.limits.a_max_mps2;
+  o->tracking_margin = fly.tracking_margin_m;
+  o->physics_rate = sim.physics_rate_hz;
+  o->control_rate = sim.control_rate_hz;
+  o->publish_period = sim.publish_period_s;
+  o->log_rate = sim.log_rate_hz;
+  o->position_noise = sim.position_noise_m;
+  for (int i = 0; i < 3; ++i) o->wind[i] = sim.wind_mps2[i];
+  o->wind_gust = sim.wind_gust_mps2;
+  o->command_delay = sim.command_delay_s;
+  o->seed = sim.seed;
+  o->hover_after = sim.hover_after_s;
+  o->monitor_clearance = sim.monitor_clearance ? 1 : 0;
+}
+
+// The pipeline's options of `opts`; NULL: the scene's defaults (FlyOptionsFromScenario).
+// FlyPath and PlanAndFly validate them.
+tetherplan::FlyOptions ToFlyOptions(const tetherplan::Scene& scene, const tp_fly_options* opts) {
+  if (opts == nullptr) return tetherplan::FlyOptionsFromScenario(scene.scenario());
+  RequireVersion(opts->version, TP_FLY_OPTIONS_VERSION, "tp_fly_options");
+  tetherplan::FlyOptions fly;
+  fly.tracking_margin_m = opts->tracking_margin;
+  fly.limits = tetherplan::TrajectoryLimits{opts->v_max, opts->a_max};
+  tetherplan::SimOptions& sim = fly.sim;
+  sim.physics_rate_hz = opts->physics_rate;
+  sim.control_rate_hz = opts->control_rate;
+  sim.publish_period_s = opts->publish_period;
+  sim.log_rate_hz = opts->log_rate;
+  sim.position_noise_m = opts->position_noise;
+  sim.wind_mps2 = Eigen::Vector3d(opts->wind[0], opts->wind[1], opts->wind[2]);
+  sim.wind_gust_mps2 = opts->wind_gust;
+  sim.command_delay_s = opts->command_delay;
+  sim.seed = opts->seed;
+  sim.hover_after_s = opts->hover_after;
+  sim.monitor_clearance = opts->monitor_clearance != 0;
+  return fly;
+}
+
+// The progress callback of `opts` (none for NULL options or a NULL callback).
+std::function<void(double)> ProgressOf(const tp_fly_options* opts) {
+  if (opts == nullptr || opts->progress == nullptr) return {};
+  const tp_progress_fn callback = opts->progress;
+  void* user = opts->progress_user;
+  return [callback, user](double fraction) { callback(fraction, user); };
+}
+
+std::unique_ptr<tp_flight> NewFlight(tetherplan::FlyResult* result) {
+  return std::make_unique<tp_flight>(
+      tp_flight{std::move(result->flight_plan), std::move(result->sim)});
 }
 
 void WriteText(const std::string& text, char* out, size_t capacity, size_t* required) {
@@ -70,24 +112,9 @@ TP_API int tp_fly_options_init(tp_fly_options* opts, unsigned int version) {
   return Guard(__func__, [&] {
     RequireNonNull(opts, "opts");
     RequireVersion(version, TP_FLY_OPTIONS_VERSION, "tp_fly_options");
-    const tetherplan::SimOptions sim;
-    const tetherplan::FlightLimits limits;
     tp_fly_options o{};
     o.version = version;
-    o.v_max = limits.v_max_mps;
-    o.a_max = limits.a_max_mps2;
-    o.tracking_margin = 0.02;
-    o.physics_rate = sim.physics_rate_hz;
-    o.control_rate = sim.control_rate_hz;
-    o.publish_period = sim.publish_period_s;
-    o.log_rate = sim.log_rate_hz;
-    o.position_noise = sim.position_noise_m;
-    for (int i = 0; i < 3; ++i) o.wind[i] = sim.wind_mps2[i];
-    o.wind_gust = sim.wind_gust_mps2;
-    o.command_delay = sim.command_delay_s;
-    o.seed = sim.seed;
-    o.hover_after = sim.hover_after_s;
-    o.monitor_clearance = sim.monitor_clearance ? 1 : 0;
+    SetCOptions(tetherplan::FlyOptions(), &o);
     *opts = o;
     return TP_OK;
   });
@@ -98,8 +125,10 @@ TP_API int tp_scene_fly_options(const tp_scene* scene, tp_fly_options* opts) {
     RequireNonNull(scene, "scene");
     RequireNonNull(opts, "opts");
     RequireVersion(opts->version, TP_FLY_OPTIONS_VERSION, "tp_fly_options");
-    opts->v_max = scene->scene->scenario().flight.v_max_mps;
-    opts->a_max = scene->scene->scenario().flight.a_max_mps2;
+    const tetherplan::TrajectoryLimits limits =
+        tetherplan::FlyOptionsFromScenario(scene->scene->scenario()).limits;
+    opts->v_max = limits.v_max_mps;
+    opts->a_max = limits.a_max_mps2;
     return TP_OK;
   });
 }
@@ -119,48 +148,45 @@ TP_API int tp_fly_options_default_disturbance(tp_fly_options* opts) {
 TP_API int tp_fly(const tp_scene* scene, const tp_path* path, const tp_fly_options* opts,
                   tp_flight** out) {
   return Guard(__func__, [&] {
+    if (out != nullptr) *out = nullptr;
     RequireNonNull(scene, "scene");
     RequireNonNull(path, "path");
     RequireNonNull(out, "out");
-    *out = nullptr;
-    tp_fly_options defaults;
-    if (opts == nullptr) {
-      tp_fly_options_init(&defaults, TP_FLY_OPTIONS_VERSION);
-      tp_scene_fly_options(scene, &defaults);
-      opts = &defaults;
-    }
-    RequireVersion(opts->version, TP_FLY_OPTIONS_VERSION, "tp_fly_options");
+    const tetherplan::Scene& nominal = *scene->scene;
+    const tetherplan::FlyOptions options = ToFlyOptions(nominal, opts);
     if (path->result.status != tetherplan::PlanStatus::kSolved) {
       throw Error(TP_ERR_INVALID_ARGUMENT,
                   std::string("only a solved path can be flown; this one is ") +
                       tetherplan::ToString(path->result.status));
     }
-    if (!std::isfinite(opts->tracking_margin) || opts->tracking_margin < 0) {
-      throw Error(TP_ERR_INVALID_ARGUMENT, "tracking_margin must be finite and >= 0, got " +
-                                               std::to_string(opts->tracking_margin));
-    }
-    const tetherplan::SimOptions sim_options = ToSimOptions(*opts);
-    const tetherplan::Scene& flown = *scene->scene;
-    // The trajectories are checked against the grown body so that tracking errors up to the
-    // margin stay collision-free in the real scene, where the monitor watches the flight.
-    std::unique_ptr<const tetherplan::Scene> grown;
-    if (opts->tracking_margin > 0) {
-      grown = std::make_unique<const tetherplan::Scene>(
-          tetherplan::WithTrackingMargin(flown.scenario(), opts->tracking_margin));
-    }
-    auto flight = std::make_unique<tp_flight>();
-    flight->plan = tetherplan::PlanFlight(grown ? *grown : flown, path->result.formation,
-                                          tetherplan::TrajectoryLimits{opts->v_max, opts->a_max});
-    if (flight->plan.valid) {
-      std::function<void(double)> progress;
-      if (opts->progress != nullptr) {
-        const tp_progress_fn callback = opts->progress;
-        void* user = opts->progress_user;
-        progress = [callback, user](double fraction) { callback(fraction, user); };
-      }
-      flight->sim = tetherplan::Simulate(flown, flight->plan.trajectories, sim_options, progress);
-    }
-    *out = flight.release();
+    tetherplan::FlyResult result =
+        tetherplan::FlyPath(nominal, path->result.formation, options, ProgressOf(opts));
+    *out = NewFlight(&result).release();
+    return TP_OK;
+  });
+}
+
+TP_API int tp_fly_plan(const tp_scene* scene, const tp_plan_options* plan_opts,
+                       const tp_fly_options* fly_opts, tp_path** out_path, tp_flight** out_flight) {
+  return Guard(__func__, [&] {
+    if (out_path != nullptr) *out_path = nullptr;
+    if (out_flight != nullptr) *out_flight = nullptr;
+    RequireNonNull(scene, "scene");
+    RequireNonNull(out_path, "out_path");
+    RequireNonNull(out_flight, "out_flight");
+    const tetherplan::Scene& nominal = *scene->scene;
+    const tetherplan::FlyOptions options = ToFlyOptions(nominal, fly_opts);
+    const tetherplan::PlanRequest request = ToPlanRequest(nominal, plan_opts);
+    tetherplan::FlyResult result =
+        tetherplan::PlanAndFly(nominal, request, options, ProgressOf(fly_opts));
+    auto path = std::make_unique<tp_path>();
+    path->scenario_name = nominal.scenario().name;
+    path->rope_length_m = nominal.scenario().rope_length_m;
+    path->result = std::move(*result.path);
+    std::unique_ptr<tp_flight> flight;
+    if (path->result.status == tetherplan::PlanStatus::kSolved) flight = NewFlight(&result);
+    *out_path = path.release();
+    *out_flight = flight.release();
     return TP_OK;
   });
 }

@@ -385,6 +385,15 @@ typedef struct tp_flight tp_flight;
  *  tp_flight_problem why. */
 TP_API int tp_fly(const tp_scene* scene, const tp_path* path, const tp_fly_options* opts,
                   tp_flight** out);
+/** The whole pipeline in one call: plans on `scene` with its body grown by
+ *  fly_opts->tracking_margin (plan_opts NULL: the scenario's settings; fly_opts NULL: the
+ *  tp_fly_options_init defaults with the scenario's flight limits) and, if the path is solved,
+ *  flies it as tp_fly does. On TP_OK *out_path is always a new path, whatever the planning
+ *  outcome (read it with tp_path_outcome), and *out_flight is a new flight if the path was
+ *  solved, else NULL. On error both outputs are NULL. Blocks for the planning time plus the
+ *  simulation. */
+TP_API int tp_fly_plan(const tp_scene* scene, const tp_plan_options* plan_opts,
+                       const tp_fly_options* fly_opts, tp_path** out_path, tp_flight** out_flight);
 TP_API void tp_flight_free(tp_flight* flight);
 
 typedef struct tp_flight_summary {

@@ -293,7 +293,6 @@ TEST(Mpc, SolutionIsConsistent) {
   EXPECT_DOUBLE_EQ(solution.cost, mpc.Cost(start, reference, nullptr, model.HoverInput(), inputs));
   EXPECT_GT(solution.nlopt_result, 0);
   EXPECT_GT(solution.evaluations, 0);
-  EXPECT_GE(solution.solve_time_s, 0.0);
   // The predicted end state approaches the goal.
   EXPECT_LT((solution.predicted.back().head<3>() - goal.head<3>()).norm(),
             (start.head<3>() - goal.head<3>()).norm());

@@ -1,6 +1,7 @@
 #include "core/execution/quadrotor.h"
 
 #include <cmath>
+#include <optional>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -104,6 +105,45 @@ TEST(QuadrotorModel, EulerIsFirstOrderAndRk4FourthOrder) {
     EXPECT_NEAR(euler_order, 1.0, 0.1) << "trial " << trial;
     EXPECT_NEAR(rk4_order, 4.0, 0.2) << "trial " << trial;
   }
+}
+
+// Without drag the velocity does not feed back, so a constant disturbance w adds exactly w·t
+// to the velocity and w·t²/2 to the position, which RK4 integrates exactly.
+TEST(QuadrotorModel, Rk4DisturbanceIsAConstantAcceleration) {
+  QuadrotorModel model = NonDefaultModel();
+  model.drag_x = model.drag_y = model.drag_z = 0.0;
+  const QuadrotorModel with_drag = NonDefaultModel();
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> disturbance(-1.0, 1.0);
+  const double dt = 0.01;
+  for (int trial = 0; trial < 10; ++trial) {
+    const Vector8d x = RandomState(&rng);
+    const Eigen::Vector3d u = RandomInput(&rng);
+    const Eigen::Vector3d w(disturbance(rng), disturbance(rng), disturbance(rng));
+    const Vector8d shift = model.Rk4Step(x, u, dt, w) - model.Rk4Step(x, u, dt);
+    EXPECT_LT((shift.head<3>() - 0.5 * w * dt * dt).cwiseAbs().maxCoeff(), 1e-14);
+    EXPECT_LT((shift.segment<3>(3) - w * dt).cwiseAbs().maxCoeff(), 1e-14);
+    EXPECT_EQ(shift.tail<2>(), Eigen::Vector2d::Zero());
+    // A zero disturbance is the undisturbed step.
+    EXPECT_EQ(with_drag.Rk4Step(x, u, dt, Eigen::Vector3d::Zero()), with_drag.Rk4Step(x, u, dt));
+  }
+}
+
+TEST(ThrustAndAttitude, InvertsTheThrustDirection) {
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> thrust(0.5, 20.0), angle(-1.5, 1.5);
+  for (int trial = 0; trial < 50; ++trial) {
+    const double t = thrust(rng), roll = angle(rng), pitch = angle(rng);
+    const Eigen::Vector3d f = t * Eigen::Vector3d(std::cos(roll) * std::sin(pitch), -std::sin(roll),
+                                                  std::cos(roll) * std::cos(pitch));
+    const std::optional<Eigen::Vector3d> inverse = ThrustAndAttitude(f);
+    ASSERT_TRUE(inverse.has_value());
+    EXPECT_LT((*inverse - Eigen::Vector3d(t, roll, pitch)).cwiseAbs().maxCoeff(), 1e-9)
+        << inverse->transpose() << " vs " << t << " " << roll << " " << pitch;
+  }
+  EXPECT_FALSE(ThrustAndAttitude(Eigen::Vector3d::Zero()).has_value());
+  EXPECT_FALSE(ThrustAndAttitude(Eigen::Vector3d(1e-10, 0, 0)).has_value());
+  EXPECT_FALSE(ThrustAndAttitude(Eigen::Vector3d(std::nan(""), 0, 1)).has_value());
 }
 
 TEST(QuadrotorModel, EulerJacobiansMatchFiniteDifferences) {

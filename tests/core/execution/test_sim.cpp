@@ -1,6 +1,6 @@
 #include "core/execution/sim.h"
 
-#include "core/execution/flight_plan.h"
+#include "core/execution/fly.h"
 #include "core/planning/formation_planner.h"
 #include "core/world/scenario.h"
 #include "core/world/scene.h"
@@ -144,18 +144,14 @@ void Print(const std::string& name, const char* what, const SimSummary& s) {
             << s.sync_error_max_s << " s, RTF " << s.real_time_factor << "\n";
 }
 
-// ---- Shipped scenarios: plan (RRT, seed 1, 10 s), PlanFlight, then fly ----
+// ---- Shipped scenarios: PlanAndFly (RRT, seed 1, 10 s), then fly disturbed too ----
 
-// Path and flight are planned with a 2 cm tracking margin on the V body (WithTrackingMargin):
+// Path and flight are planned with the default tracking margin on the V body (FlyOptions):
 // against the nominal body the planner's paths graze obstacles (well under 1 mm clearance), so
 // any tracking error would count as a collision. Flight and monitor use the nominal scene.
-constexpr double kTrackingMargin_m = 0.02;
-
 struct Flight {
-  std::shared_ptr<const Scene> scene;           // nominal: simulated and monitored
-  std::shared_ptr<const Scene> planning_scene;  // body grown by kTrackingMargin_m
-  PlanResult path;
-  FlightPlan plan;
+  std::shared_ptr<const Scene> scene;  // nominal: simulated and monitored
+  FlyResult fly;                       // undisturbed (SimOptions defaults)
 };
 
 const Flight& FlightFor(const std::string& name) {
@@ -164,35 +160,35 @@ const Flight& FlightFor(const std::string& name) {
   if (it != cache.end()) return it->second;
   Flight f;
   f.scene = Scene::Load(ScenarioFile(name));
-  f.planning_scene =
-      std::make_shared<const Scene>(WithTrackingMargin(f.scene->scenario(), kTrackingMargin_m));
   PlanRequest request = RequestFromScenario(f.scene->scenario());
   request.algorithm = "rrt";
   request.seed = 1;
   request.time_limit_s = 10;
-  f.path = PlanFormationPath(*f.planning_scene, request);
-  std::cout << "[ planner  ] " << name << " (+" << 1e3 * kTrackingMargin_m
-            << " mm margin): " << ToString(f.path.status) << ", " << f.path.formation.size()
-            << " waypoints\n";
-  if (f.path.formation.size() >= 2) {
-    f.plan =
-        PlanFlight(*f.planning_scene, f.path.formation, LimitsFromScenario(f.scene->scenario()));
-  }
+  const FlyOptions options = FlyOptionsFromScenario(f.scene->scenario());
+  f.fly = PlanAndFly(*f.scene, request, options);
+  std::cout << "[ planner  ] " << name << " (+" << 1e3 * options.tracking_margin_m
+            << " mm margin): " << ToString(f.fly.path->status) << ", "
+            << f.fly.path->formation.size() << " waypoints\n";
   return cache.emplace(name, std::move(f)).first->second;
 }
 
 class ShippedScenario : public ::testing::TestWithParam<std::string> {
  protected:
-  // Flies the scenario's flight plan; checks the summary against the CSV read back.
-  void Fly(const SimOptions& options, SimSummary* summary, CsvFigures* figures) {
+  // The scenario's flight: undisturbed from PlanAndFly, else flown again with `options`;
+  // checks the summary against the CSV read back.
+  void Fly(const SimOptions* options, SimSummary* summary, CsvFigures* figures) {
     ASSERT_TRUE(std::filesystem::exists(ScenarioFile(GetParam())))
         << ScenarioFile(GetParam())
         << " is missing: generate it with scripts/make_scenarios.py (or set "
            "TETHERPLAN_SCENARIO_DIR)";
     const Flight& f = FlightFor(GetParam());
-    ASSERT_GE(f.path.formation.size(), 2u) << ToString(f.path.status);
-    ASSERT_TRUE(f.plan.valid) << f.plan.problem;
-    const SimResult result = Simulate(*f.scene, f.plan.trajectories, options);
+    ASSERT_EQ(f.fly.path->status, PlanStatus::kSolved) << ToString(f.fly.path->status);
+    ASSERT_TRUE(f.fly.flight_plan.valid) << f.fly.flight_plan.problem;
+    const SimOptions undisturbed;
+    const SimResult result = options == nullptr
+                                 ? f.fly.sim
+                                 : Simulate(*f.scene, f.fly.flight_plan.trajectories, *options);
+    if (options == nullptr) options = &undisturbed;
     *summary = result.summary;
     std::ostringstream csv_text;
     WriteSimCsv(result, csv_text);
@@ -204,8 +200,8 @@ class ShippedScenario : public ::testing::TestWithParam<std::string> {
     ASSERT_EQ(csv.rows.size(), result.rows.size());
     ASSERT_EQ(static_cast<int>(csv.rows.size()), summary->samples);
     // Logged at log_rate_hz from 0 through the hover after the flight.
-    EXPECT_NEAR(csv.rows.back()[0], summary->flight_time_s + options.hover_after_s,
-                1.0 / options.log_rate_hz + 1e-9);
+    EXPECT_NEAR(csv.rows.back()[0], summary->flight_time_s + options->hover_after_s,
+                1.0 / options->log_rate_hz + 1e-9);
     *figures = Recheck(*f.scene, csv);
     // The summary agrees with the CSV.
     EXPECT_EQ(figures->collisions, summary->collisions);
@@ -222,7 +218,7 @@ class ShippedScenario : public ::testing::TestWithParam<std::string> {
 TEST_P(ShippedScenario, TracksWithoutCollisionUndisturbed) {
   SimSummary s;
   CsvFigures csv;
-  Fly(SimOptions(), &s, &csv);
+  Fly(nullptr, &s, &csv);
   if (HasFatalFailure()) return;
   Print(GetParam(), "undisturbed", s);
   EXPECT_EQ(csv.collisions, 0);
@@ -241,7 +237,8 @@ TEST_P(ShippedScenario, TracksWithoutCollisionUndisturbed) {
 TEST_P(ShippedScenario, NoCollisionUnderDefaultDisturbance) {
   SimSummary s;
   CsvFigures csv;
-  Fly(DefaultDisturbance(), &s, &csv);
+  const SimOptions disturbed = DefaultDisturbance();
+  Fly(&disturbed, &s, &csv);
   if (HasFatalFailure()) return;
   Print(GetParam(), "DefaultDisturbance", s);
   EXPECT_EQ(csv.collisions, 0);

@@ -1,0 +1,297 @@
+/* Tests of the flight pipeline through the C ABI from C99: tp_fly_plan (plan in the scene grown
+ * by the tracking margin, fly a solved path in the nominal scene) against the same steps made
+ * by hand, its outcomes and its argument errors, and tp_fly's defaults for NULL options. The
+ * scenarios directory is argv[1], else $TETHERPLAN_SCENARIOS, else derived from __FILE__
+ * (<repo>/tests/capi/... -> <repo>/scenarios), else "../scenarios". Prints "N passed, M failed"
+ * and returns non-zero on any failure. */
+
+#include "tetherplan.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "check.h"
+
+static char g_tunnel[4096];
+
+/* A non-NULL pointer value to preset handle outputs with (never dereferenced). */
+static int g_dummy_object;
+#define DUMMY(type) ((type*)(void*)&g_dummy_object)
+
+static void find_tunnel(int argc, char** argv) {
+  char scenarios[4000];
+  const char* env = getenv("TETHERPLAN_SCENARIOS");
+  const char* marker = "tests/capi/";
+  const char* file = __FILE__;
+  const char* at = NULL;
+  const char* p;
+  if (argc > 1 && argv[1][0] != '\0') {
+    snprintf(scenarios, sizeof scenarios, "%s", argv[1]);
+  } else if (env != NULL && env[0] != '\0') {
+    snprintf(scenarios, sizeof scenarios, "%s", env);
+  } else {
+    for (p = strstr(file, marker); p != NULL; p = strstr(p + 1, marker)) at = p;
+    if (at != NULL) {
+      snprintf(scenarios, sizeof scenarios, "%.*sscenarios", (int)(at - file), file);
+    } else {
+      snprintf(scenarios, sizeof scenarios, "../scenarios");
+    }
+  }
+  snprintf(g_tunnel, sizeof g_tunnel, "%s/tunnel/scenario.yaml", scenarios);
+}
+
+/* The log of a flight as a malloc'ed rows x columns array (NULL on failure). */
+static double* flight_log(const tp_flight* flight, size_t* rows, size_t* columns) {
+  double* log;
+  *rows = *columns = 0;
+  if (tp_flight_log(flight, NULL, 0, rows, columns) != TP_ERR_BUFFER_TOO_SMALL || *rows == 0) {
+    return NULL;
+  }
+  log = (double*)malloc(sizeof(double) * *rows * *columns);
+  if (log != NULL && tp_flight_log(flight, log, *rows, NULL, NULL) != TP_OK) {
+    free(log);
+    log = NULL;
+  }
+  return log;
+}
+
+/* Whether column `c` of the log header is a wall-clock figure (the MPC solve times). */
+static int is_timed_column(size_t c) {
+  const char* header = tp_flight_log_header();
+  size_t i = 0;
+  while (c > 0 && header[i] != '\0') c -= header[i++] == ',';
+  return strncmp(header + i, "mpc_ms", 6) == 0;
+}
+
+/* Two flights made the same way: same validity, waypoints, trajectories and log bit for bit
+ * (the MPC's wall-clock solve times aside). */
+static int same_flight(const tp_flight* a, const tp_flight* b) {
+  tp_flight_summary sa, sb;
+  size_t rows_a, rows_b, columns_a, columns_b, r, c;
+  double *log_a, *log_b;
+  int same;
+  if (tp_flight_summary_get(a, &sa) != TP_OK || tp_flight_summary_get(b, &sb) != TP_OK) return 0;
+  same = sa.valid == sb.valid && sa.refinements == sb.refinements && sa.waypoints == sb.waypoints &&
+         sa.flight_time == sb.flight_time && sa.samples == sb.samples &&
+         sa.position_error_rms_overall == sb.position_error_rms_overall &&
+         sa.min_clearance == sb.min_clearance && sa.collisions == sb.collisions;
+  log_a = flight_log(a, &rows_a, &columns_a);
+  log_b = flight_log(b, &rows_b, &columns_b);
+  same = same && log_a != NULL && log_b != NULL && rows_a == rows_b && columns_a == columns_b;
+  for (r = 0; same && r < rows_a; ++r) {
+    for (c = 0; c < columns_a; ++c) {
+      const double x = log_a[r * columns_a + c], y = log_b[r * columns_a + c];
+      /* NaN cells (e.g. the rope's lowest point when taut) compare equal to NaN */
+      if (!is_timed_column(c) && x != y && !(x != x && y != y)) same = 0;
+    }
+  }
+  free(log_a);
+  free(log_b);
+  return same;
+}
+
+static int same_formation(const tp_path* a, const tp_path* b) {
+  size_t na = 0, nb = 0;
+  double *fa, *fb;
+  int same;
+  if (tp_path_formation(a, NULL, 0, &na) != TP_ERR_BUFFER_TOO_SMALL) return 0;
+  if (tp_path_formation(b, NULL, 0, &nb) != TP_ERR_BUFFER_TOO_SMALL || na != nb) return 0;
+  fa = (double*)malloc(sizeof(double) * 6 * na);
+  fb = (double*)malloc(sizeof(double) * 6 * nb);
+  same = fa != NULL && fb != NULL && tp_path_formation(a, fa, na, NULL) == TP_OK &&
+         tp_path_formation(b, fb, nb, NULL) == TP_OK &&
+         memcmp(fa, fb, sizeof(double) * 6 * na) == 0;
+  free(fa);
+  free(fb);
+  return same;
+}
+
+/* tp_fly_plan with NULL options is exactly tp_scene_with_margin(0.02) + tp_plan + tp_fly. */
+static void test_fly_plan_matches_the_steps(const tp_scene* scene) {
+  tp_path *path = DUMMY(tp_path), *by_hand = NULL;
+  tp_flight *flight = DUMMY(tp_flight), *by_hand_flight = NULL;
+  tp_scene* grown = NULL;
+  tp_flight_summary summary;
+  int status = -1;
+
+  CHECK(tp_fly_plan(scene, NULL, NULL, &path, &flight) == TP_OK);
+  CHECK(path != NULL && path != DUMMY(tp_path) && flight != NULL && flight != DUMMY(tp_flight));
+  if (path == NULL || path == DUMMY(tp_path) || flight == NULL || flight == DUMMY(tp_flight)) {
+    return;
+  }
+  CHECK(tp_path_outcome(path, &status, NULL) == TP_OK && status == TP_PLAN_SOLVED);
+  CHECK(tp_flight_summary_get(flight, &summary) == TP_OK);
+  CHECK(summary.valid == 1 && summary.collisions == 0 && summary.taut_samples == 0);
+  CHECK(summary.samples > 0 && summary.min_clearance > 0);
+
+  CHECK(tp_scene_with_margin(scene, 0.02, &grown) == TP_OK && grown != NULL);
+  CHECK(tp_plan(grown, NULL, &by_hand) == TP_OK && by_hand != NULL);
+  if (by_hand != NULL) {
+    CHECK(same_formation(path, by_hand));
+    CHECK(tp_fly(scene, by_hand, NULL, &by_hand_flight) == TP_OK && by_hand_flight != NULL);
+    if (by_hand_flight != NULL) CHECK(same_flight(flight, by_hand_flight));
+  }
+  tp_flight_free(by_hand_flight);
+  tp_path_free(by_hand);
+  tp_scene_free(grown);
+  tp_flight_free(flight);
+  tp_path_free(path);
+}
+
+/* tp_fly with NULL options flies with tp_fly_options_init + tp_scene_fly_options. */
+static void test_fly_defaults(const tp_scene* scene) {
+  tp_path* path = NULL;
+  tp_flight *by_default = NULL, *explicit_flight = NULL;
+  tp_fly_options opts;
+
+  CHECK(tp_fly_plan(scene, NULL, NULL, &path, &by_default) == TP_OK && path != NULL);
+  CHECK(tp_fly_options_init(&opts, TP_FLY_OPTIONS_VERSION) == TP_OK);
+  CHECK(tp_scene_fly_options(scene, &opts) == TP_OK);
+  if (path != NULL) {
+    CHECK(tp_fly(scene, path, &opts, &explicit_flight) == TP_OK && explicit_flight != NULL);
+  }
+  if (by_default != NULL && explicit_flight != NULL) {
+    CHECK(same_flight(by_default, explicit_flight));
+  }
+  tp_flight_free(explicit_flight);
+  tp_flight_free(by_default);
+  tp_path_free(path);
+}
+
+static int g_progress_calls = 0;
+static double g_progress_last = -1;
+static void on_progress(double fraction, void* user) {
+  (void)user;
+  ++g_progress_calls;
+  g_progress_last = fraction;
+}
+
+/* Explicit options: the planner's settings and the flight's reach the pipeline. */
+static void test_fly_plan_options(const tp_scene* scene) {
+  tp_plan_options plan_opts;
+  tp_fly_options fly_opts;
+  tp_scene* grown = NULL;
+  tp_path *path = NULL, *by_hand = NULL;
+  tp_flight* flight = NULL;
+  tp_flight_summary summary;
+  int status = -1;
+
+  CHECK(tp_plan_options_init(&plan_opts, TP_PLAN_OPTIONS_VERSION) == TP_OK);
+  CHECK(tp_scene_plan_options(scene, &plan_opts) == TP_OK);
+  plan_opts.seed = 2;
+  CHECK(tp_fly_options_init(&fly_opts, TP_FLY_OPTIONS_VERSION) == TP_OK);
+  CHECK(tp_scene_fly_options(scene, &fly_opts) == TP_OK);
+  fly_opts.tracking_margin = 0.03;
+  fly_opts.hover_after = 0.5;
+  fly_opts.progress = on_progress;
+  CHECK(tp_fly_plan(scene, &plan_opts, &fly_opts, &path, &flight) == TP_OK);
+  CHECK(path != NULL && flight != NULL);
+  CHECK(g_progress_calls > 0 && g_progress_last == 1.0);
+  if (path != NULL) CHECK(tp_path_outcome(path, &status, NULL) == TP_OK);
+  CHECK(status == TP_PLAN_SOLVED);
+  if (flight != NULL) {
+    CHECK(tp_flight_summary_get(flight, &summary) == TP_OK && summary.valid == 1);
+    CHECK(near(summary.simulated_time, summary.flight_time + 0.5, 0.002));
+  }
+  /* the path is the one planned with these settings in the scene grown by 3 cm */
+  CHECK(tp_scene_with_margin(scene, 0.03, &grown) == TP_OK);
+  CHECK(tp_plan(grown, &plan_opts, &by_hand) == TP_OK);
+  if (path != NULL && by_hand != NULL) CHECK(same_formation(path, by_hand));
+  tp_path_free(by_hand);
+  tp_scene_free(grown);
+  tp_flight_free(flight);
+  tp_path_free(path);
+}
+
+/* A path that is not solved is no error: a new path, no flight. */
+static void test_fly_plan_unsolved(const tp_scene* scene) {
+  tp_plan_options opts;
+  tp_scene_info info;
+  tp_path* path = DUMMY(tp_path);
+  tp_flight* flight = DUMMY(tp_flight);
+  int status = -1, rule = -1;
+
+  CHECK(tp_scene_get_info(scene, &info) == TP_OK);
+  CHECK(tp_plan_options_init(&opts, TP_PLAN_OPTIONS_VERSION) == TP_OK);
+  opts.override_endpoints = 1;
+  memcpy(opts.start, info.start, sizeof opts.start);
+  memcpy(opts.goal, info.goal, sizeof opts.goal);
+  opts.goal[4] = 1.15; /* distance above max */
+  CHECK(tp_fly_plan(scene, &opts, NULL, &path, &flight) == TP_OK);
+  CHECK(path != NULL && path != DUMMY(tp_path) && flight == NULL);
+  if (path != NULL && path != DUMMY(tp_path)) {
+    CHECK(tp_path_outcome(path, &status, &rule) == TP_OK);
+    CHECK(status == TP_PLAN_INVALID_GOAL && rule == TP_RULE_DISTANCE_ABOVE_MAX);
+    tp_path_free(path);
+  }
+}
+
+/* Every failure leaves both outputs NULL. */
+#define CHECK_FLY_PLAN_ERROR(scene, plan_opts, fly_opts, expected, word)                     \
+  do {                                                                                       \
+    tp_path* path_ = DUMMY(tp_path);                                                         \
+    tp_flight* flight_ = DUMMY(tp_flight);                                                   \
+    CHECK_ERROR(tp_fly_plan((scene), (plan_opts), (fly_opts), &path_, &flight_), (expected), \
+                "tp_fly_plan", (word), NULL);                                                \
+    CHECK(path_ == NULL && flight_ == NULL);                                                 \
+  } while (0)
+
+static void test_fly_plan_errors(const tp_scene* scene) {
+  tp_plan_options plan_opts;
+  tp_fly_options fly_opts;
+  tp_path* path = DUMMY(tp_path);
+  tp_flight* flight = DUMMY(tp_flight);
+
+  CHECK_FLY_PLAN_ERROR(NULL, NULL, NULL, TP_ERR_NULL_POINTER, "scene");
+  CHECK_ERROR(tp_fly_plan(scene, NULL, NULL, NULL, &flight), TP_ERR_NULL_POINTER, "tp_fly_plan",
+              "out_path", NULL);
+  CHECK(flight == NULL);
+  CHECK_ERROR(tp_fly_plan(scene, NULL, NULL, &path, NULL), TP_ERR_NULL_POINTER, "tp_fly_plan",
+              "out_flight", NULL);
+  CHECK(path == NULL);
+
+  CHECK(tp_fly_options_init(&fly_opts, TP_FLY_OPTIONS_VERSION) == TP_OK);
+  fly_opts.version = 0;
+  CHECK_FLY_PLAN_ERROR(scene, NULL, &fly_opts, TP_ERR_VERSION, "version 0");
+  CHECK(tp_fly_options_init(&fly_opts, TP_FLY_OPTIONS_VERSION) == TP_OK);
+  fly_opts.tracking_margin = -0.01;
+  CHECK_FLY_PLAN_ERROR(scene, NULL, &fly_opts, TP_ERR_INVALID_ARGUMENT, "tracking_margin");
+  CHECK(tp_fly_options_init(&fly_opts, TP_FLY_OPTIONS_VERSION) == TP_OK);
+  fly_opts.v_max = 0;
+  CHECK_FLY_PLAN_ERROR(scene, NULL, &fly_opts, TP_ERR_INVALID_ARGUMENT, "v_max");
+  CHECK(tp_fly_options_init(&fly_opts, TP_FLY_OPTIONS_VERSION) == TP_OK);
+  fly_opts.physics_rate = -1;
+  CHECK_FLY_PLAN_ERROR(scene, NULL, &fly_opts, TP_ERR_INVALID_ARGUMENT, "physics_rate");
+
+  CHECK(tp_plan_options_init(&plan_opts, TP_PLAN_OPTIONS_VERSION) == TP_OK);
+  plan_opts.version = 7;
+  CHECK_FLY_PLAN_ERROR(scene, &plan_opts, NULL, TP_ERR_VERSION, "tp_plan_options");
+  CHECK(tp_plan_options_init(&plan_opts, TP_PLAN_OPTIONS_VERSION) == TP_OK);
+  plan_opts.algorithm = NULL;
+  CHECK_FLY_PLAN_ERROR(scene, &plan_opts, NULL, TP_ERR_NULL_POINTER, "algorithm");
+  CHECK(tp_plan_options_init(&plan_opts, TP_PLAN_OPTIONS_VERSION) == TP_OK);
+  plan_opts.algorithm = "no_such_planner";
+  CHECK_FLY_PLAN_ERROR(scene, &plan_opts, NULL, TP_ERR_INVALID_ARGUMENT, "no_such_planner");
+  CHECK(tp_plan_options_init(&plan_opts, TP_PLAN_OPTIONS_VERSION) == TP_OK);
+  plan_opts.override_endpoints = 1;
+  plan_opts.goal[0] = NAN;
+  CHECK_FLY_PLAN_ERROR(scene, &plan_opts, NULL, TP_ERR_INVALID_ARGUMENT, "goal");
+}
+
+int main(int argc, char** argv) {
+  tp_scene* scene = NULL;
+  find_tunnel(argc, argv);
+  CHECK(tp_scene_load(&scene, g_tunnel) == TP_OK && scene != NULL);
+  if (scene == NULL) {
+    fprintf(stderr, "cannot load %s: %s\n", g_tunnel, tp_last_error());
+    return check_report();
+  }
+  test_fly_plan_errors(scene);
+  test_fly_plan_unsolved(scene);
+  test_fly_plan_matches_the_steps(scene);
+  test_fly_defaults(scene);
+  test_fly_plan_options(scene);
+  tp_scene_free(scene);
+  return check_report();
+}

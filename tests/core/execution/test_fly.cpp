@@ -1,0 +1,170 @@
+#include "core/execution/fly.h"
+
+#include "core/planning/formation_planner.h"
+#include "core/world/scenario.h"
+#include "core/world/scene.h"
+#include "tests/core/test_support.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace tetherplan {
+namespace {
+
+using testing::StateRad;  // yaw and theta in radians
+using testing::WriteBoxStl;
+
+// The formation flies along a wall (the box y in [0, 0.2]) at yaw 0 and d = 0.5 m, where the
+// V body spans ±0.08 m in y: its face keeps `gap` from the wall.
+class Wall : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    Scenario s;
+    s.name = "wall";
+    s.rope_length_m = 1.2;
+    s.bounds_min_m = Eigen::Vector3d(-2, -2, 0);
+    s.bounds_max_m = Eigen::Vector3d(4, 2, 3);
+    ObstacleSpec box;
+    box.mesh_path = ::testing::TempDir() + "/tetherplan_fly_wall.stl";
+    WriteBoxStl(box.mesh_path, {-1, 0, 0}, {3, 0.2, 3});
+    s.obstacles.push_back(box);
+    s.start = Along(0, 0.05);
+    s.goal = Along(2, 0.05);
+    s.flight.v_max_mps = 0.8;
+    s.flight.a_max_mps2 = 1.5;
+    scene_ = std::make_unique<Scene>(s);
+    options_ = FlyOptionsFromScenario(s);
+    options_.sim.hover_after_s = 0.2;
+  }
+
+  static FormationState Along(double x, double gap) {
+    return StateRad(x, -(0.08 + gap), 1.5, 0, 0.5, 0);
+  }
+
+  std::unique_ptr<Scene> scene_;
+  FlyOptions options_;
+};
+
+TEST_F(Wall, OptionsFromScenarioTakeItsFlightLimits) {
+  EXPECT_EQ(options_.limits.v_max_mps, 0.8);
+  EXPECT_EQ(options_.limits.a_max_mps2, 1.5);
+  EXPECT_EQ(FlyOptions().tracking_margin_m, 0.02);
+  EXPECT_NO_THROW(ValidateFlyOptions(options_));
+}
+
+TEST_F(Wall, ValidateNamesTheBadField) {
+  const auto expect_field = [](const FlyOptions& options, const std::string& field) {
+    try {
+      ValidateFlyOptions(options);
+      ADD_FAILURE() << "no throw for " << field;
+    } catch (const std::invalid_argument& error) {
+      EXPECT_NE(std::string(error.what()).find(field), std::string::npos) << error.what();
+    }
+  };
+  FlyOptions o = options_;
+  o.tracking_margin_m = -0.01;
+  expect_field(o, "FlyOptions::tracking_margin_m");
+  o.tracking_margin_m = std::nan("");
+  expect_field(o, "FlyOptions::tracking_margin_m");
+  o = options_;
+  o.limits.v_max_mps = 0;
+  expect_field(o, "FlyOptions::limits.v_max_mps");
+  o = options_;
+  o.limits.a_max_mps2 = INFINITY;
+  expect_field(o, "FlyOptions::limits.a_max_mps2");
+  o = options_;
+  o.flight_plan.sample_spacing_m = 0;
+  expect_field(o, "FlightPlanOptions::sample_spacing_m");
+  o = options_;
+  o.sim.physics_rate_hz = -1;
+  expect_field(o, "SimOptions::physics_rate_hz");
+  // Bad options fail before any work.
+  o = options_;
+  o.tracking_margin_m = -1;
+  EXPECT_THROW(FlyPath(*scene_, {Along(0, 0.05), Along(2, 0.05)}, o), std::invalid_argument);
+  EXPECT_THROW(PlanAndFly(*scene_, RequestFromScenario(scene_->scenario()), o),
+               std::invalid_argument);
+}
+
+TEST_F(Wall, FlyPathChecksInTheGrownSceneAndFliesInTheNominalOne) {
+  const std::vector<FormationState> path = {Along(0, 0.05), Along(2, 0.05)};
+  const FlyResult r = FlyPath(*scene_, path, options_);
+  ASSERT_TRUE(r.flight_plan.valid) << r.flight_plan.problem;
+  EXPECT_FALSE(r.path.has_value());
+  ASSERT_NE(r.grown_scene, nullptr);
+  EXPECT_DOUBLE_EQ(r.grown_scene->scenario().body.uav_radius_m,
+                   scene_->scenario().body.uav_radius_m + 0.02);
+
+  // The same steps by hand, bit for bit.
+  const Scene grown(WithTrackingMargin(scene_->scenario(), 0.02));
+  const FlightPlan plan = PlanFlight(grown, path, options_.limits, options_.flight_plan);
+  ASSERT_TRUE(plan.valid) << plan.problem;
+  EXPECT_EQ(plan.waypoints, r.flight_plan.waypoints);
+  EXPECT_EQ(plan.trajectories.durations_s, r.flight_plan.trajectories.durations_s);
+  const SimResult sim = Simulate(*scene_, plan.trajectories, options_.sim);
+  ASSERT_EQ(sim.rows.size(), r.sim.rows.size());
+  for (size_t i = 0; i < sim.rows.size(); ++i) {
+    ASSERT_EQ(sim.rows[i].p1, r.sim.rows[i].p1) << i;
+    ASSERT_EQ(sim.rows[i].p2, r.sim.rows[i].p2) << i;
+    ASSERT_EQ(sim.rows[i].clearance_m, r.sim.rows[i].clearance_m) << i;
+  }
+  // The monitor measured against the nominal body: about the 5 cm gap, not the grown 3 cm.
+  EXPECT_GT(r.sim.summary.min_clearance_m, 0.04);
+  EXPECT_EQ(r.sim.summary.collisions, 0);
+}
+
+TEST_F(Wall, TheMarginDecidesWhetherAPathNearTheWallIsFlown) {
+  const std::vector<FormationState> path = {Along(0, 0.015), Along(2, 0.015)};
+  const FlyResult grazing = FlyPath(*scene_, path, options_);
+  EXPECT_FALSE(grazing.flight_plan.valid);
+  EXPECT_EQ(grazing.flight_plan.failed_rule, StateRule::kCollision);
+  EXPECT_NE(grazing.flight_plan.problem.find("formation waypoint 0"), std::string::npos)
+      << grazing.flight_plan.problem;
+  EXPECT_TRUE(grazing.sim.rows.empty());
+
+  FlyOptions small_margin = options_;
+  small_margin.tracking_margin_m = 0.01;
+  const FlyResult flown = FlyPath(*scene_, path, small_margin);
+  EXPECT_TRUE(flown.flight_plan.valid) << flown.flight_plan.problem;
+  EXPECT_FALSE(flown.sim.rows.empty());
+}
+
+TEST_F(Wall, PlanAndFlyPlansInTheGrownScene) {
+  PlanRequest request = RequestFromScenario(scene_->scenario());
+  request.time_limit_s = 5;
+  const FlyResult r = PlanAndFly(*scene_, request, options_);
+  ASSERT_TRUE(r.path.has_value());
+  ASSERT_EQ(r.path->status, PlanStatus::kSolved);
+  const Scene grown(WithTrackingMargin(scene_->scenario(), 0.02));
+  EXPECT_EQ(r.path->formation, PlanFormationPath(grown, request).formation);
+  CollisionScratch scratch(*r.grown_scene);
+  for (const FormationState& s : r.path->formation) {
+    EXPECT_EQ(r.grown_scene->Check(s, &scratch), StateRule::kValid) << s.transpose();
+  }
+  ASSERT_TRUE(r.flight_plan.valid) << r.flight_plan.problem;
+  EXPECT_FALSE(r.sim.rows.empty());
+  EXPECT_EQ(r.sim.summary.collisions, 0);
+}
+
+TEST_F(Wall, PlanAndFlyFliesOnlyASolvedPath) {
+  PlanRequest request = RequestFromScenario(scene_->scenario());
+  request.override_endpoints = true;
+  request.start = Along(0, 0.05);
+  request.goal = Along(2, 0.015);  // free in the nominal scene, not in the grown one
+  const FlyResult r = PlanAndFly(*scene_, request, options_);
+  ASSERT_TRUE(r.path.has_value());
+  EXPECT_EQ(r.path->status, PlanStatus::kInvalidGoal);
+  EXPECT_EQ(r.path->failed_rule, StateRule::kCollision);
+  EXPECT_FALSE(r.flight_plan.valid);
+  EXPECT_TRUE(r.flight_plan.trajectories.uav.empty());
+  EXPECT_NE(r.flight_plan.problem.find("not solved"), std::string::npos) << r.flight_plan.problem;
+  EXPECT_TRUE(r.sim.rows.empty());
+}
+
+}  // namespace
+}  // namespace tetherplan
