@@ -4,7 +4,6 @@
 #include "core/util/validation.h"
 
 #include <algorithm>
-#include <climits>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -219,8 +218,8 @@ int SplitFailing(const DenseCheck& check, const FlightPlanOptions& options, Knot
 void ValidateFlightPlanOptions(const FlightPlanOptions& options) {
   const Validation v("FlightPlanOptions::");
   v.Positive(options.sample_spacing_m, "sample_spacing_m");
-  v.IntInRange(options.max_refinements, 0, INT_MAX, "max_refinements");
-  v.IntInRange(options.max_waypoints, 2, INT_MAX, "max_waypoints");
+  v.Require(options.max_refinements >= 0, "max_refinements", ">= 0", options.max_refinements);
+  v.Require(options.max_waypoints >= 2, "max_waypoints", ">= 2", options.max_waypoints);
   v.Positive(options.min_segment_length_m, "min_segment_length_m");
   v.Require(std::isfinite(options.max_duration_ratio) && options.max_duration_ratio > 1,
             "max_duration_ratio", "finite and > 1", options.max_duration_ratio);

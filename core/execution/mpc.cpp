@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <climits>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -47,7 +46,7 @@ void RequireSize(const std::vector<Eigen::Matrix<double, n, 1>>& values, size_t 
 
 void MpcOptions::Validate() const {
   const Validation v("MpcOptions::");
-  v.IntInRange(horizon_steps, 1, INT_MAX, "horizon_steps");
+  v.Require(horizon_steps >= 1, "horizon_steps", ">= 1", horizon_steps);
   v.Positive(step_s, "step_s");
   RequireWeight(v, state_weight, "state_weight");
   RequireWeight(v, terminal_state_weight, "terminal_state_weight");
@@ -69,7 +68,7 @@ void MpcOptions::Validate() const {
             "algorithm", "an MpcAlgorithm enumerator", static_cast<int>(algorithm));
   v.NonNegative(ftol_rel, "ftol_rel");
   v.NonNegative(xtol_rel, "xtol_rel");
-  v.IntInRange(max_evaluations, 1, INT_MAX, "max_evaluations");
+  v.Require(max_evaluations >= 1, "max_evaluations", ">= 1", max_evaluations);
   v.NonNegative(max_time_s, "max_time_s");
 }
 

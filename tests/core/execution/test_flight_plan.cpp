@@ -164,7 +164,7 @@ TEST_P(ShippedScenario, PlannedPathBecomesAValidFlight) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenarios, ShippedScenario, ::testing::ValuesIn(ShippedScenarios()),
-                         [](const auto& info) { return info.param; });
+                         [](const auto& param_info) { return param_info.param; });
 
 // An L-shaped corridor around a pillar (inner walls) with outer walls, the formation flying
 // along its middle at yaw 0 and d = 0.5 m, with 5 cm clearance on both sides of the straight

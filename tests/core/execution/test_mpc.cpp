@@ -139,9 +139,9 @@ INSTANTIATE_TEST_SUITE_P(Weights, MpcGradient,
                          ::testing::Values(GradientCase{GradientOptions(false), false},
                                            GradientCase{GradientOptions(false), true},
                                            GradientCase{GradientOptions(true), true}),
-                         [](const ::testing::TestParamInfo<GradientCase>& info) {
-                           return std::string(info.index == 2 ? "Full" : "Diagonal") +
-                                  (info.param.with_other_uav ? "WithSeparation" : "");
+                         [](const ::testing::TestParamInfo<GradientCase>& param_info) {
+                           return std::string(param_info.index == 2 ? "Full" : "Diagonal") +
+                                  (param_info.param.with_other_uav ? "WithSeparation" : "");
                          });
 
 TEST(Mpc, OptimumSatisfiesBoundConstrainedFirstOrderConditions) {
@@ -236,8 +236,8 @@ TEST_P(MpcStep, SettlesWithBoundedOvershoot) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Axes, MpcStep, ::testing::Values(0, 2),
-                         [](const ::testing::TestParamInfo<int>& info) {
-                           return std::string(info.param == 0 ? "X" : "Z");
+                         [](const ::testing::TestParamInfo<int>& param_info) {
+                           return std::string(param_info.param == 0 ? "X" : "Z");
                          });
 
 TEST(Mpc, WarmStartReducesEvaluations) {

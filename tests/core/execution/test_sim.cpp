@@ -247,7 +247,7 @@ TEST_P(ShippedScenario, NoCollisionUnderDefaultDisturbance) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenarios, ShippedScenario, ::testing::ValuesIn(ShippedScenarios()),
-                         [](const auto& info) { return info.param; });
+                         [](const auto& param_info) { return param_info.param; });
 
 // ---- Free space ----
 

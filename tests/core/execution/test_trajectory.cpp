@@ -309,9 +309,9 @@ TEST(MinimumSnap, WellConditionedFromShortToLongDurations) {
   std::uniform_real_distribution<double> log_base(std::log(0.05), std::log(100.0));
   std::uniform_real_distribution<double> log_ratio(0.0, std::log(10.0));
   for (int trial = 0; trial < 20; ++trial) {
-    const double base = std::exp(log_base(rng));
+    const double scale = std::exp(log_base(rng));
     std::vector<double> d(6);
-    for (double& x : d) x = base * std::exp(log_ratio(rng));
+    for (double& x : d) x = scale * std::exp(log_ratio(rng));
     ExpectMinimumSnapProperties(MinimumSnap(w, d), w, 1e-9);
   }
 }
