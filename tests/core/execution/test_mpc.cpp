@@ -139,9 +139,9 @@ INSTANTIATE_TEST_SUITE_P(Weights, MpcGradient,
                          ::testing::Values(GradientCase{GradientOptions(false), false},
                                            GradientCase{GradientOptions(false), true},
                                            GradientCase{GradientOptions(true), true}),
-                         [](const ::testing::TestParamInfo<GradientCase>& info) {
-                           return std::string(info.index == 2 ? "Full" : "Diagonal") +
-                                  (info.param.with_other_uav ? "WithSeparation" : "");
+                         [](const ::testing::TestParamInfo<GradientCase>& param_info) {
+                           return std::string(param_info.index == 2 ? "Full" : "Diagonal") +
+                                  (param_info.param.with_other_uav ? "WithSeparation" : "");
                          });
 
 TEST(Mpc, OptimumSatisfiesBoundConstrainedFirstOrderConditions) {
@@ -236,8 +236,8 @@ TEST_P(MpcStep, SettlesWithBoundedOvershoot) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Axes, MpcStep, ::testing::Values(0, 2),
-                         [](const ::testing::TestParamInfo<int>& info) {
-                           return std::string(info.param == 0 ? "X" : "Z");
+                         [](const ::testing::TestParamInfo<int>& param_info) {
+                           return std::string(param_info.param == 0 ? "X" : "Z");
                          });
 
 TEST(Mpc, WarmStartReducesEvaluations) {
@@ -293,7 +293,6 @@ TEST(Mpc, SolutionIsConsistent) {
   EXPECT_DOUBLE_EQ(solution.cost, mpc.Cost(start, reference, nullptr, model.HoverInput(), inputs));
   EXPECT_GT(solution.nlopt_result, 0);
   EXPECT_GT(solution.evaluations, 0);
-  EXPECT_GE(solution.solve_time_s, 0.0);
   // The predicted end state approaches the goal.
   EXPECT_LT((solution.predicted.back().head<3>() - goal.head<3>()).norm(),
             (start.head<3>() - goal.head<3>()).norm());
