@@ -101,8 +101,7 @@ TP_API int tp_scene_with_margin(const tp_scene* scene, double margin, tp_scene**
     RequireNonNull(out, "out");
     *out = nullptr;
     auto handle = std::make_unique<tp_scene>();
-    handle->scene = std::make_shared<const tetherplan::Scene>(
-        tetherplan::WithTrackingMargin(scene->scene->scenario(), margin));
+    handle->scene = scene->scene->WithMargin(margin);
     *out = handle.release();
     return TP_OK;
   });

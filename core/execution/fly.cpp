@@ -7,12 +7,6 @@
 namespace tetherplan {
 namespace {
 
-// The scene the pipeline plans and checks in. The one place that grows a scene: a switch to
-// Scene::WithMargin (sharing meshes and BVH) is one line.
-std::shared_ptr<const Scene> Grown(const Scene& scene, double margin_m) {
-  return std::make_shared<const Scene>(WithTrackingMargin(scene.scenario(), margin_m));
-}
-
 // Checks the trajectories of `formation_path` in result->grown_scene, flies them in `scene`.
 void Fly(const Scene& scene, const std::vector<FormationState>& formation_path,
          const FlyOptions& options, const std::function<void(double fraction)>& progress,
@@ -45,7 +39,7 @@ FlyResult FlyPath(const Scene& scene, const std::vector<FormationState>& formati
                   const FlyOptions& options, const std::function<void(double fraction)>& progress) {
   ValidateFlyOptions(options);
   FlyResult result;
-  result.grown_scene = Grown(scene, options.tracking_margin_m);
+  result.grown_scene = scene.WithMargin(options.tracking_margin_m);
   Fly(scene, formation_path, options, progress, &result);
   return result;
 }
@@ -54,7 +48,7 @@ FlyResult PlanAndFly(const Scene& scene, const PlanRequest& request, const FlyOp
                      const std::function<void(double fraction)>& progress) {
   ValidateFlyOptions(options);
   FlyResult result;
-  result.grown_scene = Grown(scene, options.tracking_margin_m);
+  result.grown_scene = scene.WithMargin(options.tracking_margin_m);
   result.path = PlanFormationPath(*result.grown_scene, request);
   if (result.path->status == PlanStatus::kSolved) {
     Fly(scene, result.path->formation, options, progress, &result);
