@@ -1,19 +1,21 @@
 #pragma once
 // The C handles: each wraps the core object it names.
 
+#include "capi/firewall.h"
 #include "core/execution/trajectory.h"
 #include "core/planning/formation_planner.h"
 #include "core/world/scene.h"
 
 #include <memory>
 #include <string>
+#include <utility>
 
 struct tp_scene {
   std::shared_ptr<const tetherplan::Scene> scene;
 };
 
 struct tp_path {
-  std::string scenario_name;
+  std::string scenario_name;  ///< of the scene it was planned or checked in (for the JSON)
   double rope_length_m = 0;
   tetherplan::PlanResult result;
 };
@@ -21,3 +23,22 @@ struct tp_path {
 struct tp_trajectory {
   tetherplan::PiecewisePolynomial polynomial;
 };
+
+namespace tetherplan::capi {
+
+/// The scene behind a handle; throws Error(TP_ERR_NULL_POINTER) for NULL.
+inline const Scene& SceneOf(const tp_scene* scene) {
+  RequireNonNull(scene, "scene");
+  return *scene->scene;
+}
+
+/// A new path handle holding `result`, planned or checked in `scene`.
+inline std::unique_ptr<tp_path> NewPath(const Scene& scene, PlanResult result) {
+  auto path = std::make_unique<tp_path>();
+  path->scenario_name = scene.scenario().name;
+  path->rope_length_m = scene.scenario().rope_length_m;
+  path->result = std::move(result);
+  return path;
+}
+
+}  // namespace tetherplan::capi

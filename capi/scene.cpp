@@ -1,10 +1,9 @@
-// C entry points for scenes, state validity and planning.
+// C entry points for scenes and state validity.
 
 #include "core/world/scene.h"
 #include "capi/conversions.h"
 #include "capi/firewall.h"
 #include "capi/handles.h"
-#include "core/planning/formation_planner.h"
 
 #include <algorithm>
 #include <cstring>
@@ -13,11 +12,9 @@
 
 using tetherplan::capi::Error;
 using tetherplan::capi::Guard;
-using tetherplan::capi::PlanStatusFromC;
 using tetherplan::capi::RequireCapacity;
-using tetherplan::capi::RequireFinite;
 using tetherplan::capi::RequireNonNull;
-using tetherplan::capi::RequireVersion;
+using tetherplan::capi::SceneOf;
 using tetherplan::capi::StateRuleFromC;
 
 namespace {
@@ -32,35 +29,6 @@ int StatusOf(tetherplan::ScenarioError::Kind kind) {
       return TP_ERR_INVALID_ARGUMENT;
   }
   return TP_ERR_INTERNAL;
-}
-
-const tetherplan::Scene& SceneOf(const tp_scene* scene) {
-  RequireNonNull(scene, "scene");
-  return *scene->scene;
-}
-
-void CopyState(const tetherplan::FormationState& state, double* out) {
-  std::copy(state.data(), state.data() + 6, out);
-}
-
-// Algorithm names live in static storage so option structs can point at them.
-const char* StoredAlgorithmName(const std::string& name) {
-  for (const std::string& known : tetherplan::PlannerNames()) {
-    if (known == name) return known.c_str();
-  }
-  throw Error(TP_ERR_INVALID_ARGUMENT, "unknown planner '" + name + "'");
-}
-
-void FillOptions(const tetherplan::PlanRequest& request, tp_plan_options* opts) {
-  opts->algorithm = StoredAlgorithmName(request.algorithm);
-  opts->time_limit = request.time_limit_s;
-  opts->seed = request.seed;
-  opts->simplify = request.simplify ? 1 : 0;
-  opts->motion_resolution = request.motion_resolution_m;
-  opts->simplify_time = request.simplify_time_s;
-  opts->override_endpoints = request.override_endpoints ? 1 : 0;
-  CopyState(request.start, opts->start);
-  CopyState(request.goal, opts->goal);
 }
 
 }  // namespace
@@ -139,8 +107,8 @@ TP_API int tp_scene_get_info(const tp_scene* scene, tp_scene_info* out) {
     }
     info.limits = {s.limits.distance_min_m, s.limits.distance_max_m, s.limits.theta_min_rad,
                    s.limits.theta_max_rad};
-    CopyState(s.start, info.start);
-    CopyState(s.goal, info.goal);
+    Eigen::Map<tetherplan::FormationState>(info.start) = s.start;
+    Eigen::Map<tetherplan::FormationState>(info.goal) = s.goal;
     info.obstacle_count = s.obstacles.size();
     info.v_max = s.flight.v_max_mps;
     info.a_max = s.flight.a_max_mps2;
@@ -180,149 +148,6 @@ TP_API int tp_scene_obstacle_mesh(const tp_scene* scene, size_t index, double* v
     }
     for (size_t t = 0; t < mesh.triangles.size(); ++t) {
       for (int j = 0; j < 3; ++j) triangles[3 * t + j] = mesh.triangles[t][j];
-    }
-    return TP_OK;
-  });
-}
-
-TP_API int tp_plan_options_init(tp_plan_options* opts, unsigned int version) {
-  return Guard(__func__, [&] {
-    RequireNonNull(opts, "opts");
-    RequireVersion(version, TP_PLAN_OPTIONS_VERSION, "tp_plan_options");
-    opts->version = version;
-    FillOptions(tetherplan::PlanRequest{}, opts);
-    return TP_OK;
-  });
-}
-
-TP_API int tp_scene_plan_options(const tp_scene* scene, tp_plan_options* opts) {
-  return Guard(__func__, [&] {
-    const tetherplan::Scene& s = SceneOf(scene);
-    RequireNonNull(opts, "opts");
-    RequireVersion(opts->version, TP_PLAN_OPTIONS_VERSION, "tp_plan_options");
-    FillOptions(tetherplan::RequestFromScenario(s.scenario()), opts);
-    return TP_OK;
-  });
-}
-
-TP_API const char* tp_plan_status_string(int status) {
-  tetherplan::PlanStatus value;
-  return PlanStatusFromC(status, &value) ? tetherplan::ToString(value) : "unknown";
-}
-
-TP_API int tp_plan(const tp_scene* scene, const tp_plan_options* opts, tp_path** out_path) {
-  return Guard(__func__, [&] {
-    RequireNonNull(out_path, "out_path");
-    *out_path = nullptr;
-    const tetherplan::Scene& s = SceneOf(scene);
-    tetherplan::PlanRequest request = tetherplan::RequestFromScenario(s.scenario());
-    if (opts != nullptr) {
-      RequireVersion(opts->version, TP_PLAN_OPTIONS_VERSION, "tp_plan_options");
-      RequireNonNull(opts->algorithm, "opts->algorithm");
-      request.algorithm = opts->algorithm;
-      request.time_limit_s = opts->time_limit;
-      request.seed = opts->seed;
-      request.simplify = opts->simplify != 0;
-      request.motion_resolution_m = opts->motion_resolution;
-      request.simplify_time_s = opts->simplify_time;
-      request.override_endpoints = opts->override_endpoints != 0;
-      if (request.override_endpoints) {
-        RequireFinite(opts->start, 6, "opts->start");
-        RequireFinite(opts->goal, 6, "opts->goal");
-        request.start = Eigen::Map<const tetherplan::FormationState>(opts->start);
-        request.goal = Eigen::Map<const tetherplan::FormationState>(opts->goal);
-      }
-    }
-    auto path = std::make_unique<tp_path>();
-    path->scenario_name = s.scenario().name;
-    path->rope_length_m = s.scenario().rope_length_m;
-    path->result = tetherplan::PlanFormationPath(s, request);
-    *out_path = path.release();
-    return TP_OK;
-  });
-}
-
-TP_API int tp_path_from_formation(const tp_scene* scene, const double* formation, size_t n,
-                                  double motion_resolution, tp_path** out_path) {
-  return Guard(__func__, [&] {
-    RequireNonNull(out_path, "out_path");
-    *out_path = nullptr;
-    const tetherplan::Scene& s = SceneOf(scene);
-    RequireNonNull(formation, "formation");
-    RequireFinite(formation, 6 * n, "formation");
-    std::vector<tetherplan::FormationState> states(n);
-    for (size_t i = 0; i < n; ++i) {
-      states[i] = Eigen::Map<const tetherplan::FormationState>(formation + 6 * i);
-    }
-    auto path = std::make_unique<tp_path>();
-    path->scenario_name = s.scenario().name;
-    path->rope_length_m = s.scenario().rope_length_m;
-    path->result = tetherplan::CheckedPath(s, states, motion_resolution);
-    *out_path = path.release();
-    return TP_OK;
-  });
-}
-
-TP_API void tp_path_free(tp_path* path) { delete path; }
-
-TP_API int tp_path_outcome(const tp_path* path, int* out_status, int* out_failed_rule) {
-  return Guard(__func__, [&] {
-    RequireNonNull(path, "path");
-    RequireNonNull(out_status, "out_status");
-    *out_status = static_cast<int>(path->result.status);
-    if (out_failed_rule != nullptr) *out_failed_rule = static_cast<int>(path->result.failed_rule);
-    return TP_OK;
-  });
-}
-
-TP_API int tp_path_stats(const tp_path* path, tp_plan_stats* out) {
-  return Guard(__func__, [&] {
-    RequireNonNull(path, "path");
-    RequireNonNull(out, "out");
-    const tetherplan::PlanStats& s = path->result.stats;
-    *out =
-        tp_plan_stats{s.planning_time_s,   s.simplification_time_s,           s.validity_checks,
-                      s.raw_waypoints,     s.simplification_reverted ? 1 : 0, s.uav1_path_length_m,
-                      s.uav2_path_length_m};
-    return TP_OK;
-  });
-}
-
-TP_API int tp_path_formation(const tp_path* path, double* out, size_t capacity, size_t* count) {
-  return Guard(__func__, [&] {
-    RequireNonNull(path, "path");
-    const auto& formation = path->result.formation;
-    RequireCapacity(formation.size(), capacity, count, "out");
-    if (!formation.empty()) RequireNonNull(out, "out");
-    for (size_t i = 0; i < formation.size(); ++i) CopyState(formation[i], out + 6 * i);
-    return TP_OK;
-  });
-}
-
-TP_API int tp_path_uav(const tp_path* path, int uav, double* out, size_t capacity, size_t* count) {
-  return Guard(__func__, [&] {
-    RequireNonNull(path, "path");
-    if (uav != 1 && uav != 2) {
-      throw Error(TP_ERR_INVALID_ARGUMENT, "uav must be 1 or 2, got " + std::to_string(uav));
-    }
-    const auto& points = uav == 1 ? path->result.uav1 : path->result.uav2;
-    RequireCapacity(points.size(), capacity, count, "out");
-    if (!points.empty()) RequireNonNull(out, "out");
-    for (size_t i = 0; i < points.size(); ++i) {
-      std::copy(points[i].data(), points[i].data() + 3, out + 3 * i);
-    }
-    return TP_OK;
-  });
-}
-
-TP_API int tp_path_save_json(const tp_path* path, const char* file) {
-  return Guard(__func__, [&] {
-    RequireNonNull(path, "path");
-    RequireNonNull(file, "file");
-    try {
-      tetherplan::WritePathJson(file, path->scenario_name, path->rope_length_m, path->result);
-    } catch (const std::runtime_error& e) {
-      throw Error(TP_ERR_IO, e.what());
     }
     return TP_OK;
   });

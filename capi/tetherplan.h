@@ -228,6 +228,15 @@ typedef struct tp_path tp_path;
  *  whatever the outcome; read it with tp_path_outcome. Blocks for up to time_limit +
  *  simplify_time seconds. */
 TP_API int tp_plan(const tp_scene* scene, const tp_plan_options* opts, tp_path** out_path);
+/** As tp_plan, but the search also ends once max_checks collision queries were made (counted as
+ *  tp_plan_stats.validity_checks, the two endpoint checks included; 0: unlimited, negative:
+ *  TP_ERR_INVALID_ARGUMENT), as at its time limit: TP_PLAN_TIMEOUT, or TP_PLAN_APPROXIMATE from
+ *  a planner holding a partial path. The planner notices at its next termination check, so the
+ *  count may exceed the budget by the queries of one planner iteration (rrt: one extension).
+ *  Simplification and the dense re-check of a found path come on top. With a budget and a time
+ *  limit the clock does not reach, the outcome is the same at any machine speed. */
+TP_API int tp_plan_with_budget(const tp_scene* scene, const tp_plan_options* opts,
+                               long long max_checks, tp_path** out_path);
 TP_API void tp_path_free(tp_path* path);
 /** A solved path from given formation waypoints formation[n][6] (e.g. a path JSON read back),
  *  after a dense re-check at half of motion_resolution (m), as tp_plan re-checks its own paths;

@@ -16,8 +16,8 @@ namespace tetherplan {
 /// The outcome of a planning request (not an error: errors throw).
 enum class PlanStatus {
   kSolved = 0,
-  kApproximate,   ///< the planner ran out of time holding a path that ends short of the goal
-  kTimeout,       ///< no path within the time limit
+  kApproximate,   ///< out of time or checks, holding a path that ends short of the goal
+  kTimeout,       ///< no path within the time limit or the check budget
   kInvalidStart,  ///< see PlanResult::failed_rule
   kInvalidGoal,   ///< see PlanResult::failed_rule
 };
@@ -26,18 +26,29 @@ const char* ToString(PlanStatus status);
 
 struct PlanRequest {
   std::string algorithm = "rrt";  ///< one of PlannerNames()
-  double time_limit_s = 10;       ///< planning time; simplification has its own budget
+  double time_limit_s = 10;       ///< s of search; simplification has its own budget
   std::uint32_t seed = 1;         ///< same seed, same scene, same request: same path
   bool simplify = true;
   double motion_resolution_m = 0.01;  ///< largest UAV / rope displacement between checks
-  double simplify_time_s = 1.0;
+  double simplify_time_s = 1.0;       ///< s; checked between simplification steps
   /// Optional overrides of the scenario's start and goal (radians).
   bool override_endpoints = false;
   FormationState start = FormationState::Zero();
   FormationState goal = FormationState::Zero();
+  /// Budget of collision queries for the search (PlanStats::search_checks); 0 = unlimited.
+  /// Once it is spent the search ends as at its time limit (kTimeout, or kApproximate from a
+  /// planner holding a partial path) at the planner's next termination check, so it overshoots
+  /// by the queries of one planner iteration (rrt: one extension, at most 2n + 1 queries for its
+  /// n motion samples; prm: one milestone with its connections). Simplification (bounded by
+  /// simplify_time_s) and the dense re-check (bounded by the path's length) come on top and are
+  /// not cut short: a path found within the budget is never dropped for it. With a budget and a
+  /// time limit the clock does not reach, the outcome is the same at any machine speed — except
+  /// for lazyprm, whose roadmap grows without collision queries, so that on an unreachable goal
+  /// only the clock ends it.
+  long max_checks = 0;
 };
 
-/// The request the scenario file asks for.
+/// The request the scenario file asks for (no check budget).
 PlanRequest RequestFromScenario(const Scenario& scenario);
 
 struct PlanStats {
@@ -46,10 +57,12 @@ struct PlanStats {
   /// FCL queries, of the plain or a grown body (planning + simplification + re-check); with
   /// MotionChecker one query decides many motion samples.
   long validity_checks = 0;
+  /// Of validity_checks, those made until the search ended (the endpoint checks included):
+  /// what PlanRequest::max_checks bounds.
+  long search_checks = 0;
   int raw_waypoints = 0;                 ///< before simplification
   bool simplification_reverted = false;  ///< the simplified path failed the dense re-check
-  /// Raw segments that failed the dense re-check and were replaced by detours (see
-  /// PlanFormationPath).
+  /// Lengths of the UAV paths (m), summed over the dense re-check's samples.
   double uav1_path_length_m = 0;
   double uav2_path_length_m = 0;
 };
@@ -66,21 +79,17 @@ struct PlanResult {
 /// every sample but the goal must keep half of it as clearance (MotionChecker), so that no body
 /// between two samples touches an obstacle; every returned path (kSolved or kApproximate) then
 /// passed a dense re-check of plain validity at half the resolution. A simplified path that
-/// fails it falls back to the raw one. Throws std::invalid_argument for an unknown algorithm or
-/// invalid settings. Thread-safe: concurrent calls on one Scene are allowed.
+/// fails it falls back to the raw one. Throws std::invalid_argument naming the field of an
+/// invalid request (an unknown algorithm, a time or resolution not finite and > 0, a negative
+/// simplify_time_s or max_checks). Thread-safe: concurrent calls on one Scene are allowed.
 PlanResult PlanFormationPath(const Scene& scene, const PlanRequest& request);
 
 /// A path given as formation waypoints (e.g. read back from a path JSON), re-checked densely at
 /// half of `resolution_m`, as PlanFormationPath re-checks its paths: a kSolved result with UAV
-/// waypoints and lengths. Throws std::invalid_argument naming the first waypoint or segment that
-/// breaks a rule, and which rule.
+/// waypoints and lengths. Throws std::invalid_argument for fewer than 2 waypoints, a
+/// resolution not finite and > 0, or naming the first waypoint or segment that breaks a rule,
+/// and which rule.
 PlanResult CheckedPath(const Scene& scene, const std::vector<FormationState>& formation,
                        double resolution_m = 0.01);
-
-/// Writes the path as JSON (keys: scenario, rope_length, status, formation, uav1, uav2, stats)
-/// to `path` atomically (a temporary file in the same directory, then rename).
-/// Throws std::runtime_error naming the file on failure.
-void WritePathJson(const std::string& path, const std::string& scenario_name, double rope_length_m,
-                   const PlanResult& result);
 
 }  // namespace tetherplan

@@ -2,12 +2,11 @@
 
 #include "core/geometry/catenary.h"
 #include "core/geometry/formation_segment.h"
+#include "core/util/validation.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <stdexcept>
-#include <string>
 
 namespace tetherplan {
 namespace {
@@ -32,14 +31,9 @@ constexpr double kRoundingSlack = 1e-9;
 
 MotionChecker::MotionChecker(const Scene& scene, double resolution_m, double clearance_m)
     : scene_(scene), resolution_m_(resolution_m), clearance_m_(clearance_m), scratch_(scene) {
-  if (!(resolution_m > 0) || !std::isfinite(resolution_m)) {
-    throw std::invalid_argument("motion check: resolution must be finite and > 0, got " +
-                                std::to_string(resolution_m));
-  }
-  if (!(clearance_m >= 0) || !std::isfinite(clearance_m)) {
-    throw std::invalid_argument("motion check: clearance must be finite and >= 0, got " +
-                                std::to_string(clearance_m));
-  }
+  const Validation v("MotionChecker: ");
+  v.Positive(resolution_m, "resolution_m");
+  v.NonNegative(clearance_m, "clearance_m");
   anchor_support_.resize(scene.body().params().directions);
   anchor_normal_.resize(scene.body().params().directions);
   probe_.resize(scene.body().vertex_count());

@@ -1,6 +1,8 @@
 /* Tests of the C ABI from C99, past the geometry part: scenes (loading errors, state validity,
- * info, name, obstacle meshes, margins), planning (options, outcomes, paths, JSON), trajectories
- * and synchronized execution, MPC, and flying a plan (summary, log, CSV). Uses only
+ * info, name, obstacle meshes, margins), planning (options, outcomes, the check budget, paths from
+ * waypoints, JSON), trajectories and synchronized execution, MPC, and flying a plan (summary, log,
+ * CSV). No check races the clock: plans that must succeed get a time limit they never reach and a
+ * check budget that ends them deterministically if they do not. Uses only
  * tetherplan.h and the C library. The scenarios directory is argv[1], else $TETHERPLAN_SCENARIOS,
  * else derived from __FILE__ (<repo>/tests/capi/... -> <repo>/scenarios), else "../scenarios".
  * Writes scratch files under /tmp and removes them. Prints "N passed, M failed" and returns
@@ -16,6 +18,14 @@
 #include "check.h"
 
 static const double kPi = 3.14159265358979323846;
+/* A time limit (s) no plan here reaches, and a check budget every plan that must succeed stays
+ * well within (the tunnel plan makes about 6,500 queries): a plan that does not succeed ends on
+ * the budget, the same way at any machine speed. */
+static const double kNeverReachedS = 60;
+static const long long kCheckBudget = 100000;
+/* The most queries one planner iteration makes past a spent budget here, with room to spare
+ * (prm: a milestone with its connections, measured at most 150). */
+static const long long kIterationChecks = 1000;
 static const double kDeg = 3.14159265358979323846 / 180.0;
 
 static char g_scenarios[4000];
@@ -184,11 +194,9 @@ static void test_scene_load_errors(void) {
   remove(not_a_map);
 }
 
-/* A closed, outward-oriented cube [-2, 2]^3 in ASCII STL: a state centred inside it with a small
- * body touches no surface, so it is INSIDE_OBSTACLE rather than COLLISION. */
-static void test_inside_obstacle(void) {
-  const char* stl = "/tmp/tetherplan_test_capi_plan_cube.stl";
-  const char* yaml = "/tmp/tetherplan_test_capi_plan_cube.yaml";
+/* The 12 triangles of the box [lo, hi] in ASCII STL facets, outward (inward if `inward`). */
+static void write_box_facets(FILE* f, const double lo[3], const double hi[3], int inward) {
+  /* corners of the unit cube [-1, 1]^3, counter-clockwise seen from outside */
   static const int faces[12][3][3] = {
       {{-1, -1, -1}, {-1, 1, 1}, {-1, 1, -1}}, {{-1, -1, -1}, {-1, -1, 1}, {-1, 1, 1}},
       {{1, -1, -1}, {1, 1, -1}, {1, 1, 1}},    {{1, -1, -1}, {1, 1, 1}, {1, -1, 1}},
@@ -196,26 +204,54 @@ static void test_inside_obstacle(void) {
       {{-1, 1, -1}, {1, 1, 1}, {1, 1, -1}},    {{-1, 1, -1}, {-1, 1, 1}, {1, 1, 1}},
       {{-1, -1, -1}, {1, 1, -1}, {1, -1, -1}}, {{-1, -1, -1}, {-1, 1, -1}, {1, 1, -1}},
       {{-1, -1, 1}, {1, -1, 1}, {1, 1, 1}},    {{-1, -1, 1}, {1, 1, 1}, {-1, 1, 1}}};
-  char text[2048];
-  FILE* f = fopen(stl, "wb");
-  tp_scene* scene = NULL;
-  int i, j, rule = -1;
-  CHECK(f != NULL);
-  if (f == NULL) return;
-  fprintf(f, "solid cube\n");
+  static const int order[2][3] = {{0, 1, 2}, {0, 2, 1}};
+  int i, j, k;
   for (i = 0; i < 12; ++i) {
     fprintf(f, "facet normal 0 0 0\nouter loop\n");
     for (j = 0; j < 3; ++j) {
-      fprintf(f, "vertex %d %d %d\n", 2 * faces[i][j][0], 2 * faces[i][j][1], 2 * faces[i][j][2]);
+      const int* corner = faces[i][order[inward ? 1 : 0][j]];
+      fprintf(f, "vertex");
+      for (k = 0; k < 3; ++k) fprintf(f, " %.17g", corner[k] < 0 ? lo[k] : hi[k]);
+      fprintf(f, "\n");
     }
     fprintf(f, "endloop\nendfacet\n");
   }
-  fprintf(f, "endsolid cube\n");
+}
+
+/* Loads a scratch scenario (scenario_text) whose one obstacle is the n boxes [lo[i], hi[i]]
+ * (inward where inward[i]) in one ASCII STL, then removes its files; NULL on failure. */
+static tp_scene* load_box_scene(const char* name, size_t n, const double lo[][3],
+                                const double hi[][3], const int* inward) {
+  char stl[256], yaml[256], obstacles[512], text[2048];
+  tp_scene* scene = NULL;
+  FILE* f;
+  size_t i;
+  snprintf(stl, sizeof stl, "/tmp/tetherplan_test_capi_plan_%s.stl", name);
+  snprintf(yaml, sizeof yaml, "/tmp/tetherplan_test_capi_plan_%s.yaml", name);
+  f = fopen(stl, "wb");
+  CHECK(f != NULL);
+  if (f == NULL) return NULL;
+  fprintf(f, "solid %s\n", name);
+  for (i = 0; i < n; ++i) write_box_facets(f, lo[i], hi[i], inward[i]);
+  fprintf(f, "endsolid %s\n", name);
   fclose(f);
-  scenario_text(text, sizeof text, "1.2",
-                "obstacles:\n  - mesh: tetherplan_test_capi_plan_cube.stl\n");
+  snprintf(obstacles, sizeof obstacles, "obstacles:\n  - mesh: tetherplan_test_capi_plan_%s.stl\n",
+           name);
+  scenario_text(text, sizeof text, "1.2", obstacles);
   CHECK(write_file(yaml, text));
   CHECK(tp_scene_load(&scene, yaml) == TP_OK && scene != NULL);
+  remove(stl);
+  remove(yaml);
+  return scene;
+}
+
+/* A closed, outward-oriented cube [-2, 2]^3 in ASCII STL: a state centred inside it with a small
+ * body touches no surface, so it is INSIDE_OBSTACLE rather than COLLISION. */
+static void test_inside_obstacle(void) {
+  const double lo[1][3] = {{-2, -2, -2}}, hi[1][3] = {{2, 2, 2}};
+  const int outward[1] = {0};
+  tp_scene* scene = load_box_scene("cube", 1, lo, hi, outward);
+  int rule = -1;
   if (scene != NULL) {
     const double inside[6] = {0, 0, 0, 0.3, 0.4, 0.1};
     const double across[6] = {0, 0, 2, 0, 0.5, 0}; /* through the top face */
@@ -231,8 +267,6 @@ static void test_inside_obstacle(void) {
     CHECK(nv == 8 && nt == 12);
   }
   tp_scene_free(scene);
-  remove(stl);
-  remove(yaml);
 }
 
 /* ---- scene queries --------------------------------------------------------------------------- */
@@ -550,6 +584,125 @@ static void test_plan_options(const tp_scene* scene) {
   }
 }
 
+/* Whether two paths hold the same outcome, waypoints and validity checks. */
+static int same_path(const tp_path* a, const tp_path* b) {
+  int status_a = -1, status_b = -2, same = 0;
+  size_t na = 0, nb = 0;
+  tp_plan_stats sa, sb;
+  double *fa = NULL, *fb = NULL;
+  if (tp_path_outcome(a, &status_a, NULL) != TP_OK ||
+      tp_path_outcome(b, &status_b, NULL) != TP_OK || tp_path_stats(a, &sa) != TP_OK ||
+      tp_path_stats(b, &sb) != TP_OK) {
+    return 0;
+  }
+  tp_path_formation(a, NULL, 0, &na);
+  tp_path_formation(b, NULL, 0, &nb);
+  if (status_a != status_b || na != nb || sa.validity_checks != sb.validity_checks) return 0;
+  if (na == 0) return 1;
+  fa = (double*)malloc(sizeof(double) * 6 * na);
+  fb = (double*)malloc(sizeof(double) * 6 * nb);
+  if (fa != NULL && fb != NULL && tp_path_formation(a, fa, na, NULL) == TP_OK &&
+      tp_path_formation(b, fb, nb, NULL) == TP_OK) {
+    same = memcmp(fa, fb, sizeof(double) * 6 * na) == 0;
+  }
+  free(fa);
+  free(fb);
+  return same;
+}
+
+/* NULL options are the scenario's, with or without a (here unspent) budget: a scratch scenario
+ * in open space whose planner settings no run reaches on the clock. */
+static void test_plan_null_options(void) {
+  const char* yaml = "/tmp/tetherplan_test_capi_plan_open.yaml";
+  char text[2048];
+  tp_scene* scene = NULL;
+  tp_plan_options opts;
+  tp_path *a = NULL, *b = NULL, *c = NULL;
+  int status = -1;
+  scenario_text(text, sizeof text, "1.2",
+                "planner: {time_limit_s: 60, simplify_time_s: 60, seed: 4}\n");
+  CHECK(write_file(yaml, text));
+  CHECK(tp_scene_load(&scene, yaml) == TP_OK && scene != NULL);
+  remove(yaml);
+  if (scene == NULL) return;
+  CHECK(tp_plan_options_init(&opts, TP_PLAN_OPTIONS_VERSION) == TP_OK);
+  CHECK(tp_scene_plan_options(scene, &opts) == TP_OK && opts.time_limit == 60 && opts.seed == 4);
+  CHECK(tp_plan(scene, NULL, &a) == TP_OK && a != NULL);
+  CHECK(tp_plan(scene, &opts, &b) == TP_OK && b != NULL);
+  CHECK(tp_plan_with_budget(scene, NULL, 0, &c) == TP_OK && c != NULL);
+  if (a != NULL && b != NULL && c != NULL) {
+    CHECK(tp_path_outcome(a, &status, NULL) == TP_OK && status == TP_PLAN_SOLVED);
+    CHECK(same_path(a, b));
+    CHECK(same_path(a, c));
+  }
+  tp_path_free(a);
+  tp_path_free(b);
+  tp_path_free(c);
+  tp_scene_free(scene);
+}
+
+/* The budget ends a search that cannot succeed (the goal sealed in a hollow box) after that many
+ * collision queries and one planner iteration, the same way every time. */
+static void test_plan_with_budget(void) {
+  /* a hollow box around the goal (4, 0, 0): an outward shell and an inward one, 0.2 m apart */
+  const double lo[2][3] = {{2.8, -1.2, -1.2}, {3, -1, -1}}, hi[2][3] = {{5.2, 1.2, 1.2}, {5, 1, 1}};
+  const int inward[2] = {0, 1};
+  const long long budget = 5000;
+  tp_scene* scene = load_box_scene("sealed", 2, lo, hi, inward);
+  tp_scene_info info;
+  tp_plan_options opts;
+  tp_plan_stats stats;
+  tp_path *a = NULL, *b = NULL, *path = NULL;
+  int status = -1, rule = -1;
+  if (scene == NULL) return;
+  /* the goal is free (in the cavity) but sealed off */
+  CHECK(tp_scene_get_info(scene, &info) == TP_OK);
+  CHECK(tp_scene_check(scene, info.goal, &rule) == TP_OK && rule == TP_RULE_VALID);
+  CHECK(tp_scene_check(scene, info.start, &rule) == TP_OK && rule == TP_RULE_VALID);
+
+  CHECK(tp_plan_options_init(&opts, TP_PLAN_OPTIONS_VERSION) == TP_OK);
+  opts.algorithm = "prm";
+  opts.time_limit = kNeverReachedS;
+  opts.simplify = 0;
+  CHECK(tp_plan_with_budget(scene, &opts, budget, &a) == TP_OK && a != NULL);
+  CHECK(tp_plan_with_budget(scene, &opts, budget, &b) == TP_OK && b != NULL);
+  if (a != NULL && b != NULL) {
+    size_t count = 99;
+    CHECK(tp_path_outcome(a, &status, NULL) == TP_OK && status == TP_PLAN_TIMEOUT);
+    CHECK(tp_path_formation(a, NULL, 0, &count) == TP_OK && count == 0);
+    CHECK(tp_path_stats(a, &stats) == TP_OK);
+    /* prm holds no partial path: every query was the search's */
+    CHECK(stats.validity_checks >= budget && stats.validity_checks <= budget + kIterationChecks);
+    CHECK(same_path(a, b));
+  }
+  tp_path_free(a);
+  tp_path_free(b);
+  /* rrt ends the same way, possibly holding a partial path (then re-checked on top) */
+  opts.algorithm = "rrt";
+  CHECK(tp_plan_with_budget(scene, &opts, budget, &path) == TP_OK && path != NULL);
+  if (path != NULL) {
+    CHECK(tp_path_outcome(path, &status, NULL) == TP_OK);
+    CHECK(status == TP_PLAN_TIMEOUT || status == TP_PLAN_APPROXIMATE);
+    CHECK(tp_path_stats(path, &stats) == TP_OK && stats.validity_checks >= budget);
+  }
+  tp_path_free(path);
+
+  /* errors: nothing is planned, *out_path is NULL */
+  path = DUMMY(tp_path);
+  CHECK_ERROR(tp_plan_with_budget(scene, &opts, -1, &path), TP_ERR_INVALID_ARGUMENT,
+              "tp_plan_with_budget", "max_checks", "-1");
+  CHECK(path == NULL);
+  opts.version = 2;
+  CHECK_ERROR(tp_plan_with_budget(scene, &opts, budget, &path), TP_ERR_VERSION,
+              "tp_plan_with_budget", "version 2", NULL);
+  CHECK_ERROR(tp_plan_with_budget(NULL, NULL, budget, &path), TP_ERR_NULL_POINTER,
+              "tp_plan_with_budget", "scene", NULL);
+  CHECK_ERROR(tp_plan_with_budget(scene, NULL, budget, NULL), TP_ERR_NULL_POINTER,
+              "tp_plan_with_budget", "out_path", NULL);
+  CHECK(path == NULL);
+  tp_scene_free(scene);
+}
+
 /* Invalid endpoints are outcomes: TP_OK, a path with the status and the rule broken. */
 static void test_invalid_endpoints(const tp_scene* scene, tp_path** out_unsolved) {
   tp_plan_options opts;
@@ -665,8 +818,7 @@ static void test_solved_path(const tp_scene* scene, const tp_path* path) {
   /* stats */
   memset(&stats, 0, sizeof stats);
   CHECK(tp_path_stats(path, &stats) == TP_OK);
-  CHECK(stats.planning_time > 0 && stats.planning_time < 20);
-  CHECK(stats.simplification_time >= 0);
+  CHECK(stats.planning_time > 0);
   CHECK(stats.validity_checks > 0);
   CHECK(stats.raw_waypoints >= 2);
   CHECK(stats.simplification_reverted == 0 || stats.simplification_reverted == 1);
@@ -714,6 +866,66 @@ done:
   free(formation);
   free(uav1);
   free(uav2);
+}
+
+/* A path from waypoints: the solved path's waypoints give it back, re-checked in the real scene;
+ * waypoints that break a rule are refused naming where. */
+static void test_path_from_formation(const tp_scene* scene, const tp_path* solved) {
+  tp_scene_info info;
+  tp_plan_stats want, got;
+  tp_path* path = NULL;
+  size_t count = 0, count2 = 0;
+  double *formation = NULL, *again = NULL;
+  int status = -1;
+
+  CHECK(tp_scene_get_info(scene, &info) == TP_OK);
+  CHECK(tp_path_formation(solved, NULL, 0, &count) == TP_ERR_BUFFER_TOO_SMALL && count >= 2);
+  formation = (double*)malloc(sizeof(double) * 6 * count);
+  again = (double*)malloc(sizeof(double) * 6 * count);
+  CHECK(formation != NULL && again != NULL);
+  if (formation == NULL || again == NULL || count < 2) goto done;
+  CHECK(tp_path_formation(solved, formation, count, NULL) == TP_OK);
+
+  CHECK(tp_path_from_formation(scene, formation, count, 0.01, &path) == TP_OK && path != NULL);
+  if (path != NULL) {
+    CHECK(tp_path_outcome(path, &status, NULL) == TP_OK && status == TP_PLAN_SOLVED);
+    CHECK(tp_path_formation(path, again, count, &count2) == TP_OK && count2 == count);
+    CHECK(memcmp(formation, again, sizeof(double) * 6 * count) == 0);
+    /* the same dense samples as the planner's re-check: the same lengths */
+    CHECK(tp_path_stats(solved, &want) == TP_OK && tp_path_stats(path, &got) == TP_OK);
+    CHECK(got.uav1_length == want.uav1_length && got.uav2_length == want.uav2_length);
+    CHECK(got.raw_waypoints == (int)count && got.validity_checks > 0);
+  }
+  tp_path_free(path);
+
+  /* straight from start to goal: through the bulkhead */
+  memcpy(again, info.start, sizeof info.start);
+  memcpy(again + 6, info.goal, sizeof info.goal);
+  path = DUMMY(tp_path);
+  CHECK_ERROR(tp_path_from_formation(scene, again, 2, 0.01, &path), TP_ERR_INVALID_ARGUMENT,
+              "tp_path_from_formation", "segment 0 (waypoints 0-1)",
+              tp_state_rule_string(TP_RULE_COLLISION));
+  CHECK(path == NULL);
+  again[0] = 10; /* out of bounds */
+  CHECK_ERROR(tp_path_from_formation(scene, again, 2, 0.01, &path), TP_ERR_INVALID_ARGUMENT,
+              "tp_path_from_formation", "waypoint 0", tp_state_rule_string(TP_RULE_OUT_OF_BOUNDS));
+  CHECK_ERROR(tp_path_from_formation(scene, formation, 1, 0.01, &path), TP_ERR_INVALID_ARGUMENT,
+              "tp_path_from_formation", "at least 2", "got 1");
+  CHECK_ERROR(tp_path_from_formation(scene, formation, count, 0, &path), TP_ERR_INVALID_ARGUMENT,
+              "tp_path_from_formation", "resolution", NULL);
+  again[0] = NAN;
+  CHECK_ERROR(tp_path_from_formation(scene, again, 2, 0.01, &path), TP_ERR_INVALID_ARGUMENT,
+              "tp_path_from_formation", "formation[0]", "not finite");
+  CHECK_ERROR(tp_path_from_formation(scene, NULL, 2, 0.01, &path), TP_ERR_NULL_POINTER,
+              "tp_path_from_formation", "formation", NULL);
+  CHECK_ERROR(tp_path_from_formation(NULL, formation, count, 0.01, &path), TP_ERR_NULL_POINTER,
+              "tp_path_from_formation", "scene", NULL);
+  CHECK_ERROR(tp_path_from_formation(scene, formation, count, 0.01, NULL), TP_ERR_NULL_POINTER,
+              "tp_path_from_formation", "out_path", NULL);
+  CHECK(path == NULL);
+done:
+  free(formation);
+  free(again);
 }
 
 /* ---- trajectories ---------------------------------------------------------------------------- */
@@ -1022,7 +1234,7 @@ static void test_mpc(void) {
     CHECK(near(solution.u0[0], opts.gravity, 1e-3));
     CHECK(near(solution.u0[1], 0, 1e-4) && near(solution.u0[2], 0, 1e-4));
     CHECK(solution.cost >= 0 && solution.cost < 1e-6);
-    CHECK(solution.evaluations >= 1 && solution.solve_time >= 0);
+    CHECK(solution.evaluations >= 1);
     /* warm-started again, and after a reset */
     CHECK(tp_mpc_solve(mpc, x0, reference, NULL, &solution) == TP_OK);
     CHECK(near(solution.u0[0], opts.gravity, 1e-3));
@@ -1348,6 +1560,8 @@ int main(int argc, char** argv) {
   printf("scenarios: %s\n", g_scenarios);
   test_scene_load_errors();
   test_inside_obstacle();
+  test_plan_null_options();
+  test_plan_with_budget();
   test_trajectory();
   test_pair_and_sync();
   test_mpc();
@@ -1363,7 +1577,15 @@ int main(int argc, char** argv) {
     test_fly_options(scene);
     /* plan with the body grown by the flight's tracking margin; fly in the real scene */
     CHECK(tp_scene_with_margin(scene, 0.02, &planning) == TP_OK && planning != NULL);
-    CHECK(tp_plan(planning, NULL, &path) == TP_OK && path != NULL);
+    {
+      /* the scenario's settings, on a budget rather than the clock */
+      tp_plan_options opts;
+      CHECK(tp_plan_options_init(&opts, TP_PLAN_OPTIONS_VERSION) == TP_OK);
+      CHECK(tp_scene_plan_options(planning, &opts) == TP_OK);
+      opts.time_limit = kNeverReachedS;
+      opts.simplify_time = kNeverReachedS;
+      CHECK(tp_plan_with_budget(planning, &opts, kCheckBudget, &path) == TP_OK && path != NULL);
+    }
     /* the planning scene may be freed: paths made from it stay valid */
     tp_scene_free(planning);
     if (path != NULL) {
@@ -1371,6 +1593,7 @@ int main(int argc, char** argv) {
       CHECK(tp_path_outcome(path, &status, NULL) == TP_OK && status == TP_PLAN_SOLVED);
       if (status == TP_PLAN_SOLVED) {
         test_solved_path(scene, path);
+        test_path_from_formation(scene, path);
         if (unsolved != NULL) test_fly(scene, path, unsolved);
       } else {
         fprintf(stderr, "tunnel not solved (status %d): flight tests skipped, counted failed\n",

@@ -1,28 +1,23 @@
-// Tests for core/formation_planner: OMPL planning in the formation space on synthetic scenes
-// written to a temporary directory (binary STL boxes), with an independent dense re-check of
-// every returned path, reproducibility per seed, the outcome codes and the JSON writer.
+// Tests for core/planning/formation_planner: OMPL planning in the formation space on synthetic
+// scenes written to a temporary directory (binary STL boxes), with an independent dense re-check
+// of every returned path, reproducibility per seed, the outcome codes, the check budget and
+// CheckedPath. No test races the clock: every search that must succeed gets a time limit it
+// never reaches (a slow build, e.g. under AddressSanitizer on a loaded machine, only takes
+// longer) and a check budget that ends it deterministically if it does not.
 
 #include "core/planning/formation_planner.h"
 
+#include "core/geometry/formation_segment.h"
 #include "core/world/scenario.h"
 #include "core/world/scene.h"
 #include "tests/core/test_support.h"
 
 #include <gtest/gtest.h>
 
-#include <unistd.h>
-
-#include <array>
-#include <chrono>
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
-#include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <memory>
-#include <random>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -59,21 +54,32 @@ void AddObstacle(Scenario* s, const fs::path& stl) {
   s->obstacles.push_back(o);
 }
 
-// A wall at x ∈ [−0.125, 0.125] across the whole bounds with a window y ∈ [−0.5, 0.5],
-// z ∈ [1.25, 2]: four closed boxes (the wall rises above the bounds, so only the window leads
-// through).
+// `s` with one obstacle: `facets` written to `stl`.
+std::shared_ptr<const Scene> WithMesh(Scenario s, const fs::path& stl,
+                                      const std::vector<Facet>& facets) {
+  WriteBinaryStl(stl, facets);
+  AddObstacle(&s, stl);
+  return std::make_shared<const Scene>(s);
+}
+
+// The four boxes of a wall at x ∈ [−t, t] across the whole bounds with a window y ∈ [−w, w],
+// z ∈ [1.25, 2] (the wall rises above the bounds, so only the window leads through).
+std::vector<std::pair<Vec3, Vec3>> WallWithWindow(double t, double w) {
+  return {{Vec3(-t, -2.5, 0), Vec3(t, -w, 3.5)},
+          {Vec3(-t, w, 0), Vec3(t, 2.5, 3.5)},
+          {Vec3(-t, -w, 0), Vec3(t, w, 1.25)},
+          {Vec3(-t, -w, 2), Vec3(t, w, 3.5)}};
+}
+
+// A 0.25 m wall with a window of half width `half_width`: four closed boxes, one mesh each.
 std::shared_ptr<const Scene> WindowScene(const TempDir& dir, double half_width = 0.5) {
   Scenario s = BaseScenario("window");
-  const double t = 0.125, w = half_width;
-  const std::vector<std::pair<Vec3, Vec3>> boxes = {{Vec3(-t, -2.5, 0), Vec3(t, -w, 3.5)},
-                                                    {Vec3(-t, w, 0), Vec3(t, 2.5, 3.5)},
-                                                    {Vec3(-t, -w, 0), Vec3(t, w, 1.25)},
-                                                    {Vec3(-t, -w, 2), Vec3(t, w, 3.5)}};
+  const std::vector<std::pair<Vec3, Vec3>> boxes = WallWithWindow(0.125, half_width);
   for (size_t i = 0; i < boxes.size(); ++i) {
     std::vector<Facet> facets;
     AddBox(boxes[i].first, boxes[i].second, false, &facets);
     const fs::path stl =
-        dir.path() / ("wall" + std::to_string(i) + "_" + std::to_string(w) + ".stl");
+        dir.path() / ("wall" + std::to_string(i) + "_" + std::to_string(half_width) + ".stl");
     WriteBinaryStl(stl, facets);
     AddObstacle(&s, stl);
   }
@@ -82,34 +88,37 @@ std::shared_ptr<const Scene> WindowScene(const TempDir& dir, double half_width =
 
 // Open space with one small box away from the straight line.
 std::shared_ptr<const Scene> EasyScene(const TempDir& dir) {
-  Scenario s = BaseScenario("easy");
   std::vector<Facet> facets;
   AddBox(Vec3(-0.25, 1.25, 0.5), Vec3(0.25, 1.75, 1.0), false, &facets);
-  const fs::path stl = dir.path() / "easy_box.stl";
-  WriteBinaryStl(stl, facets);
-  AddObstacle(&s, stl);
-  return std::make_shared<const Scene>(s);
+  return WithMesh(BaseScenario("easy"), dir.path() / "easy_box.stl", facets);
 }
 
 // The goal sits in the cavity of a sealed hollow box (outer shell outward, inner shell inward:
 // a closed mesh whose cavity is outside the solid), so it is valid but unreachable.
 std::shared_ptr<const Scene> SealedScene(const TempDir& dir) {
   Scenario s = BaseScenario("sealed");
+  s.goal = State(1.375, 0, 1.625, 90, 0.6, 0);
   std::vector<Facet> facets;
   AddBox(Vec3(0.25, -1, 0.5), Vec3(2.5, 1, 2.75), false, &facets);
   AddBox(Vec3(0.375, -0.875, 0.625), Vec3(2.375, 0.875, 2.625), true, &facets);
-  const fs::path stl = dir.path() / "sealed.stl";
-  WriteBinaryStl(stl, facets);
-  AddObstacle(&s, stl);
-  s.goal = State(1.375, 0, 1.625, 90, 0.6, 0);
-  return std::make_shared<const Scene>(s);
+  return WithMesh(s, dir.path() / "sealed.stl", facets);
 }
 
-PlanRequest Request(const std::string& algorithm, std::uint32_t seed, double time_limit_s) {
+// A time limit no test run reaches, for the search and for simplification (which stops on its
+// own after at most 16 rounds): the clock never decides an outcome.
+constexpr double kNeverReachedS = 60;
+// Enough collision queries for every search below that must succeed (the most any of them made
+// in all, re-checks included, was 84,065: prm, seed 43, on the window); a search that does not
+// succeed ends after this many, the same way at any machine speed.
+constexpr long kCheckBudget = 200000;
+
+PlanRequest Request(const std::string& algorithm, std::uint32_t seed) {
   PlanRequest r;
   r.algorithm = algorithm;
   r.seed = seed;
-  r.time_limit_s = time_limit_s;
+  r.time_limit_s = kNeverReachedS;
+  r.simplify_time_s = kNeverReachedS;
+  r.max_checks = kCheckBudget;
   return r;
 }
 
@@ -179,7 +188,7 @@ TEST_F(PlannerTest, RrtSolvesTheWindowWithExactEndpoints) {
   // The narrow window does not let the start's shape through: the formation must reconfigure.
   ASSERT_EQ(narrow_->Check(State(0, 0, 1.8, 90, 0.6, 0)), StateRule::kCollision);
   ASSERT_EQ(window_->Check(State(0, 0, 1.8, 90, 0.6, 0)), StateRule::kValid);
-  const PlanRequest request = Request("rrt", 7, 30);
+  const PlanRequest request = Request("rrt", 7);
   const PlanResult r = PlanFormationPath(*narrow_, request);
   ASSERT_EQ(r.status, PlanStatus::kSolved);
   EXPECT_EQ(r.formation.front(), narrow_->scenario().start);
@@ -199,7 +208,7 @@ TEST_F(PlannerTest, RrtSolvesTheWindowWithExactEndpoints) {
 }
 
 TEST_F(PlannerTest, UnsimplifiedPathIsTheRawPathAndValid) {
-  PlanRequest request = Request("rrt", 3, 30);
+  PlanRequest request = Request("rrt", 3);
   request.simplify = false;
   const PlanResult r = PlanFormationPath(*window_, request);
   ASSERT_EQ(r.status, PlanStatus::kSolved);
@@ -209,10 +218,10 @@ TEST_F(PlannerTest, UnsimplifiedPathIsTheRawPathAndValid) {
 }
 
 TEST_F(PlannerTest, SimplificationShortensTheRrtPath) {
-  PlanRequest raw_request = Request("rrt", 11, 30);
+  PlanRequest raw_request = Request("rrt", 11);
   raw_request.simplify = false;
   const PlanResult raw = PlanFormationPath(*window_, raw_request);
-  const PlanResult simplified = PlanFormationPath(*window_, Request("rrt", 11, 30));
+  const PlanResult simplified = PlanFormationPath(*window_, Request("rrt", 11));
   ASSERT_EQ(raw.status, PlanStatus::kSolved);
   ASSERT_EQ(simplified.status, PlanStatus::kSolved);
   EXPECT_EQ(raw.stats.raw_waypoints, simplified.stats.raw_waypoints);  // same planning run
@@ -224,11 +233,11 @@ TEST_F(PlannerTest, SimplificationShortensTheRrtPath) {
 TEST_F(PlannerTest, SameSeedSamePathDifferentSeedDifferentPath) {
   for (const std::string algorithm : {"rrt", "rrtconnect", "rrtstar", "prm"}) {
     SCOPED_TRACE(algorithm);
-    // A generous limit: the planners stop on their own (first solution / refinement budget),
-    // never on the clock, so the runs are reproducible.
-    const PlanResult a = PlanFormationPath(*window_, Request(algorithm, 42, 60));
-    const PlanResult b = PlanFormationPath(*window_, Request(algorithm, 42, 60));
-    const PlanResult c = PlanFormationPath(*window_, Request(algorithm, 43, 60));
+    // The planners stop on their own (first solution / refinement budget), never on the
+    // clock, so the runs are reproducible.
+    const PlanResult a = PlanFormationPath(*window_, Request(algorithm, 42));
+    const PlanResult b = PlanFormationPath(*window_, Request(algorithm, 42));
+    const PlanResult c = PlanFormationPath(*window_, Request(algorithm, 43));
     ASSERT_EQ(a.status, PlanStatus::kSolved);
     ASSERT_EQ(b.status, PlanStatus::kSolved);
     ASSERT_EQ(c.status, PlanStatus::kSolved);
@@ -245,8 +254,8 @@ TEST_F(PlannerTest, LazyPrmAndInformedRrtStarAreReproducibleToo) {
   // guaranteed to be (their private RNGs cannot be reseeded).
   for (const std::string algorithm : {"lazyprm", "informed_rrtstar"}) {
     SCOPED_TRACE(algorithm);
-    const PlanResult a = PlanFormationPath(*easy_, Request(algorithm, 8, 60));
-    const PlanResult b = PlanFormationPath(*easy_, Request(algorithm, 8, 60));
+    const PlanResult a = PlanFormationPath(*easy_, Request(algorithm, 8));
+    const PlanResult b = PlanFormationPath(*easy_, Request(algorithm, 8));
     ASSERT_EQ(a.status, PlanStatus::kSolved);
     ASSERT_EQ(b.status, PlanStatus::kSolved);
     EXPECT_EQ(a.formation, b.formation);
@@ -256,11 +265,11 @@ TEST_F(PlannerTest, LazyPrmAndInformedRrtStarAreReproducibleToo) {
 
 TEST_F(PlannerTest, ConcurrentPlansOnOneSceneMatchSequentialOnes) {
   // No global state: two threads planning on the same Scene get the sequential answers.
-  const PlanResult expected5 = PlanFormationPath(*window_, Request("rrt", 5, 30));
-  const PlanResult expected6 = PlanFormationPath(*window_, Request("rrtconnect", 6, 30));
+  const PlanResult expected5 = PlanFormationPath(*window_, Request("rrt", 5));
+  const PlanResult expected6 = PlanFormationPath(*window_, Request("rrtconnect", 6));
   PlanResult got5, got6;
-  std::thread t5([&] { got5 = PlanFormationPath(*window_, Request("rrt", 5, 30)); });
-  std::thread t6([&] { got6 = PlanFormationPath(*window_, Request("rrtconnect", 6, 30)); });
+  std::thread t5([&] { got5 = PlanFormationPath(*window_, Request("rrt", 5)); });
+  std::thread t6([&] { got6 = PlanFormationPath(*window_, Request("rrtconnect", 6)); });
   t5.join();
   t6.join();
   ASSERT_EQ(expected5.status, PlanStatus::kSolved);
@@ -274,22 +283,13 @@ TEST_F(PlannerTest, CoarseResolutionPathsAreValidAtTheirResolution) {
   // would step over the plate (the body is 0.16 m thick) but for their clearance of half the
   // resolution, and shortcuts cut segments where their samples did not lie. Whatever comes
   // back must still be valid at every state of the half-resolution re-check.
-  Scenario s = BaseScenario("thin");
   std::vector<Facet> facets;
-  const double t = 0.005, w = 0.5;
-  for (const auto& box : std::vector<std::pair<Vec3, Vec3>>{{Vec3(-t, -2.5, 0), Vec3(t, -w, 3.5)},
-                                                            {Vec3(-t, w, 0), Vec3(t, 2.5, 3.5)},
-                                                            {Vec3(-t, -w, 0), Vec3(t, w, 1.25)},
-                                                            {Vec3(-t, -w, 2), Vec3(t, w, 3.5)}}) {
-    AddBox(box.first, box.second, false, &facets);
-  }
-  const fs::path stl = dir_->path() / "thin.stl";
-  WriteBinaryStl(stl, facets);
-  AddObstacle(&s, stl);
-  const Scene scene(s);
+  for (const auto& box : WallWithWindow(0.005, 0.5)) AddBox(box.first, box.second, false, &facets);
+  const auto scene_ptr = WithMesh(BaseScenario("thin"), dir_->path() / "thin.stl", facets);
+  const Scene& scene = *scene_ptr;
   for (std::uint32_t seed = 1; seed <= 8; ++seed) {
     SCOPED_TRACE(seed);
-    PlanRequest request = Request("rrt", seed, 10);
+    PlanRequest request = Request("rrt", seed);
     request.motion_resolution_m = 0.2;
     const PlanResult r = PlanFormationPath(scene, request);
     ASSERT_EQ(r.status, PlanStatus::kSolved);
@@ -298,7 +298,7 @@ TEST_F(PlannerTest, CoarseResolutionPathsAreValidAtTheirResolution) {
 }
 
 TEST_F(PlannerTest, InvalidStartAndGoalReportTheRule) {
-  PlanRequest request = Request("rrt", 1, 5);
+  PlanRequest request = Request("rrt", 1);
   request.override_endpoints = true;
   request.start = State(-3, 0, 1.625, 90, 0.6, 0);  // outside the bounds
   request.goal = window_->scenario().goal;
@@ -306,12 +306,15 @@ TEST_F(PlannerTest, InvalidStartAndGoalReportTheRule) {
   EXPECT_EQ(r.status, PlanStatus::kInvalidStart);
   EXPECT_EQ(r.failed_rule, StateRule::kOutOfBounds);
   EXPECT_TRUE(r.formation.empty());
+  EXPECT_EQ(r.stats.validity_checks, 1);  // the start's check, nothing planned
+  EXPECT_EQ(r.stats.search_checks, 1);
 
   request.start = window_->scenario().start;
   request.goal = State(0, 1.25, 1.625, 0, 0.6, 0);  // inside the wall
   r = PlanFormationPath(*window_, request);
   EXPECT_EQ(r.status, PlanStatus::kInvalidGoal);
   EXPECT_EQ(r.failed_rule, StateRule::kCollision);
+  EXPECT_EQ(r.stats.validity_checks, 2);  // the start's and the goal's
 
   request.goal = State(1.25, 0, 1.625, 0, 1.1, 0);  // d above its maximum
   r = PlanFormationPath(*window_, request);
@@ -324,21 +327,27 @@ TEST_F(PlannerTest, InvalidStartAndGoalReportTheRule) {
   EXPECT_EQ(r.failed_rule, StateRule::kThetaAboveMax);
 }
 
-TEST_F(PlannerTest, UnreachableGoalEndsWithinTheLimit) {
-  // The goal is valid (in the cavity) but sealed off.
+// The most collision queries one planner iteration made past a spent budget in these scenes
+// (measured: rrt ≤ 30, rrtconnect ≤ 45, prm ≤ 150 — a milestone with its 10 connections), with
+// room to spare: the search notices the budget at its next termination check.
+constexpr long kIterationChecks = 1000;
+
+TEST_F(PlannerTest, UnreachableGoalEndsOnTheCheckBudget) {
+  // The goal is valid (in the cavity) but sealed off: only the budget ends the search (the
+  // clock, at kNeverReachedS, does not).
   ASSERT_EQ(sealed_->Check(sealed_->scenario().goal), StateRule::kValid);
   ASSERT_EQ(sealed_->Check(sealed_->scenario().start), StateRule::kValid);
   for (const std::string algorithm : {"rrt", "rrtconnect", "prm"}) {
     SCOPED_TRACE(algorithm);
-    PlanRequest request = Request(algorithm, 5, 1.0);
+    PlanRequest request = Request(algorithm, 5);
     request.simplify = false;
-    const auto t0 = std::chrono::steady_clock::now();
+    request.max_checks = 20000;
     const PlanResult r = PlanFormationPath(*sealed_, request);
-    const double elapsed =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     EXPECT_TRUE(r.status == PlanStatus::kTimeout || r.status == PlanStatus::kApproximate)
         << ToString(r.status);
-    EXPECT_LE(elapsed, request.time_limit_s * 1.1 + 0.5);
+    EXPECT_GE(r.stats.search_checks, request.max_checks);
+    EXPECT_LE(r.stats.search_checks, request.max_checks + kIterationChecks);
+    EXPECT_GE(r.stats.validity_checks, r.stats.search_checks);  // + the re-check of a path
     if (r.status == PlanStatus::kApproximate) {
       EXPECT_EQ(r.formation.front(), sealed_->scenario().start);
       EXPECT_TRUE(DenseValid(*sealed_, r.formation, request.motion_resolution_m));
@@ -348,10 +357,37 @@ TEST_F(PlannerTest, UnreachableGoalEndsWithinTheLimit) {
   }
 }
 
+TEST_F(PlannerTest, TheCheckBudgetMakesTheOutcomeReproducible) {
+  // The narrow window takes rrt (seed 7) about 20,000 queries: 2,000 end the search short of
+  // it, the same way every time (the same queries, the same partial path).
+  PlanRequest request = Request("rrt", 7);
+  request.max_checks = 2000;
+  const PlanResult a = PlanFormationPath(*narrow_, request);
+  const PlanResult b = PlanFormationPath(*narrow_, request);
+  EXPECT_NE(a.status, PlanStatus::kSolved) << ToString(a.status);
+  EXPECT_EQ(a.status, b.status);
+  EXPECT_EQ(a.formation, b.formation);
+  EXPECT_EQ(a.stats.search_checks, b.stats.search_checks);
+  EXPECT_EQ(a.stats.validity_checks, b.stats.validity_checks);
+  EXPECT_GE(a.stats.search_checks, request.max_checks);
+  EXPECT_LE(a.stats.search_checks, request.max_checks + kIterationChecks);
+  // A larger budget goes on from the same start: more queries, and here the solution.
+  request.max_checks = kCheckBudget;
+  const PlanResult solved = PlanFormationPath(*narrow_, request);
+  ASSERT_EQ(solved.status, PlanStatus::kSolved);
+  EXPECT_GT(solved.stats.search_checks, a.stats.search_checks);
+  EXPECT_LT(solved.stats.search_checks, request.max_checks);
+  // ... the one an unlimited budget finds: a budget that is not spent changes nothing.
+  request.max_checks = 0;
+  const PlanResult unlimited = PlanFormationPath(*narrow_, request);
+  EXPECT_EQ(unlimited.formation, solved.formation);
+  EXPECT_EQ(unlimited.stats.validity_checks, solved.stats.validity_checks);
+}
+
 TEST_F(PlannerTest, EveryPlannerNameSolvesTheEasyScene) {
   for (const std::string& algorithm : PlannerNames()) {
     SCOPED_TRACE(algorithm);
-    PlanRequest request = Request(algorithm, 9, 3);
+    PlanRequest request = Request(algorithm, 9);
     request.simplify_time_s = 0.5;
     const PlanResult r = PlanFormationPath(*easy_, request);
     ASSERT_EQ(r.status, PlanStatus::kSolved) << ToString(r.status);
@@ -385,7 +421,7 @@ TEST_F(PlannerTest, EndpointsCloserThanTheSampleClearanceStayReachable) {
     for (const bool near_is_start : {true, false}) {
       if (algorithm == "rrt" && !near_is_start) continue;
       SCOPED_TRACE(algorithm + (near_is_start ? ": from the box" : ": to the box"));
-      PlanRequest request = Request(algorithm, 4, 5);
+      PlanRequest request = Request(algorithm, 4);
       request.override_endpoints = true;
       request.start = near_is_start ? near : easy_->scenario().start;
       request.goal = near_is_start ? easy_->scenario().goal : near;
@@ -398,23 +434,49 @@ TEST_F(PlannerTest, EndpointsCloserThanTheSampleClearanceStayReachable) {
   }
 }
 
-TEST_F(PlannerTest, UnknownAlgorithmAndBadSettingsThrow) {
+// The message of the std::invalid_argument that planning `request` throws ("" if none).
+std::string PlanError(const Scene& scene, const PlanRequest& request) {
   try {
-    PlanFormationPath(*easy_, Request("astar", 1, 1));
-    FAIL() << "no exception";
+    PlanFormationPath(scene, request);
   } catch (const std::invalid_argument& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find("astar"), std::string::npos) << what;
-    for (const std::string& name : PlannerNames())
-      EXPECT_NE(what.find(name), std::string::npos) << what;
+    return e.what();
   }
-  EXPECT_THROW(PlanFormationPath(*easy_, Request("rrt", 1, 0)), std::invalid_argument);
-  PlanRequest request = Request("rrt", 1, 1);
-  request.motion_resolution_m = 0;
-  EXPECT_THROW(PlanFormationPath(*easy_, request), std::invalid_argument);
-  request = Request("rrt", 1, 1);
-  request.simplify_time_s = -1;
-  EXPECT_THROW(PlanFormationPath(*easy_, request), std::invalid_argument);
+  return "";
+}
+
+TEST_F(PlannerTest, UnknownAlgorithmAndBadSettingsThrowNamingTheField) {
+  const std::string unknown = PlanError(*easy_, Request("astar", 1));
+  EXPECT_NE(unknown.find("PlanRequest::algorithm 'astar'"), std::string::npos) << unknown;
+  for (const std::string& name : PlannerNames()) {
+    EXPECT_NE(unknown.find(name), std::string::npos) << unknown;
+  }
+  struct Case {
+    void (*set)(PlanRequest*);
+    const char* message;
+  };
+  const Case cases[] = {
+      {[](PlanRequest* r) { r->time_limit_s = 0; },
+       "PlanRequest::time_limit_s must be finite and > 0, got 0"},
+      {[](PlanRequest* r) { r->time_limit_s = std::nan(""); },
+       "PlanRequest::time_limit_s must be finite and > 0, got nan"},
+      {[](PlanRequest* r) { r->motion_resolution_m = 0; },
+       "PlanRequest::motion_resolution_m must be finite and > 0, got 0"},
+      {[](PlanRequest* r) { r->simplify_time_s = -1; },
+       "PlanRequest::simplify_time_s must be finite and >= 0, got -1"},
+      {[](PlanRequest* r) { r->max_checks = -1; },
+       "PlanRequest::max_checks must be >= 0 (0: unlimited), got -1"},
+  };
+  for (const Case& c : cases) {
+    PlanRequest request = Request("rrt", 1);
+    c.set(&request);
+    EXPECT_EQ(PlanError(*easy_, request), c.message);
+  }
+  // Checked before any planning: even with endpoints that would end it at once.
+  PlanRequest request = Request("rrt", 1);
+  request.override_endpoints = true;
+  request.start = State(-3, 0, 1.625, 90, 0.6, 0);  // outside the bounds
+  request.max_checks = -5;
+  EXPECT_NE(PlanError(*easy_, request).find("max_checks"), std::string::npos);
 }
 
 TEST_F(PlannerTest, RequestFromScenarioCopiesThePlannerSettings) {
@@ -433,10 +495,58 @@ TEST_F(PlannerTest, RequestFromScenarioCopiesThePlannerSettings) {
   EXPECT_EQ(r.motion_resolution_m, 0.02);
   EXPECT_EQ(r.simplify_time_s, 0.25);
   EXPECT_FALSE(r.override_endpoints);
+  EXPECT_EQ(r.start, s.start);
+  EXPECT_EQ(r.goal, s.goal);
+  EXPECT_EQ(r.max_checks, 0);  // scenario files set no budget
 }
 
 // ---------------------------------------------------------------------------------------------
-// Status names and the JSON file.
+// CheckedPath.
+
+TEST_F(PlannerTest, CheckedPathAcceptsAPlannedPathAsThePlannerReturnedIt) {
+  const PlanRequest request = Request("rrt", 3);
+  const PlanResult planned = PlanFormationPath(*window_, request);
+  ASSERT_EQ(planned.status, PlanStatus::kSolved);
+  const PlanResult checked = CheckedPath(*window_, planned.formation, request.motion_resolution_m);
+  EXPECT_EQ(checked.status, PlanStatus::kSolved);
+  EXPECT_EQ(checked.formation, planned.formation);
+  EXPECT_EQ(checked.uav1, planned.uav1);
+  EXPECT_EQ(checked.uav2, planned.uav2);
+  // The same dense samples: the same lengths, bit for bit.
+  EXPECT_EQ(checked.stats.uav1_path_length_m, planned.stats.uav1_path_length_m);
+  EXPECT_EQ(checked.stats.uav2_path_length_m, planned.stats.uav2_path_length_m);
+  EXPECT_EQ(checked.stats.raw_waypoints, static_cast<int>(planned.formation.size()));
+  EXPECT_GT(checked.stats.validity_checks, 0);
+  EXPECT_EQ(checked.stats.search_checks, 0);
+}
+
+TEST_F(PlannerTest, CheckedPathNamesTheWaypointOrSegmentThatBreaksARule) {
+  auto message = [&](const std::vector<FormationState>& formation, double resolution_m) {
+    try {
+      CheckedPath(*window_, formation, resolution_m);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no exception");
+  };
+  const FormationState start = window_->scenario().start, goal = window_->scenario().goal;
+  // Straight through the wall (beside the window): the first segment collides.
+  EXPECT_EQ(message({start, goal}, 0.01),
+            "CheckedPath: the path is not valid in this scene: segment 0 (waypoints 0-1): " +
+                std::string(ToString(StateRule::kCollision)));
+  FormationState outside = start;
+  outside[kCentreX] = -3;
+  EXPECT_EQ(message({outside, start}, 0.01),
+            "CheckedPath: the path is not valid in this scene: waypoint 0: " +
+                std::string(ToString(StateRule::kOutOfBounds)));
+  EXPECT_EQ(message({start}, 0.01), "CheckedPath: formation needs at least 2 waypoints, got 1");
+  EXPECT_EQ(message({}, 0.01), "CheckedPath: formation needs at least 2 waypoints, got 0");
+  EXPECT_EQ(message({start, start}, 0), "CheckedPath: resolution_m must be finite and > 0, got 0");
+  EXPECT_EQ(message({start, start}, 0.01), "no exception");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Status names.
 
 TEST(PlanStatus, SnakeCaseNames) {
   EXPECT_STREQ(ToString(PlanStatus::kSolved), "solved");
@@ -444,113 +554,6 @@ TEST(PlanStatus, SnakeCaseNames) {
   EXPECT_STREQ(ToString(PlanStatus::kTimeout), "timeout");
   EXPECT_STREQ(ToString(PlanStatus::kInvalidStart), "invalid_start");
   EXPECT_STREQ(ToString(PlanStatus::kInvalidGoal), "invalid_goal");
-}
-
-std::string ReadFile(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return buffer.str();
-}
-
-// The numbers of the array following `"key": [[`, first row.
-std::vector<double> FirstRow(const std::string& json, const std::string& key) {
-  const size_t at = json.find("\"" + key + "\": [");
-  if (at == std::string::npos) return {};
-  const size_t open = json.find('[', json.find('[', at) + 1);
-  const size_t close = json.find(']', open);
-  std::vector<double> values;
-  const char* p = json.c_str() + open + 1;
-  const char* end = json.c_str() + close;
-  while (p < end) {
-    char* next;
-    values.push_back(std::strtod(p, &next));
-    p = next;
-    while (p < end && (*p == ',' || *p == ' ')) ++p;
-  }
-  return values;
-}
-
-TEST_F(PlannerTest, WritePathJsonRoundTripAndAtomicity) {
-  const PlanResult r = PlanFormationPath(*easy_, Request("rrtconnect", 4, 5));
-  ASSERT_EQ(r.status, PlanStatus::kSolved);
-  const fs::path out_dir = dir_->path() / "json";
-  fs::create_directories(out_dir);
-  const fs::path file = out_dir / "path.json";
-  WritePathJson(file.string(), "easy \"quoted\"", 1.2, r);
-  WritePathJson(file.string(), "easy \"quoted\"", 1.2, r);  // overwrites in place
-  const std::string json = ReadFile(file);
-  for (const char* key :
-       {"\"scenario\": \"easy \\\"quoted\\\"\"", "\"rope_length\": 1.2", "\"status\": \"solved\"",
-        "\"formation\": [", "\"uav1\": [", "\"uav2\": [", "\"stats\": {",
-        "\"validity_checks\": ", "\"planning_time_s\": ", "\"uav1_path_length_m\": ",
-        "\"simplification_reverted\": false"}) {
-    EXPECT_NE(json.find(key), std::string::npos) << key << "\n" << json;
-  }
-  EXPECT_EQ(json.find("failed_rule"), std::string::npos);
-  EXPECT_EQ(json.find("nan"), std::string::npos);
-  // Full precision: the first rows read back bit for bit.
-  const std::vector<double> first = FirstRow(json, "formation");
-  ASSERT_EQ(first.size(), 6u);
-  for (int i = 0; i < 6; ++i) EXPECT_EQ(first[i], r.formation.front()[i]) << i;
-  const std::vector<double> uav1 = FirstRow(json, "uav1");
-  ASSERT_EQ(uav1.size(), 3u);
-  for (int i = 0; i < 3; ++i) EXPECT_EQ(uav1[i], r.uav1.front()[i]) << i;
-  // Balanced brackets and braces (a cheap well-formedness check).
-  int square = 0, curly = 0;
-  bool in_string = false;
-  for (size_t i = 0; i < json.size(); ++i) {
-    const char c = json[i];
-    if (in_string) {
-      if (c == '\\')
-        ++i;
-      else if (c == '"')
-        in_string = false;
-      continue;
-    }
-    if (c == '"') in_string = true;
-    square += (c == '[') - (c == ']');
-    curly += (c == '{') - (c == '}');
-    ASSERT_GE(square, 0);
-    ASSERT_GE(curly, 0);
-  }
-  EXPECT_EQ(square, 0);
-  EXPECT_EQ(curly, 0);
-  // Nothing but the file itself is left in the directory.
-  int entries = 0;
-  for (const auto& entry : fs::directory_iterator(out_dir)) {
-    ++entries;
-    EXPECT_EQ(entry.path().filename(), "path.json");
-  }
-  EXPECT_EQ(entries, 1);
-
-  // An invalid-start result names the rule.
-  PlanResult invalid;
-  invalid.status = PlanStatus::kInvalidStart;
-  invalid.failed_rule = StateRule::kOutOfBounds;
-  WritePathJson((out_dir / "invalid.json").string(), "x", 1.2, invalid);
-  const std::string invalid_json = ReadFile(out_dir / "invalid.json");
-  EXPECT_NE(invalid_json.find("\"status\": \"invalid_start\""), std::string::npos) << invalid_json;
-  EXPECT_NE(invalid_json.find("\"failed_rule\": \"out_of_bounds\""), std::string::npos)
-      << invalid_json;
-  EXPECT_NE(invalid_json.find("\"formation\": []"), std::string::npos) << invalid_json;
-
-  // A directory that does not exist: throws naming the file, leaves nothing behind.
-  const fs::path missing = dir_->path() / "no_such_dir" / "path.json";
-  try {
-    WritePathJson(missing.string(), "x", 1.2, r);
-    FAIL() << "no exception";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find(missing.string()), std::string::npos) << e.what();
-  }
-  EXPECT_FALSE(fs::exists(missing.parent_path()));
-
-  // A non-finite number is refused before anything is written.
-  PlanResult broken = r;
-  broken.stats.planning_time_s = std::nan("");
-  const fs::path broken_file = out_dir / "broken.json";
-  EXPECT_THROW(WritePathJson(broken_file.string(), "x", 1.2, broken), std::runtime_error);
-  EXPECT_FALSE(fs::exists(broken_file));
 }
 
 }  // namespace

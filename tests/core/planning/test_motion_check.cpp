@@ -15,6 +15,7 @@
 #include <cmath>
 #include <random>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 namespace tetherplan {
@@ -236,13 +237,29 @@ TEST(MotionChecker, LongFreeMotionNeedsFewQueries) {
   EXPECT_EQ(into.rule, StateRule::kCollision);
 }
 
-TEST(MotionChecker, BadResolutionOrClearanceThrows) {
+TEST(MotionChecker, BadResolutionOrClearanceThrowsNamingTheArgument) {
   const auto scene = Scene::Load(testing::ScenarioFile("tunnel"));
-  EXPECT_THROW(MotionChecker(*scene, 0), std::invalid_argument);
-  EXPECT_THROW(MotionChecker(*scene, -0.01), std::invalid_argument);
-  EXPECT_THROW(MotionChecker(*scene, std::nan("")), std::invalid_argument);
-  EXPECT_THROW(MotionChecker(*scene, 0.01, -0.001), std::invalid_argument);
-  EXPECT_THROW(MotionChecker(*scene, 0.01, std::nan("")), std::invalid_argument);
+  auto message = [&](double resolution_m, double clearance_m) -> std::string {
+    try {
+      MotionChecker checker(*scene, resolution_m, clearance_m);
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "no exception";
+  };
+  for (const double resolution_m : {0.0, -0.01, std::nan(""), HUGE_VAL}) {
+    SCOPED_TRACE(resolution_m);
+    EXPECT_NE(message(resolution_m, 0).find("MotionChecker: resolution_m must be finite and > 0"),
+              std::string::npos)
+        << message(resolution_m, 0);
+  }
+  for (const double clearance_m : {-0.001, std::nan(""), HUGE_VAL}) {
+    SCOPED_TRACE(clearance_m);
+    EXPECT_NE(message(0.01, clearance_m).find("MotionChecker: clearance_m must be finite and >= 0"),
+              std::string::npos)
+        << message(0.01, clearance_m);
+  }
+  EXPECT_EQ(message(0.01, 0), "no exception");
 }
 
 }  // namespace
