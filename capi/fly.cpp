@@ -16,6 +16,7 @@
 
 using tetherplan::capi::Error;
 using tetherplan::capi::Guard;
+using tetherplan::capi::NewPath;
 using tetherplan::capi::RequireCapacity;
 using tetherplan::capi::RequireNonNull;
 using tetherplan::capi::RequireVersion;
@@ -95,18 +96,6 @@ void WriteText(const std::string& text, char* out, size_t capacity, size_t* requ
 
 extern "C" {
 
-TP_API int tp_scene_with_margin(const tp_scene* scene, double margin, tp_scene** out) {
-  return Guard(__func__, [&] {
-    RequireNonNull(scene, "scene");
-    RequireNonNull(out, "out");
-    *out = nullptr;
-    auto handle = std::make_unique<tp_scene>();
-    handle->scene = scene->scene->WithMargin(margin);
-    *out = handle.release();
-    return TP_OK;
-  });
-}
-
 TP_API int tp_fly_options_init(tp_fly_options* opts, unsigned int version) {
   return Guard(__func__, [&] {
     RequireNonNull(opts, "opts");
@@ -178,10 +167,7 @@ TP_API int tp_fly_plan(const tp_scene* scene, const tp_plan_options* plan_opts,
     const tetherplan::PlanRequest request = ToPlanRequest(nominal, plan_opts);
     tetherplan::FlyResult result =
         tetherplan::PlanAndFly(nominal, request, options, ProgressOf(fly_opts));
-    auto path = std::make_unique<tp_path>();
-    path->scenario_name = nominal.scenario().name;
-    path->rope_length_m = nominal.scenario().rope_length_m;
-    path->result = std::move(*result.path);
+    std::unique_ptr<tp_path> path = NewPath(nominal, std::move(*result.path));
     std::unique_ptr<tp_flight> flight;
     if (path->result.status == tetherplan::PlanStatus::kSolved) flight = NewFlight(&result);
     *out_path = path.release();

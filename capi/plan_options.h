@@ -1,5 +1,6 @@
 #pragma once
-// tp_plan_options as the core's PlanRequest: the one conversion (tp_plan, tp_fly_plan).
+// The one conversion of tp_plan_options into a PlanRequest, shared by every entry point that
+// plans (tp_plan, tp_plan_with_budget, and those that plan before flying).
 
 #include "capi/tetherplan.h"
 #include "core/planning/formation_planner.h"
@@ -7,10 +8,9 @@
 
 namespace tetherplan::capi {
 
-/// The request `opts` asks for on `scene`: the scenario's (RequestFromScenario) with every
-/// field of `opts` applied, or just the scenario's when `opts` is NULL. Throws Error for an
-/// unsupported version, a NULL algorithm or non-finite overriding endpoints; the planner
-/// validates the rest.
+/// The request `opts` asks for on `scene` (opts NULL: the scenario's request). Throws Error
+/// for a wrong version (TP_ERR_VERSION), a NULL algorithm (TP_ERR_NULL_POINTER) or non-finite
+/// overridden endpoints (TP_ERR_INVALID_ARGUMENT); PlanFormationPath validates the rest.
 PlanRequest ToPlanRequest(const Scene& scene, const tp_plan_options* opts);
 
 }  // namespace tetherplan::capi
