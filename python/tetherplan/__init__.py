@@ -6,7 +6,7 @@ formation state is ``[x, y, z, yaw, d, theta]``. Failures raise :class:`Tetherpl
 """
 
 from ._version import __version__
-from .flight import Flight, Mpc, Sync, Trajectory, simulate, trajectory_pair
+from .flight import Flight, Mpc, Sync, Trajectory, plan_and_fly, simulate, trajectory_pair
 from .geometry import (
     body_mesh,
     catenary,
@@ -46,6 +46,7 @@ __all__ = [
     "Mpc",
     "Sync",
     "Trajectory",
+    "plan_and_fly",
     "simulate",
     "trajectory_pair",
 ]

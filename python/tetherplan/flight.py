@@ -10,7 +10,8 @@ import numpy as np
 
 from . import lowlevel as _ll
 
-__all__ = ["Flight", "Mpc", "Sync", "Trajectory", "simulate", "trajectory_pair"]
+__all__ = ["Flight", "Mpc", "Sync", "Trajectory", "fly_options", "plan_and_fly", "simulate",
+           "trajectory_pair"]
 
 
 class Trajectory(_ll.TpTrajectory):
@@ -177,13 +178,10 @@ _FLY_FIELDS = {name for name, _ in _ll.TpFlyOptions._fields_} - {
     "version", "progress", "progress_user"}
 
 
-def simulate(scene, path, disturbance: bool = False,
-             progress: Optional[Callable[[float], None]] = None, **options) -> Flight:
-    """Builds the synchronized trajectories of a solved ``path``, repairs them until the flown
-    formation is valid, and flies both UAVs in closed loop (one MPC each, UAV2 synchronized on
-    UAV1's published set-points). ``disturbance=True`` applies the documented default wind and
-    noise; keyword options are ``tp_fly_options`` fields (v_max, a_max, tracking_margin, wind,
-    position_noise, command_delay, seed, ...). ``progress(fraction)`` is called while flying."""
+def fly_options(scene, disturbance: bool = False,
+                progress: Optional[Callable[[float], None]] = None, **options):
+    """The ``tp_fly_options`` for ``scene`` (its flight limits, the library's defaults) with
+    keyword overrides, and the ctypes callback that must stay alive while they are used."""
     opts = _ll.TpFlyOptions()
     _ll.tp_fly_options_init(byref(opts), _ll.TP_FLY_OPTIONS_VERSION)
     _ll.tp_scene_fly_options(scene, byref(opts))
@@ -200,11 +198,40 @@ def simulate(scene, path, disturbance: bool = False,
             opts.monitor_clearance = int(bool(value))
         else:
             setattr(opts, key, _ll.as_double(value, key))
+    callback = None
     if progress is not None:
         def call(fraction, _user):
             progress(fraction)
         callback = _ll.PROGRESS_FN(call)
-        opts.progress = callback  # kept alive by this frame for the duration of tp_fly
+        opts.progress = callback
+    return opts, callback
+
+
+def simulate(scene, path, disturbance: bool = False,
+             progress: Optional[Callable[[float], None]] = None, **options) -> Flight:
+    """Builds the synchronized trajectories of a solved ``path``, repairs them until the flown
+    formation is valid, and flies both UAVs in closed loop (one MPC each, UAV2 synchronized on
+    UAV1's published set-points). ``disturbance=True`` applies the documented default wind and
+    noise; keyword options are ``tp_fly_options`` fields (v_max, a_max, tracking_margin, wind,
+    position_noise, command_delay, seed, ...). ``progress(fraction)`` is called while flying."""
+    opts, _callback = fly_options(scene, disturbance, progress, **options)
     handle = c_void_p()
     _ll.tp_fly(scene, path, byref(opts), byref(handle))
     return Flight(handle)
+
+
+def plan_and_fly(scene, plan: Optional[dict] = None, disturbance: bool = False,
+                 progress: Optional[Callable[[float], None]] = None, **options):
+    """The flight pipeline in one call (``tp_fly_plan``): plans in the scene grown by the
+    tracking margin with ``plan`` (keyword arguments of :meth:`Scene.plan_options`: planner,
+    seed, time_limit, ...), then, when solved, flies the path as :func:`simulate` does.
+    Returns ``(path, flight)``; ``flight`` is None unless the path was solved."""
+    from .scene import Path
+
+    plan_opts = scene.plan_options(**(plan or {}))
+    opts, _callback = fly_options(scene, disturbance, progress, **options)
+    path_handle, flight_handle = c_void_p(), c_void_p()
+    _ll.tp_fly_plan(scene, byref(plan_opts), byref(opts), byref(path_handle),
+                    byref(flight_handle))
+    path = Path(path_handle, scene_name=scene.name, rope_length=scene.rope_length)
+    return path, (Flight(flight_handle) if flight_handle.value else None)

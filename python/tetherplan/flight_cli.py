@@ -8,7 +8,7 @@ import sys
 import numpy as np
 
 from ._files import save_figure_atomically
-from .flight import simulate
+from .flight import plan_and_fly, simulate
 from .geometry import rope_points
 from .scene import Path, Scene, load_path_json
 
@@ -134,25 +134,27 @@ def cmd_fly(args) -> int:
     scene = Scene.load(args.scenario)
     out_dir = pathlib.Path(args.out)
     out_dir.mkdir(parents=True, exist_ok=True)
+    options = {"seed": args.seed or 1}
+    if args.tracking_margin is not None:
+        options["tracking_margin"] = args.tracking_margin
+    if isinstance(wind, list):
+        options["wind"] = wind
+    disturbance, progress = wind == "default", ProgressBar("flying")
     if args.path:
         if args.planner or args.seed is not None:
             print("tetherplan: --planner/--seed are ignored with --path", file=sys.stderr)
         path = _path_from_json(scene, args.path)
+        flight = simulate(scene, path, disturbance=disturbance, progress=progress, **options)
     else:
-        # Plan with the body grown by the tracking margin, so tracking errors stay clear.
-        plan_scene = scene.with_margin(args.tracking_margin)
-        path = plan_scene.plan(planner=args.planner, seed=args.seed)
-        if path.status != "solved":
+        # One call: plan with the body grown by the tracking margin, then fly.
+        path, flight = plan_and_fly(scene, {"planner": args.planner, "seed": args.seed},
+                                    disturbance=disturbance, progress=progress, **options)
+        if flight is None:
             print(f"tetherplan: planning did not solve the scenario: {path.status}"
                   + (f" ({path.failed_rule})" if path.status.startswith("invalid") else ""),
                   file=sys.stderr)
             return EXIT_FAILED
     path.save(out_dir / "path.json")
-    options = {"tracking_margin": args.tracking_margin}
-    if isinstance(wind, list):
-        options["wind"] = wind
-    flight = simulate(scene, path, disturbance=(wind == "default"),
-                         progress=ProgressBar("flying"), seed=args.seed or 1, **options)
     if not flight.valid:
         print(f"tetherplan: no valid trajectory: {flight.problem}", file=sys.stderr)
         return EXIT_FAILED
@@ -192,7 +194,7 @@ def add_parser(sub) -> None:
     fly.add_argument("--seed", type=int, help="planner and disturbance seed")
     fly.add_argument("--wind", help="'default' (0.3 m/s² wind, gusts, 5 mm noise) or 'wx,wy,wz'"
                                     " constant wind in m/s²")
-    fly.add_argument("--tracking-margin", type=float, default=0.02,
-                     help="plan and check trajectories with the body grown by this (m, "
-                          "default 0.02)")
+    fly.add_argument("--tracking-margin", type=float,
+                     help="plan and check trajectories with the body grown by this (m; "
+                          "default: the library's, tp_fly_options_init)")
     fly.set_defaults(run=cmd_fly)

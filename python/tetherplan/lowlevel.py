@@ -644,6 +644,8 @@ tp_scene_plan_options = _func("tp_scene_plan_options", _STATUS,
                               [TpScene, POINTER(TpPlanOptions)])
 tp_plan_status_string = _func("tp_plan_status_string", c_char_p, [c_int])
 tp_plan = _func("tp_plan", _STATUS, [TpScene, POINTER(TpPlanOptions), _HANDLE_OUT])
+tp_plan_with_budget = _func("tp_plan_with_budget", _STATUS,
+                            [TpScene, POINTER(TpPlanOptions), c_longlong, _HANDLE_OUT])
 tp_path_free = _func("tp_path_free", None, [TpPath])
 tp_path_from_formation = _func("tp_path_from_formation", _STATUS,
                                [TpScene, _F64_IN, c_size_t, c_double, _HANDLE_OUT])
@@ -687,6 +689,8 @@ tp_scene_fly_options = _func("tp_scene_fly_options", _STATUS, [TpScene, POINTER(
 tp_fly_options_default_disturbance = _func("tp_fly_options_default_disturbance", _STATUS,
                                            [POINTER(TpFlyOptions)])
 tp_fly = _func("tp_fly", _STATUS, [TpScene, TpPath, POINTER(TpFlyOptions), _HANDLE_OUT])
+tp_fly_plan = _func("tp_fly_plan", _STATUS, [TpScene, POINTER(TpPlanOptions),
+                                             POINTER(TpFlyOptions), _HANDLE_OUT, _HANDLE_OUT])
 tp_flight_free = _func("tp_flight_free", None, [TpFlight])
 tp_flight_summary_get = _func("tp_flight_summary_get", _STATUS,
                               [TpFlight, POINTER(TpFlightSummary)])

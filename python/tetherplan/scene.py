@@ -144,13 +144,19 @@ class Scene(_ll.TpScene):
         return options
 
     def plan(self, planner: Optional[str] = None, time_limit: Optional[float] = None,
-             seed: Optional[int] = None, simplify: Optional[bool] = None, **more) -> "Path":
-        """Plans a formation path; unset options come from the scenario file. Returns a
-        :class:`Path` whatever the outcome: look at ``path.status``."""
+             seed: Optional[int] = None, simplify: Optional[bool] = None,
+             max_checks: Optional[int] = None, **more) -> "Path":
+        """Plans a formation path; unset options come from the scenario file. ``max_checks``
+        bounds the search in collision checks (``timeout`` once spent), as ``time_limit`` bounds
+        it in seconds. Returns a :class:`Path` whatever the outcome: look at ``path.status``."""
         options = self.plan_options(planner=planner, time_limit=time_limit, seed=seed,
                                     simplify=simplify, **more)
         handle = c_void_p()
-        _ll.tp_plan(self, byref(options), byref(handle))
+        if max_checks is None:
+            _ll.tp_plan(self, byref(options), byref(handle))
+        else:
+            budget = _ll.as_count(max_checks, "max_checks", bits=63)
+            _ll.tp_plan_with_budget(self, byref(options), budget, byref(handle))
         return Path(handle, scene_name=self.name, rope_length=self.rope_length)
 
 

@@ -391,6 +391,23 @@ def test_simulate_with_disturbance(name, planned, tmp_path):
     assert flight.summary["collisions"] == 0
 
 
+def test_plan_and_fly_is_the_two_steps_in_one(planned):
+    """tp_fly_plan plans in the grown scene and flies: the same path as with_margin().plan()
+    and the same flight as simulate() of it, value for value."""
+    scene, path = planned("tunnel")
+    one_path, one_flight = tp.plan_and_fly(scene, {"seed": 1}, tracking_margin=TRACKING_MARGIN_M)
+    assert one_path.status == "solved" and one_flight is not None
+    np.testing.assert_array_equal(one_path.formation, path.formation)
+    flight = tp.simulate(scene, path, tracking_margin=TRACKING_MARGIN_M)
+    timed = [i for i, c in enumerate(flight.columns) if not c.startswith("mpc_ms")]
+    np.testing.assert_array_equal(one_flight.log[:, timed], flight.log[:, timed])
+    # An unsolvable request gives the path's outcome and no flight.
+    start = scene.start.copy()
+    start[2] = -50.0  # below the bounds
+    no_path, no_flight = tp.plan_and_fly(scene, {"start": start})
+    assert no_path.status == "invalid_start" and no_flight is None
+
+
 def test_simulate_rejects_bad_options(planned):
     scene, path = planned("tunnel")
     with pytest.raises(TypeError, match="unknown simulation option"):

@@ -78,7 +78,7 @@ def test_rrt_solves_every_seed_with_a_dense_checked_path(name, scenes, checkers)
     with concurrent.futures.ThreadPoolExecutor(WORKERS) as pool:
         runs = dict(zip(SEEDS, pool.map(
             lambda seed: plan_record(scene, planner="rrt", time_limit=TIME_LIMIT_S, seed=seed),
-            SEEDS)))
+            SEEDS), strict=True))
     times = np.array([r["stats"].planning_time + r["stats"].simplification_time
                       for r in runs.values()])
     print(f"\n[{name}] rrt, {len(runs)} seeds: "
@@ -327,11 +327,13 @@ def test_sealed_goal_is_reported_not_solved(tmp_path):
     assert scene.rule(scene.goal) == "valid" and scene.rule(scene.start) == "valid"
     assert not checker.inside(np.array([scene.goal[:3]]))[0]
     for planner in ("rrt", "rrtconnect"):
-        # No search can succeed, so the outcome does not depend on how far a short limit lets
-        # it get: the plan returns (no hang) with the search's queries counted.
-        r = plan_record(scene, planner=planner, time_limit=2.0, seed=1)
+        # The search ends on its budget of checks, not on the clock (the 600 s limit is never
+        # reached), so the outcome is the same at any machine speed.
+        r = plan_record(scene, planner=planner, time_limit=600.0, seed=1, max_checks=3000)
         assert r["status"] in ("timeout", "approximate"), (planner, r["status"])
-        assert r["stats"].validity_checks > 2, planner  # more than the two endpoints' checks
+        # The budget bounds the search's queries (one iteration of overshoot); the simplifier
+        # and the re-check of an approximate path come on top.
+        assert 3000 <= r["stats"].validity_checks, planner
         if r["status"] == "approximate":
             np.testing.assert_allclose(r["formation"][0], scene.start, atol=1e-9)
             assert checker.check(r["formation"]).ok
