@@ -22,19 +22,6 @@ struct Knots {
   std::vector<int> path_segment;
 };
 
-// Each UAV's positions along `states`: [0] UAV1 (p1), [1] UAV2 (p2).
-std::vector<std::vector<Eigen::Vector3d>> SplitUavs(const std::vector<FormationState>& states) {
-  std::vector<std::vector<Eigen::Vector3d>> sets(2);
-  sets[0].reserve(states.size());
-  sets[1].reserve(states.size());
-  for (const FormationState& s : states) {
-    const UavPositions p = Decompose(s);
-    sets[0].push_back(p.p1_world);
-    sets[1].push_back(p.p2_world);
-  }
-  return sets;
-}
-
 double ChordLength(const FormationState& a, const FormationState& b) {
   const UavPositions pa = Decompose(a);
   const UavPositions pb = Decompose(b);
@@ -52,7 +39,7 @@ void Split(Knots* knots, int k) {
 void BalanceDurations(const TrajectoryLimits& limits, const FlightPlanOptions& options,
                       Knots* knots) {
   for (int pass = 0; pass < 64; ++pass) {
-    const std::vector<double> d = AllocateDurations(SplitUavs(knots->states), limits);
+    const std::vector<double> d = AllocateDurations(DecomposePath(knots->states), limits);
     std::vector<int> split;
     const int m = static_cast<int>(d.size());
     for (int k = 0; k < m; ++k) {
@@ -243,7 +230,7 @@ FlightPlan PlanFlight(const Scene& scene, const std::vector<FormationState>& for
   for (int round = 0;; ++round) {
     plan.refinements = round;
     plan.waypoints = knots.states;
-    plan.trajectories = PlanSynchronized(SplitUavs(knots.states), limits);
+    plan.trajectories = PlanSynchronized(DecomposePath(knots.states), limits);
     plan.duration_ratio = DurationRatio(plan.trajectories.durations_s);
     const DenseCheck check = CheckFlown(scene, plan.trajectories, limits, options, &scratch);
     plan.check_step_s = check.dt_s;

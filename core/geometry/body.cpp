@@ -56,35 +56,20 @@ double BracketedNewton(F&& value_and_derivative, double lo, double hi) {
 
 }  // namespace
 
-void ValidateBodyParams(const BodyParams& params) {
-  auto require = [](bool ok, const char* field, double value, const char* rule) {
-    if (!ok) {
-      throw std::invalid_argument(std::string("body: ") + field + " = " + std::to_string(value) +
-                                  " " + rule);
-    }
-  };
-  require(std::isfinite(params.uav_radius_m) && params.uav_radius_m > 0, "uav_radius",
-          params.uav_radius_m, "must be finite and > 0");
-  require(std::isfinite(params.horizontal_offset_m) && params.horizontal_offset_m >= 0,
-          "horizontal_offset", params.horizontal_offset_m, "must be finite and >= 0");
-  require(std::isfinite(params.thickness_m) && params.thickness_m > 0, "thickness",
-          params.thickness_m, "must be finite and > 0");
-  require(std::isfinite(params.vertical_margin_m) && params.vertical_margin_m >= 0,
-          "vertical_margin", params.vertical_margin_m, "must be finite and >= 0");
-  if (params.directions < 8 || params.directions > kMaxDirections || params.directions % 4 != 0) {
-    throw std::invalid_argument("body: directions = " + std::to_string(params.directions) +
-                                " must be a multiple of 4 between 8 and " +
-                                std::to_string(kMaxDirections));
-  }
+void ValidateBodyParams(const BodyParams& params, const Validation& v) {
+  v.Positive(params.uav_radius_m, "uav_radius_m");
+  v.NonNegative(params.horizontal_offset_m, "horizontal_offset_m");
+  v.Positive(params.thickness_m, "thickness_m");
+  v.NonNegative(params.vertical_margin_m, "vertical_margin_m");
+  v.IntInRange(params.directions, 8, kMaxDirections, "directions");
+  v.Require(params.directions % 4 == 0, "directions", "a multiple of 4", params.directions);
 }
 
 BodyBuilder::BodyBuilder(const BodyParams& params, double rope_length_m)
     : params_(params), rope_length_(rope_length_m) {
-  ValidateBodyParams(params);
-  if (!std::isfinite(rope_length_m) || !(rope_length_m > 0)) {
-    throw std::invalid_argument("body: rope length must be finite and > 0, got " +
-                                std::to_string(rope_length_m));
-  }
+  const Validation v("BodyBuilder: ");
+  ValidateBodyParams(params, v);
+  v.Positive(rope_length_m, "rope_length_m");
   half_thickness_ = std::max(0.5 * params.thickness_m, params.uav_radius_m);
   const int k_count = params.directions;
   const double step = 2 * M_PI / k_count;

@@ -4,6 +4,7 @@
 
 #include "core/geometry/catenary.h"
 #include "core/geometry/formation.h"
+#include "core/util/validation.h"
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -32,10 +33,10 @@ struct BodyParams {
   int directions = 24;
 };
 
-/// Throws std::invalid_argument naming the field unless every margin is finite and ≥ 0, the
-/// UAV radius and thickness are > 0 and directions is a multiple of 4 in
+/// Throws (std::invalid_argument unless `v` says otherwise) naming the field unless every margin
+/// is finite and ≥ 0, the UAV radius and thickness are > 0 and directions is a multiple of 4 in
 /// [8, kMaxDirections].
-void ValidateBodyParams(const BodyParams& params);
+void ValidateBodyParams(const BodyParams& params, const Validation& v = Validation("BodyParams::"));
 
 /// The seed paper's V construction in the formation plane, for comparison and figures. In-plane
 /// coordinates (u, w): u horizontal along the formation heading from the centre (UAV1 at

@@ -14,6 +14,18 @@ UavPositions Decompose(const FormationState& state) {
   return {centre + h, centre - h};
 }
 
+std::vector<std::vector<Eigen::Vector3d>> DecomposePath(const std::vector<FormationState>& states) {
+  std::vector<std::vector<Eigen::Vector3d>> uavs(2);
+  uavs[0].reserve(states.size());
+  uavs[1].reserve(states.size());
+  for (const FormationState& s : states) {
+    const UavPositions p = Decompose(s);
+    uavs[0].push_back(p.p1_world);
+    uavs[1].push_back(p.p2_world);
+  }
+  return uavs;
+}
+
 FormationState Compose(const Eigen::Vector3d& p1_world, const Eigen::Vector3d& p2_world) {
   if (!p1_world.allFinite() || !p2_world.allFinite()) {
     throw std::invalid_argument("formation: UAV positions must be finite");
@@ -68,7 +80,8 @@ void ValidateLimits(const FormationLimits& limits, double rope_length_m, const V
   v.Positive(rope_length_m, "rope_length_m");
   v.Positive(limits.distance_min_m, "distance_min_m");
   v.Require(std::isfinite(limits.distance_max_m) && limits.distance_max_m >= limits.distance_min_m,
-            "distance_max_m", "finite and >= the minimum " + FormatValue(limits.distance_min_m) + " m",
+            "distance_max_m",
+            "finite and >= the minimum " + FormatValue(limits.distance_min_m) + " m",
             limits.distance_max_m);
   v.Require(limits.distance_max_m < rope_length_m, "distance_max_m",
             "below rope_length = " + FormatValue(rope_length_m) + " m", limits.distance_max_m);

@@ -5,6 +5,8 @@
 
 #include <Eigen/Core>
 
+#include <vector>
+
 namespace tetherplan {
 
 /// s = [x, y, z, yaw, d, theta]: the centre between the UAVs (m, world frame), the heading of
@@ -22,6 +24,10 @@ struct UavPositions {
 
 /// p1 = c + h, p2 = c − h with h = (d/2)(cos θ cos ψ, cos θ sin ψ, sin θ). Never throws.
 UavPositions Decompose(const FormationState& state);
+
+/// Each UAV's positions along a formation path: [0] UAV1 (p1), [1] UAV2 (p2) of Decompose(s)
+/// for every s in `states`.
+std::vector<std::vector<Eigen::Vector3d>> DecomposePath(const std::vector<FormationState>& states);
 
 /// The inverse of Decompose: ψ = atan2(y1 − y2, x1 − x2), d = |p1 − p2|,
 /// θ = asin((z1 − z2)/d) (evaluated as atan2 for full precision near ±π/2).

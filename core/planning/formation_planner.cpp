@@ -70,13 +70,9 @@ void ValidateRequest(const PlanRequest& r) {
 /// The waypoints and their decomposition into UAV positions.
 void SetFormation(std::vector<FormationState> formation, PlanResult* result) {
   result->formation = std::move(formation);
-  result->uav1.clear();
-  result->uav2.clear();
-  for (const FormationState& s : result->formation) {
-    const UavPositions p = Decompose(s);
-    result->uav1.push_back(p.p1_world);
-    result->uav2.push_back(p.p2_world);
-  }
+  std::vector<std::vector<Eigen::Vector3d>> uavs = DecomposePath(result->formation);
+  result->uav1 = std::move(uavs[0]);
+  result->uav2 = std::move(uavs[1]);
 }
 
 /// Dense re-check: the first waypoint, then every segment at half the planning resolution

@@ -259,11 +259,11 @@ Scenario LoadScenario(const std::string& path) {
 void ValidateScenario(const Scenario& s) {
   const Validation v = ScenarioKeys(s.source_path);
   v.Positive(s.rope_length_m, "rope_length");
-  try {
-    ValidateBodyParams(s.body);
-  } catch (const std::invalid_argument& e) {
-    v.Fail("body", std::string("is invalid: ") + e.what());
-  }
+  ValidateBodyParams(s.body, v.Renamed({{"uav_radius_m", "uav_radius"},
+                                        {"horizontal_offset_m", "body.horizontal_offset"},
+                                        {"thickness_m", "body.thickness"},
+                                        {"vertical_margin_m", "body.vertical_margin"},
+                                        {"directions", "body.directions"}}));
   for (int i = 0; i < 3; ++i) {
     const std::string axis = "[" + std::to_string(i) + "]";
     v.Finite(s.bounds_min_m[i], "bounds.min" + axis);

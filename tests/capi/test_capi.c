@@ -515,12 +515,12 @@ static void test_body_mesh(void) {
                 TP_ERR_INVALID_ARGUMENT, "tp_body_mesh", name, "not finite");
   }
   CHECK_ERROR(tp_body_mesh(state, NAN, &opts, vertices, kV, NULL, triangles, kT, NULL),
-              TP_ERR_INVALID_ARGUMENT, "tp_body_mesh", "rope length", NULL);
+              TP_ERR_INVALID_ARGUMENT, "tp_body_mesh", "rope_length", NULL);
   /* negative / zero rope length, taut rope */
   CHECK_ERROR(tp_body_mesh(state, -1.0, &opts, vertices, kV, NULL, triangles, kT, NULL),
-              TP_ERR_INVALID_ARGUMENT, "tp_body_mesh", "rope length", "> 0");
+              TP_ERR_INVALID_ARGUMENT, "tp_body_mesh", "rope_length", "> 0");
   CHECK_ERROR(tp_body_mesh(state, 0.0, &opts, vertices, kV, NULL, triangles, kT, NULL),
-              TP_ERR_INVALID_ARGUMENT, "tp_body_mesh", "rope length", "> 0");
+              TP_ERR_INVALID_ARGUMENT, "tp_body_mesh", "rope_length", "> 0");
   CHECK_ERROR(tp_body_mesh(state, 0.7, &opts, vertices, kV, NULL, triangles, kT, NULL),
               TP_ERR_TAUT_ROPE, "tp_body_mesh", "taut", "d = 0.7");
   CHECK_ERROR(tp_body_mesh(state, 0.5, &opts, vertices, kV, NULL, triangles, kT, NULL),

@@ -407,7 +407,7 @@ def test_non_finite_values_are_rejected(bad):
         tetherplan.decompose([0, 0, 0, 0, bad, 0])
     with raises_code(Status.TP_ERR_INVALID_ARGUMENT, "tp_body_mesh", "state[5]", "not finite"):
         tetherplan.body_mesh([0, 0, 0, 0, 0.5, bad], GOOD_L)
-    with raises_code(Status.TP_ERR_INVALID_ARGUMENT, "rope length"):
+    with raises_code(Status.TP_ERR_INVALID_ARGUMENT, "rope_length"):
         tetherplan.body_mesh(GOOD_STATE, bad)
 
 
@@ -429,7 +429,7 @@ def test_non_positive_rope_length_is_rejected(length):
         tetherplan.rope_points(GOOD_P1, GOOD_P2, length)
     with raises_code(Status.TP_ERR_INVALID_ARGUMENT, "rope length"):
         tetherplan.catenary(GOOD_P1, GOOD_P2, length)
-    with raises_code(Status.TP_ERR_INVALID_ARGUMENT, "rope length"):
+    with raises_code(Status.TP_ERR_INVALID_ARGUMENT, "rope_length", "> 0"):
         tetherplan.body_mesh(GOOD_STATE, length)
 
 
