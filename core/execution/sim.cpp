@@ -221,7 +221,7 @@ Mpc::Solution SolveMpc(const LoopContext& c, long n, double t_ref_s, Noise* nois
     uav->predictor = measured;
     measured.tail<2>() -= uav->attitude_offset;
   }
-  const Mpc::Solution s = uav->mpc.Solve(measured, uav->reference, &uav->other_reference);
+  Mpc::Solution s = uav->mpc.Solve(measured, uav->reference, &uav->other_reference);
   uav->mpc_ms = 1e3 * s.solve_time_s;
   uav->pending.emplace_back(n + c.schedule.delay_steps, s.u0);
   return s;

@@ -8,6 +8,7 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 static int g_passed = 0;
@@ -51,6 +52,28 @@ static int near(double a, double b, double tolerance) { return fabs(a - b) <= to
 static int check_report(void) {
   printf("%d passed, %d failed\n", g_passed, g_failed);
   return g_failed == 0 ? 0 : 1;
+}
+
+/* The bundled scenarios' folder into out[capacity]: argv[1], else $TETHERPLAN_SCENARIOS, else
+ * <repo>/scenarios found from this file's path (__FILE__ of check.h), else ../scenarios. */
+static void find_scenario_dir(int argc, char** argv, char* out, size_t capacity) {
+  const char* env = getenv("TETHERPLAN_SCENARIOS");
+  const char* marker = "tests/capi/";
+  const char* file = __FILE__;
+  const char* at = NULL;
+  const char* p;
+  if (argc > 1 && argv[1][0] != '\0') {
+    snprintf(out, capacity, "%s", argv[1]);
+  } else if (env != NULL && env[0] != '\0') {
+    snprintf(out, capacity, "%s", env);
+  } else {
+    for (p = strstr(file, marker); p != NULL; p = strstr(p + 1, marker)) at = p;
+    if (at != NULL) {
+      snprintf(out, capacity, "%.*sscenarios", (int)(at - file), file);
+    } else {
+      snprintf(out, capacity, "../scenarios");
+    }
+  }
 }
 
 #endif /* TETHERPLAN_TESTS_CAPI_CHECK_H */

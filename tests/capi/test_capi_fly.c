@@ -21,23 +21,7 @@ static int g_dummy_object;
 
 static void find_tunnel(int argc, char** argv) {
   char scenarios[4000];
-  const char* env = getenv("TETHERPLAN_SCENARIOS");
-  const char* marker = "tests/capi/";
-  const char* file = __FILE__;
-  const char* at = NULL;
-  const char* p;
-  if (argc > 1 && argv[1][0] != '\0') {
-    snprintf(scenarios, sizeof scenarios, "%s", argv[1]);
-  } else if (env != NULL && env[0] != '\0') {
-    snprintf(scenarios, sizeof scenarios, "%s", env);
-  } else {
-    for (p = strstr(file, marker); p != NULL; p = strstr(p + 1, marker)) at = p;
-    if (at != NULL) {
-      snprintf(scenarios, sizeof scenarios, "%.*sscenarios", (int)(at - file), file);
-    } else {
-      snprintf(scenarios, sizeof scenarios, "../scenarios");
-    }
-  }
+  find_scenario_dir(argc, argv, scenarios, sizeof scenarios);
   snprintf(g_tunnel, sizeof g_tunnel, "%s/tunnel/scenario.yaml", scenarios);
 }
 

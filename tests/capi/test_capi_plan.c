@@ -71,23 +71,7 @@ static size_t count_char(const char* text, char c) {
 }
 
 static void find_scenarios(int argc, char** argv) {
-  const char* env = getenv("TETHERPLAN_SCENARIOS");
-  const char* marker = "tests/capi/";
-  const char* file = __FILE__;
-  const char* at = NULL;
-  const char* p;
-  if (argc > 1 && argv[1][0] != '\0') {
-    snprintf(g_scenarios, sizeof g_scenarios, "%s", argv[1]);
-  } else if (env != NULL && env[0] != '\0') {
-    snprintf(g_scenarios, sizeof g_scenarios, "%s", env);
-  } else {
-    for (p = strstr(file, marker); p != NULL; p = strstr(p + 1, marker)) at = p;
-    if (at != NULL) {
-      snprintf(g_scenarios, sizeof g_scenarios, "%.*sscenarios", (int)(at - file), file);
-    } else {
-      snprintf(g_scenarios, sizeof g_scenarios, "../scenarios");
-    }
-  }
+  find_scenario_dir(argc, argv, g_scenarios, sizeof g_scenarios);
   snprintf(g_tunnel, sizeof g_tunnel, "%s/tunnel/scenario.yaml", g_scenarios);
 }
 
