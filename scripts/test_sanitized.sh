@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# The test suite under AddressSanitizer + UndefinedBehaviorSanitizer (CMakePresets.json:
+# debug-asan-ubsan, build-asan/): every C++ and C test (ctest), then the Python tests against the
+# sanitized library (libasan preloaded into the interpreter; leak checks off there, since
+# CPython itself keeps allocations to exit). Set-up as scripts/setup.sh (dependencies and .venv).
+#   scripts/test_sanitized.sh [pytest args...]
+set -euo pipefail
+root=$(cd "$(dirname "$(readlink -f "${BASH_SOURCE[0]}")")/.." && pwd)
+"$root/scripts/setup.sh" --no-build
+cd "$root"
+jobs=${TETHERPLAN_JOBS:-2}
+if [ ! -f build-asan/CMakeCache.txt ]; then
+  cmake --preset debug-asan-ubsan > build-asan.configure.log 2>&1 ||
+    { cat build-asan.configure.log >&2; exit 1; }
+fi
+echo "sanitized: building (log: build-asan/build.log)"
+cmake --build build-asan -j"$jobs" > build-asan/build.log 2>&1 ||
+  { tail -n 60 build-asan/build.log >&2; echo "sanitized: build failed" >&2; exit 1; }
+
+echo "== C++ and C tests under ASan + UBSan (ctest)"
+ctest --preset debug-asan-ubsan --no-tests=error -j"$jobs"
+
+echo "== Python tests against the sanitized library"
+libasan=$(gcc -print-file-name=libasan.so)
+libubsan=$(gcc -print-file-name=libubsan.so)
+set +e
+LD_PRELOAD="$libasan:$libubsan" ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 \
+  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+  TETHERPLAN_LIB="$root/build-asan/libtetherplan.so" \
+  "$root/.venv/bin/python" -m pytest tests/python -q -p no:cacheprovider "$@"
+status=$?
+set -e
+if [ $status -eq 5 ]; then echo "test_sanitized.sh: pytest collected no tests" >&2; exit 1; fi
+exit $status
