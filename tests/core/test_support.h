@@ -7,6 +7,7 @@
 #define TETHERPLAN_TESTS_CORE_TEST_SUPPORT_H_
 
 #include "core/geometry/formation.h"
+#include "core/planning/formation_planner.h"
 
 #include <Eigen/Core>
 
@@ -29,6 +30,21 @@ namespace tetherplan {
 namespace testing {
 
 inline constexpr double kDeg = M_PI / 180;
+
+// Planning in tests ends on its own or on a budget of collision checks, never on the clock, so
+// that a slow build (sanitizers, a loaded machine) gets the same outcomes: the time limits are
+// never reached, and a search that cannot succeed ends after kCheckBudget queries (the most any
+// succeeding search in the tests made, re-checks included, was 84,065: prm, seed 43, window).
+inline constexpr double kNeverReachedS = 3600;
+inline constexpr long kCheckBudget = 200000;
+
+/// `request` with the clock taken out of its outcome (see kCheckBudget).
+inline PlanRequest ClockFree(PlanRequest request) {
+  request.time_limit_s = kNeverReachedS;
+  request.simplify_time_s = kNeverReachedS;
+  request.max_checks = kCheckBudget;
+  return request;
+}
 
 // ---------------------------------------------------------------------------------------------
 // Synthetic geometry.

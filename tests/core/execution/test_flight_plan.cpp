@@ -43,7 +43,7 @@ const Planned& PlannedPath(const std::string& name) {
   PlanRequest request = RequestFromScenario(p.scene->scenario());
   request.algorithm = "rrt";
   request.seed = 1;
-  request.time_limit_s = 10;
+  request = testing::ClockFree(request);
   p.path = PlanFormationPath(*p.scene, request);
   std::cout << "[ planner  ] " << name << ": " << ToString(p.path.status) << ", "
             << p.path.formation.size() << " waypoints\n";

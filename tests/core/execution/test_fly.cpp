@@ -136,7 +136,7 @@ TEST_F(Wall, TheMarginDecidesWhetherAPathNearTheWallIsFlown) {
 
 TEST_F(Wall, PlanAndFlyPlansInTheGrownScene) {
   PlanRequest request = RequestFromScenario(scene_->scenario());
-  request.time_limit_s = 5;
+  request = testing::ClockFree(request);
   const FlyResult r = PlanAndFly(*scene_, request, options_);
   ASSERT_TRUE(r.path.has_value());
   ASSERT_EQ(r.path->status, PlanStatus::kSolved);

@@ -163,7 +163,7 @@ const Flight& FlightFor(const std::string& name) {
   PlanRequest request = RequestFromScenario(f.scene->scenario());
   request.algorithm = "rrt";
   request.seed = 1;
-  request.time_limit_s = 10;
+  request = testing::ClockFree(request);
   const FlyOptions options = FlyOptionsFromScenario(f.scene->scenario());
   f.fly = PlanAndFly(*f.scene, request, options);
   std::cout << "[ planner  ] " << name << " (+" << 1e3 * options.tracking_margin_m

@@ -29,8 +29,11 @@ namespace {
 namespace fs = std::filesystem;
 using Vec3 = Eigen::Vector3d;
 using testing::AddBox;
+using testing::ClockFree;
 using testing::Facet;
+using testing::kCheckBudget;
 using testing::kDeg;
+using testing::kNeverReachedS;
 using testing::State;
 using testing::TempDir;
 using testing::WriteBinaryStl;
@@ -104,22 +107,11 @@ std::shared_ptr<const Scene> SealedScene(const TempDir& dir) {
   return WithMesh(s, dir.path() / "sealed.stl", facets);
 }
 
-// A time limit no test run reaches, for the search and for simplification (which stops on its
-// own after at most 16 rounds): the clock never decides an outcome.
-constexpr double kNeverReachedS = 60;
-// Enough collision queries for every search below that must succeed (the most any of them made
-// in all, re-checks included, was 84,065: prm, seed 43, on the window); a search that does not
-// succeed ends after this many, the same way at any machine speed.
-constexpr long kCheckBudget = 200000;
-
 PlanRequest Request(const std::string& algorithm, std::uint32_t seed) {
   PlanRequest r;
   r.algorithm = algorithm;
   r.seed = seed;
-  r.time_limit_s = kNeverReachedS;
-  r.simplify_time_s = kNeverReachedS;
-  r.max_checks = kCheckBudget;
-  return r;
+  return ClockFree(r);
 }
 
 // Independent dense re-check: every state of every segment at SegmentCount(…, resolution/2),
