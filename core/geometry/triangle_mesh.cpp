@@ -1,5 +1,7 @@
 #include "core/geometry/triangle_mesh.h"
 
+#include "core/util/readable_file.h"
+
 #include <assimp/config.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
@@ -39,8 +41,11 @@ void AppendNode(const aiScene* scene, const aiNode* node, const aiMatrix4x4& par
 
 }  // namespace
 
-TriangleMesh LoadTriangleMesh(const std::string& path, const Eigen::Vector3d& scale,
-                              const Eigen::Matrix3d& rotation, const Eigen::Vector3d& translation) {
+TriangleMesh LoadTriangleMesh(const std::string& path) {
+  // Checked first: assimp would block on a FIFO and report any other problem as "unable to open".
+  if (const std::string problem = UnreadableFileProblem(path); !problem.empty()) {
+    throw std::runtime_error("mesh '" + path + "': " + problem);
+  }
   Assimp::Importer importer;
   // STL stores a normal per facet; with normals present JoinIdenticalVertices cannot weld the
   // facets' corners, and the mesh would not be closed.
@@ -56,9 +61,19 @@ TriangleMesh LoadTriangleMesh(const std::string& path, const Eigen::Vector3d& sc
   if (mesh.triangles.empty()) {
     throw std::runtime_error("mesh '" + path + "': contains no triangles");
   }
-  for (Eigen::Vector3d& v : mesh.vertices) {
+  for (const Eigen::Vector3d& v : mesh.vertices) {
     if (!v.allFinite()) throw std::runtime_error("mesh '" + path + "': a vertex is not finite");
+  }
+  return mesh;
+}
+
+TriangleMesh TransformMesh(TriangleMesh mesh, const Eigen::Vector3d& scale,
+                           const Eigen::Matrix3d& rotation, const Eigen::Vector3d& translation) {
+  for (Eigen::Vector3d& v : mesh.vertices) {
     v = rotation * v.cwiseProduct(scale) + translation;
+    if (!v.allFinite()) {
+      throw std::runtime_error("a vertex is not finite after the scale, rotation and translation");
+    }
   }
   // A negative scale mirrors the mesh; keep it outward-oriented.
   if (scale.prod() < 0) {

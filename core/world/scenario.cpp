@@ -1,5 +1,6 @@
 #include "core/world/scenario.h"
 
+#include "core/util/readable_file.h"
 #include "core/util/validation.h"
 
 #include <yaml-cpp/yaml.h>
@@ -7,6 +8,9 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -19,13 +23,29 @@ constexpr double kDegToRad = M_PI / 180;
   throw ScenarioError(ScenarioError::Kind::kInvalid, message);
 }
 
-// Messages name the file and the key: "scenario 'a.yaml': key 'rope_length' must be ...".
-Validation ScenarioKeys(const std::string& file) {
-  return Validation("scenario '" + (file.empty() ? std::string("<in memory>") : file) + "': key '",
-                    "'", &ThrowInvalidScenario);
+// The one rule for angles, in the file's degrees (yaw is wrapped on reading, so the reader
+// checks it; ValidateScenario checks the rest).
+void RequireAngle(const Validation& v, double degrees, const std::string& key) {
+  const double most = scenario_range::kMaxAngleDeg;
+  v.Require(degrees >= -most && degrees <= most, key,
+            "in [" + FormatValue(-most) + ", " + FormatValue(most) + "] deg", degrees);
 }
 
-// Reads typed values out of YAML nodes with errors that name file and key.
+void ValidateObstacleCount(std::size_t count, const LoadLimits& limits, const Validation& v) {
+  if (count > limits.max_obstacles) {
+    v.Fail("obstacles", "lists " + std::to_string(count) + " obstacles, more than " +
+                            std::to_string(limits.max_obstacles) + " (LoadLimits::max_obstacles)");
+  }
+}
+
+// " (line 3)" for a node read from a file, "" otherwise; yaml-cpp counts lines from 0.
+std::string LineOf(const YAML::Node& node) {
+  const YAML::Mark mark = node.Mark();
+  return mark.is_null() ? "" : " (line " + std::to_string(mark.line + 1) + ")";
+}
+
+// Reads typed values out of YAML nodes with errors that name file, key and line. Remembers the
+// last key it was asked for, so that an unexpected yaml-cpp exception can name it too.
 class Reader {
  public:
   explicit Reader(std::string file) : file_(std::move(file)) {}
@@ -33,29 +53,57 @@ class Reader {
   [[noreturn]] void Fail(const std::string& key, const std::string& problem) const {
     ScenarioKeys(file_).Fail(key, problem);
   }
+  [[noreturn]] void Fail(const YAML::Node& node, const std::string& key,
+                         const std::string& problem) const {
+    Fail(key, problem + LineOf(node));
+  }
+  // The document is not the YAML a scenario is written in (kParse).
+  [[noreturn]] void FailParse(const YAML::Node& node, const std::string& key,
+                              const std::string& problem) const {
+    throw ScenarioError(ScenarioError::Kind::kParse, Name(key) + " " + problem + LineOf(node));
+  }
 
+  // "scenario 'a.yaml': key 'body'", or "scenario 'a.yaml': the top level" for key "".
+  std::string Name(const std::string& key) const {
+    return key.empty() ? "scenario '" + file_ + "': the top level" : ScenarioKeys(file_).Name(key);
+  }
+
+  // A mapping whose keys are distinct strings among `allowed`. yaml-cpp keeps every pair of a
+  // duplicated key (and map[key] answers the first), so duplicates are found here.
   void RequireMap(const YAML::Node& node, const std::string& key,
                   const std::set<std::string>& allowed) const {
-    if (!node.IsMap()) Fail(key, "must be a mapping");
+    Note(key);
+    if (!node.IsMap()) Fail(node, key, "must be a mapping");
+    std::map<std::string, YAML::Mark> seen;
     for (const auto& item : node) {
-      const std::string name = item.first.as<std::string>();
+      if (!item.first.IsScalar()) FailParse(item.first, key, "has a key that is not a string");
+      const std::string name = item.first.Scalar();
+      const std::string path = key.empty() ? name : key + "." + name;
       if (!allowed.count(name)) {
         std::string known;
         for (const std::string& a : allowed) known += (known.empty() ? "" : ", ") + a;
-        Fail(key.empty() ? name : key + "." + name, "unknown key (known: " + known + ")");
+        Fail(item.first, path, "unknown key (known: " + known + ")");
+      }
+      const auto [previous, inserted] = seen.emplace(name, item.first.Mark());
+      if (!inserted) {
+        throw ScenarioError(ScenarioError::Kind::kParse,
+                            Name(path) + " appears twice (lines " +
+                                std::to_string(previous->second.line + 1) + " and " +
+                                std::to_string(item.first.Mark().line + 1) + ")");
       }
     }
   }
 
   double Number(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsScalar()) Fail(key, "must be a number");
+    Note(key);
+    if (!node.IsScalar()) Fail(node, key, "must be a number");
     double value;
     try {
       value = node.as<double>();
     } catch (const YAML::Exception&) {
-      Fail(key, "must be a number, got '" + node.Scalar() + "'");
+      Fail(node, key, "must be a number, got '" + node.Scalar() + "'");
     }
-    if (!std::isfinite(value)) Fail(key, "must be finite, got " + node.Scalar());
+    if (!std::isfinite(value)) Fail(node, key, "must be finite, got " + node.Scalar());
     return value;
   }
 
@@ -65,9 +113,32 @@ class Reader {
     return node ? Number(node, key) : fallback;
   }
 
+  // An integer in [lo, hi]: a float (24.5) or a huge value is an error, not truncated.
+  long long Integer(const YAML::Node& map, const std::string& name, const std::string& key,
+                    long long lo, long long hi, long long fallback) const {
+    const YAML::Node node = map[name];
+    if (!node) return fallback;
+    const double value = Number(node, key);
+    if (value != std::floor(value) || value < static_cast<double>(lo) ||
+        value > static_cast<double>(hi)) {
+      Fail(node, key,
+           "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " +
+               node.Scalar());
+    }
+    return static_cast<long long>(value);
+  }
+
+  std::string String(const YAML::Node& node, const std::string& key,
+                     const std::string& what) const {
+    Note(key);
+    if (!node.IsScalar()) Fail(node, key, "must be " + what);
+    return node.Scalar();
+  }
+
   std::vector<double> Numbers(const YAML::Node& node, const std::string& key, size_t n) const {
+    Note(key);
     if (!node.IsSequence() || node.size() != n) {
-      Fail(key, "must be a list of " + std::to_string(n) + " numbers");
+      Fail(node, key, "must be a list of " + std::to_string(n) + " numbers");
     }
     std::vector<double> values;
     for (size_t i = 0; i < n; ++i)
@@ -80,23 +151,33 @@ class Reader {
     return Eigen::Vector3d(v[0], v[1], v[2]);
   }
 
+  // Yaw is wrapped on reading, so its range is checked here, in the file's degrees.
   FormationState State(const YAML::Node& node, const std::string& key) const {
     const std::vector<double> v = Numbers(node, key, 6);
+    RequireAngle(ScenarioKeys(file_), v[3], key + "[3]");
     FormationState s;
     s << v[0], v[1], v[2], WrapAngle(v[3] * kDegToRad), v[4], v[5] * kDegToRad;
     return s;
   }
 
-  const YAML::Node Required(const YAML::Node& map, const std::string& name) const {
+  // map[name], which must be there; `parent` is the key of `map` ("" at the top level).
+  const YAML::Node Required(const YAML::Node& map, const std::string& name,
+                            const std::string& parent = "") const {
+    const std::string key = parent.empty() ? name : parent + "." + name;
+    Note(key);
     const YAML::Node node = map[name];
-    if (!node) Fail(name, "is required");
+    if (!node) Fail(map, key, "is required");
     return node;
   }
 
   const std::string& file() const { return file_; }
+  const std::string& last_key() const { return last_key_; }
 
  private:
+  void Note(const std::string& key) const { last_key_ = key; }
+
   std::string file_;
+  mutable std::string last_key_;
 };
 
 std::string Describe(const FormationState& s) {
@@ -106,23 +187,31 @@ std::string Describe(const FormationState& s) {
   return out.str();
 }
 
-// The YAML document of a scenario file, or ScenarioError (kIo, kParse) naming the file.
-YAML::Node ReadYaml(const std::string& path) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) {
-    throw ScenarioError(ScenarioError::Kind::kIo, "scenario '" + path + "': no such file");
+// The YAML document of a scenario file, or ScenarioError (kIo, kParse, kInvalid) naming the file.
+// Read here rather than by YAML::LoadFile, so that the size cap holds for whatever is read.
+YAML::Node ReadYaml(const std::string& path, std::uintmax_t max_bytes) {
+  const std::string name = "scenario '" + path + "': ";
+  if (const std::string problem = UnreadableFileProblem(path); !problem.empty()) {
+    throw ScenarioError(ScenarioError::Kind::kIo, name + problem);
   }
-  YAML::Node root;
+  std::ifstream file(path, std::ios::binary);
+  std::string text;
+  std::vector<char> chunk(1 << 16);
+  while (file && text.size() <= max_bytes) {
+    file.read(chunk.data(), static_cast<std::streamsize>(chunk.size()));
+    text.append(chunk.data(), static_cast<size_t>(file.gcount()));
+  }
+  if (file.bad()) throw ScenarioError(ScenarioError::Kind::kIo, name + "cannot be read");
+  if (text.size() > max_bytes) {
+    throw ScenarioError(ScenarioError::Kind::kInvalid, name + "is larger than " +
+                                                           std::to_string(max_bytes) +
+                                                           " bytes (LoadLimits::max_file_bytes)");
+  }
   try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::ParserException& e) {
-    throw ScenarioError(ScenarioError::Kind::kParse,
-                        "scenario '" + path + "': not valid YAML: " + e.what());
-  } catch (const YAML::BadFile&) {
-    throw ScenarioError(ScenarioError::Kind::kIo, "scenario '" + path + "': cannot be read");
+    return YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(ScenarioError::Kind::kParse, name + "not valid YAML: " + e.what());
   }
-  return root;
 }
 
 void ReadBody(const Reader& in, const YAML::Node& body, BodyParams* params) {
@@ -132,32 +221,43 @@ void ReadBody(const Reader& in, const YAML::Node& body, BodyParams* params) {
   params->thickness_m = in.Number(body, "thickness", "body.thickness", params->thickness_m);
   params->vertical_margin_m =
       in.Number(body, "vertical_margin", "body.vertical_margin", params->vertical_margin_m);
-  const double directions = in.Number(body, "directions", "body.directions", params->directions);
-  ScenarioKeys(in.file()).Require(
-      directions == std::floor(directions) && std::abs(directions) < 1e6, "body.directions",
-      "an integer", directions);
-  params->directions = static_cast<int>(directions);
+  // ValidateBodyParams checks the range; this only keeps the value an int.
+  params->directions = static_cast<int>(
+      in.Integer(body, "directions", "body.directions", std::numeric_limits<int>::min(),
+                 std::numeric_limits<int>::max(), params->directions));
+}
+
+// The resolved path of an obstacle's mesh file, or a failure naming the key and the problem.
+// `checked` holds the files found readable already: an obstacle list names few files, often
+// many times.
+std::string MeshPath(const Reader& in, const YAML::Node& mesh, const std::string& key,
+                     const std::filesystem::path& directory, std::set<std::string>* checked) {
+  std::filesystem::path path(in.String(mesh, key, "a file name"));
+  if (path.is_relative()) path = directory / path;
+  const std::string resolved = path.lexically_normal().string();
+  if (checked->count(resolved)) return resolved;
+  if (const std::string problem = UnreadableFileProblem(resolved); !problem.empty()) {
+    in.Fail(mesh, key, "file '" + resolved + "' " + problem);
+  }
+  checked->insert(resolved);
+  return resolved;
 }
 
 std::vector<ObstacleSpec> ReadObstacles(const Reader& in, const YAML::Node& obstacles,
-                                        const std::filesystem::path& directory) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
+                                        const std::filesystem::path& directory,
+                                        const LoadLimits& limits) {
+  if (!obstacles.IsSequence()) in.Fail(obstacles, "obstacles", "must be a list");
+  // Before reading any: a few aliases can list any number of obstacles.
+  ValidateObstacleCount(obstacles.size(), limits, ScenarioKeys(in.file()));
+  std::set<std::string> checked_files;
   std::vector<ObstacleSpec> specs;
-  if (!obstacles.IsSequence()) in.Fail("obstacles", "must be a list");
   for (size_t i = 0; i < obstacles.size(); ++i) {
     const std::string key = "obstacles[" + std::to_string(i) + "]";
     const YAML::Node item = obstacles[i];
     in.RequireMap(item, key, {"mesh", "position", "rpy_deg", "scale"});
     ObstacleSpec obstacle;
-    const YAML::Node mesh = in.Required(item, "mesh");
-    if (!mesh.IsScalar()) in.Fail(key + ".mesh", "must be a file name");
-    fs::path mesh_path(mesh.Scalar());
-    if (mesh_path.is_relative()) mesh_path = directory / mesh_path;
-    if (!fs::is_regular_file(mesh_path, ec)) {
-      in.Fail(key + ".mesh", "file '" + mesh_path.string() + "' does not exist");
-    }
-    obstacle.mesh_path = mesh_path.lexically_normal().string();
+    obstacle.mesh_path =
+        MeshPath(in, in.Required(item, "mesh", key), key + ".mesh", directory, &checked_files);
     if (item["position"]) obstacle.position_m = in.Vector3(item["position"], key + ".position");
     if (item["rpy_deg"])
       obstacle.rpy_rad = in.Vector3(item["rpy_deg"], key + ".rpy_deg") * kDegToRad;
@@ -165,7 +265,6 @@ std::vector<ObstacleSpec> ReadObstacles(const Reader& in, const YAML::Node& obst
       obstacle.scale = scale.IsScalar()
                            ? Eigen::Vector3d::Constant(in.Number(scale, key + ".scale"))
                            : in.Vector3(scale, key + ".scale");
-      if ((obstacle.scale.array() == 0).any()) in.Fail(key + ".scale", "must not be zero");
     }
     specs.push_back(obstacle);
   }
@@ -176,19 +275,21 @@ void ReadPlanner(const Reader& in, const YAML::Node& planner, PlannerSettings* s
   in.RequireMap(
       planner, "planner",
       {"algorithm", "time_limit_s", "seed", "simplify", "motion_resolution_m", "simplify_time_s"});
-  if (const YAML::Node algorithm = planner["algorithm"]) settings->algorithm = algorithm.Scalar();
+  if (const YAML::Node algorithm = planner["algorithm"]) {
+    settings->algorithm = in.String(algorithm, "planner.algorithm", "a planner name");
+  }
   settings->time_limit_s =
       in.Number(planner, "time_limit_s", "planner.time_limit_s", settings->time_limit_s);
-  const double seed = in.Number(planner, "seed", "planner.seed", settings->seed);
-  if (seed < 0 || seed > 4294967295.0 || seed != std::floor(seed)) {
-    in.Fail("planner.seed", "must be an integer in [0, 2^32), got " + std::to_string(seed));
-  }
-  settings->seed = static_cast<std::uint32_t>(seed);
+  settings->seed = static_cast<std::uint32_t>(in.Integer(planner, "seed", "planner.seed", 0,
+                                                         std::numeric_limits<std::uint32_t>::max(),
+                                                         settings->seed));
   if (const YAML::Node simplify = planner["simplify"]) {
+    in.String(simplify, "planner.simplify", "true or false");
     try {
       settings->simplify = simplify.as<bool>();
     } catch (const YAML::Exception&) {
-      in.Fail("planner.simplify", "must be true or false, got '" + simplify.Scalar() + "'");
+      in.Fail(simplify, "planner.simplify",
+              "must be true or false, got '" + simplify.Scalar() + "'");
     }
   }
   settings->motion_resolution_m = in.Number(
@@ -197,18 +298,10 @@ void ReadPlanner(const Reader& in, const YAML::Node& planner, PlannerSettings* s
       in.Number(planner, "simplify_time_s", "planner.simplify_time_s", settings->simplify_time_s);
 }
 
-}  // namespace
-
-const std::vector<std::string>& PlannerNames() {
-  static const std::vector<std::string> names = {
-      "rrt", "rrtconnect", "rrtstar", "informed_rrtstar", "bitstar", "prm", "lazyprm", "kpiece"};
-  return names;
-}
-
-Scenario LoadScenario(const std::string& path) {
+// Every key of the document, unvalidated but for types and YAML structure.
+Scenario ReadScenario(const Reader& in, const YAML::Node& root, const LoadLimits& limits) {
   namespace fs = std::filesystem;
-  const YAML::Node root = ReadYaml(path);
-  const Reader in(path);
+  const std::string& path = in.file();
   if (!root.IsMap()) {
     throw ScenarioError(ScenarioError::Kind::kParse, "scenario '" + path + "': must be a mapping");
   }
@@ -218,19 +311,16 @@ Scenario LoadScenario(const std::string& path) {
   Scenario s;
   s.source_path = path;
   const fs::path directory = fs::absolute(fs::path(path)).parent_path();
-  try {
-    s.name = root["name"] ? root["name"].as<std::string>() : fs::path(path).stem().string();
-  } catch (const YAML::Exception&) {
-    in.Fail("name", "must be a string");
-  }
+  s.name =
+      root["name"] ? in.String(root["name"], "name", "a string") : fs::path(path).stem().string();
   s.rope_length_m = in.Number(in.Required(root, "rope_length"), "rope_length");
   s.body.uav_radius_m = in.Number(in.Required(root, "uav_radius"), "uav_radius");
   if (const YAML::Node body = root["body"]) ReadBody(in, body, &s.body);
 
   const YAML::Node bounds = in.Required(root, "bounds");
   in.RequireMap(bounds, "bounds", {"min", "max"});
-  s.bounds_min_m = in.Vector3(in.Required(bounds, "min"), "bounds.min");
-  s.bounds_max_m = in.Vector3(in.Required(bounds, "max"), "bounds.max");
+  s.bounds_min_m = in.Vector3(in.Required(bounds, "min", "bounds"), "bounds.min");
+  s.bounds_max_m = in.Vector3(in.Required(bounds, "max", "bounds"), "bounds.max");
   const std::vector<double> distance = in.Numbers(in.Required(root, "distance"), "distance", 2);
   s.limits.distance_min_m = distance[0];
   s.limits.distance_max_m = distance[1];
@@ -241,43 +331,103 @@ Scenario LoadScenario(const std::string& path) {
   }
 
   if (const YAML::Node obstacles = root["obstacles"]) {
-    s.obstacles = ReadObstacles(in, obstacles, directory);
+    s.obstacles = ReadObstacles(in, obstacles, directory, limits);
   }
   s.start = in.State(in.Required(root, "start"), "start");
   s.goal = in.State(in.Required(root, "goal"), "goal");
 
   if (const YAML::Node planner = root["planner"]) ReadPlanner(in, planner, &s.planner);
-  if (const YAML::Node limits = root["limits"]) {
-    in.RequireMap(limits, "limits", {"v_max", "a_max"});
-    s.flight.v_max_mps = in.Number(limits, "v_max", "limits.v_max", s.flight.v_max_mps);
-    s.flight.a_max_mps2 = in.Number(limits, "a_max", "limits.a_max", s.flight.a_max_mps2);
+  if (const YAML::Node flight = root["limits"]) {
+    in.RequireMap(flight, "limits", {"v_max", "a_max"});
+    s.flight.v_max_mps = in.Number(flight, "v_max", "limits.v_max", s.flight.v_max_mps);
+    s.flight.a_max_mps2 = in.Number(flight, "a_max", "limits.a_max", s.flight.a_max_mps2);
   }
-  ValidateScenario(s);
   return s;
 }
 
-void ValidateScenario(const Scenario& s) {
+// lo <= |value| <= hi, the message quoting both.
+void MagnitudeInRange(const Validation& v, double value, double lo, double hi,
+                      const std::string& key, const std::string& unit) {
+  v.Require(std::abs(value) >= lo && std::abs(value) <= hi, key,
+            "of magnitude in [" + FormatValue(lo) + ", " + FormatValue(hi) + "]" + unit, value);
+}
+
+void ValidateObstacles(const Scenario& s, const LoadLimits& limits, const Validation& v) {
+  namespace r = scenario_range;
+  ValidateObstacleCount(s.obstacles.size(), limits, v);
+  for (size_t i = 0; i < s.obstacles.size(); ++i) {
+    const ObstacleSpec& o = s.obstacles[i];
+    const std::string key = "obstacles[" + std::to_string(i) + "]";
+    for (int a = 0; a < 3; ++a) {
+      const std::string axis = "[" + std::to_string(a) + "]";
+      v.InRange(o.position_m[a], -r::kMaxCoordinateM, r::kMaxCoordinateM, key + ".position" + axis);
+      RequireAngle(v, o.rpy_rad[a] / kDegToRad, key + ".rpy_deg" + axis);
+      MagnitudeInRange(v, o.scale[a], r::kMinScale, r::kMaxScale, key + ".scale" + axis, "");
+    }
+  }
+}
+
+}  // namespace
+
+Validation ScenarioKeys(const std::string& source_path) {
+  return Validation(
+      "scenario '" + (source_path.empty() ? std::string("<in memory>") : source_path) + "': key '",
+      "'", &ThrowInvalidScenario);
+}
+
+const std::vector<std::string>& PlannerNames() {
+  static const std::vector<std::string> names = {
+      "rrt", "rrtconnect", "rrtstar", "informed_rrtstar", "bitstar", "prm", "lazyprm", "kpiece"};
+  return names;
+}
+
+Scenario LoadScenario(const std::string& path) { return LoadScenario(path, LoadLimits{}); }
+
+Scenario LoadScenario(const std::string& path, const LoadLimits& limits) {
+  const YAML::Node root = ReadYaml(path, limits.max_file_bytes);
+  const Reader in(path);
+  Scenario s;
+  try {
+    s = ReadScenario(in, root, limits);
+  } catch (const YAML::Exception& e) {
+    // Every yaml-cpp call above is guarded; this names the file, key and line of any other.
+    throw ScenarioError(ScenarioError::Kind::kParse,
+                        in.Name(in.last_key()) + " cannot be read (line " +
+                            std::to_string(e.mark.line + 1) + "): " + e.what());
+  }
+  ValidateScenario(s, limits);
+  return s;
+}
+
+void ValidateScenario(const Scenario& s, const LoadLimits& limits) {
+  namespace r = scenario_range;
   const Validation v = ScenarioKeys(s.source_path);
-  v.Positive(s.rope_length_m, "rope_length");
+  v.InRange(s.rope_length_m, r::kMinLengthM, r::kMaxLengthM, "rope_length");
   ValidateBodyParams(s.body, v.Renamed({{"uav_radius_m", "uav_radius"},
                                         {"horizontal_offset_m", "body.horizontal_offset"},
                                         {"thickness_m", "body.thickness"},
                                         {"vertical_margin_m", "body.vertical_margin"},
                                         {"directions", "body.directions"}}));
+  v.InRange(s.body.uav_radius_m, r::kMinLengthM, r::kMaxLengthM, "uav_radius");
+  v.InRange(s.body.horizontal_offset_m, 0, r::kMaxLengthM, "body.horizontal_offset");
+  v.InRange(s.body.thickness_m, r::kMinLengthM, r::kMaxLengthM, "body.thickness");
+  v.InRange(s.body.vertical_margin_m, 0, r::kMaxLengthM, "body.vertical_margin");
   for (int i = 0; i < 3; ++i) {
     const std::string axis = "[" + std::to_string(i) + "]";
-    v.Finite(s.bounds_min_m[i], "bounds.min" + axis);
-    v.Finite(s.bounds_max_m[i], "bounds.max" + axis);
+    v.InRange(s.bounds_min_m[i], -r::kMaxCoordinateM, r::kMaxCoordinateM, "bounds.min" + axis);
+    v.InRange(s.bounds_max_m[i], -r::kMaxCoordinateM, r::kMaxCoordinateM, "bounds.max" + axis);
     v.Require(s.bounds_min_m[i] < s.bounds_max_m[i], "bounds.max" + axis,
               "above bounds.min" + axis + " = " + FormatValue(s.bounds_min_m[i]),
               s.bounds_max_m[i]);
   }
+  v.InRange(s.limits.distance_min_m, r::kMinLengthM, r::kMaxLengthM, "distance");
   ValidateLimits(s.limits, s.rope_length_m,
                  v.Renamed({{"rope_length_m", "rope_length"},
                             {"distance_min_m", "distance"},
                             {"distance_max_m", "distance"},
                             {"theta_min_rad", "theta_deg"},
                             {"theta_max_rad", "theta_deg"}}));
+  ValidateObstacles(s, limits, v);
   for (const auto& [key, state] : {std::pair<std::string, FormationState>{"start", s.start},
                                    std::pair<std::string, FormationState>{"goal", s.goal}}) {
     v.Require(state.allFinite(), key, "finite");
@@ -285,6 +435,9 @@ void ValidateScenario(const Scenario& s) {
         (state.head<3>().array() > s.bounds_max_m.array()).any()) {
       v.Fail(key, "has its centre outside bounds: " + Describe(state));
     }
+    RequireAngle(v, state[kYaw] / kDegToRad, key + "[3]");
+    v.InRange(state[kDistance], r::kMinLengthM, r::kMaxLengthM, key + "[4]");
+    RequireAngle(v, state[kTheta] / kDegToRad, key + "[5]");
   }
   const auto& names = PlannerNames();
   if (std::find(names.begin(), names.end(), s.planner.algorithm) == names.end()) {
@@ -293,11 +446,14 @@ void ValidateScenario(const Scenario& s) {
     v.Fail("planner.algorithm",
            "names an unknown planner '" + s.planner.algorithm + "' (known: " + known + ")");
   }
-  v.Positive(s.planner.time_limit_s, "planner.time_limit_s");
-  v.Positive(s.planner.motion_resolution_m, "planner.motion_resolution_m");
-  v.NonNegative(s.planner.simplify_time_s, "planner.simplify_time_s");
-  v.Positive(s.flight.v_max_mps, "limits.v_max");
-  v.Positive(s.flight.a_max_mps2, "limits.a_max");
+  v.Require(s.planner.time_limit_s > 0 && s.planner.time_limit_s <= r::kMaxTimeS,
+            "planner.time_limit_s", "in (0, " + FormatValue(r::kMaxTimeS) + "] s",
+            s.planner.time_limit_s);
+  v.InRange(s.planner.motion_resolution_m, r::kMinMotionResolutionM, r::kMaxMotionResolutionM,
+            "planner.motion_resolution_m");
+  v.InRange(s.planner.simplify_time_s, 0, r::kMaxTimeS, "planner.simplify_time_s");
+  v.InRange(s.flight.v_max_mps, r::kMinSpeedMps, r::kMaxSpeedMps, "limits.v_max");
+  v.InRange(s.flight.a_max_mps2, r::kMinAccelerationMps2, r::kMaxAccelerationMps2, "limits.a_max");
 }
 
 Scenario WithTrackingMargin(Scenario scenario, double margin_m) {

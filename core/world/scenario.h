@@ -3,9 +3,11 @@
 
 #include "core/geometry/body.h"
 #include "core/geometry/formation.h"
+#include "core/util/validation.h"
 
 #include <Eigen/Core>
 
+#include <cstddef>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -22,6 +24,48 @@ class ScenarioError : public std::runtime_error {
 
  private:
   Kind kind_;
+};
+
+/// The range of every number in a scenario, in one place: ValidateScenario checks them, its
+/// messages quote them, and the README's scenario table lists them. Beyond them the geometry
+/// overflows or loses all precision (a uav_radius of 1e300 m made every state valid), and no
+/// formation of two tethered UAVs needs more.
+namespace scenario_range {
+/// Lengths and radii (m): rope_length, uav_radius, body.thickness, distance limits, start and goal
+/// d. Margins (body.horizontal_offset, body.vertical_margin) may also be 0.
+inline constexpr double kMinLengthM = 1e-6;
+inline constexpr double kMaxLengthM = 1e4;
+/// |coordinate| (m) of bounds, obstacle positions and every obstacle vertex once placed.
+inline constexpr double kMaxCoordinateM = 1e4;
+/// |scale| of each axis of an obstacle (not zero; negative mirrors).
+inline constexpr double kMinScale = 1e-6;
+inline constexpr double kMaxScale = 1e6;
+/// |angle| (deg) of start and goal yaw and theta and of obstacle rpy_deg.
+inline constexpr double kMaxAngleDeg = 360;
+/// planner.time_limit_s (> 0) and planner.simplify_time_s (>= 0), s.
+inline constexpr double kMaxTimeS = 1e5;
+/// planner.motion_resolution_m, m.
+inline constexpr double kMinMotionResolutionM = 1e-5;
+inline constexpr double kMaxMotionResolutionM = 1;
+/// limits.v_max (m/s) and limits.a_max (m/s²).
+inline constexpr double kMinSpeedMps = 1e-3;
+inline constexpr double kMaxSpeedMps = 1e3;
+inline constexpr double kMinAccelerationMps2 = 1e-3;
+inline constexpr double kMaxAccelerationMps2 = 1e4;
+}  // namespace scenario_range
+
+/// Resource caps of loading a scenario and its scene, so that a hostile file is rejected quickly
+/// with a message instead of exhausting memory or time. The defaults suit every real scene;
+/// raise them for a bigger one.
+struct LoadLimits {
+  /// Size of the scenario YAML file, bytes.
+  std::uintmax_t max_file_bytes = std::uintmax_t{1} << 20;
+  /// Number of obstacles (YAML aliases count once per use).
+  std::size_t max_obstacles = 1000;
+  /// Triangles of all obstacles together (a mesh named twice counts twice).
+  std::size_t max_scene_triangles = 5'000'000;
+  /// Size of each mesh file, bytes.
+  std::uintmax_t max_mesh_file_bytes = std::uintmax_t{512} << 20;
 };
 
 /// One obstacle: a mesh file placed in the world (scale, then rotate, then translate).
@@ -69,7 +113,11 @@ struct Scenario {
 };
 
 /// Reads and validates a scenario YAML file (degrees in the file, radians in the result; mesh
-/// paths resolved relative to the file). Throws ScenarioError.
+/// paths resolved relative to the file). YAML is read strictly: duplicate or non-string keys are
+/// errors. Throws ScenarioError: kIo when the file cannot be read (saying why: it does not
+/// exist, is a directory, is not a regular file, permission denied, a symlink loop), kParse for
+/// malformed YAML (naming the line), kInvalid for a bad value or a cap of `limits` exceeded.
+Scenario LoadScenario(const std::string& path, const LoadLimits& limits);
 Scenario LoadScenario(const std::string& path);
 
 /// `scenario` with every margin of its V body grown by `margin_m` (uav_radius,
@@ -80,7 +128,12 @@ Scenario LoadScenario(const std::string& path);
 /// finite and >= 0.
 Scenario WithTrackingMargin(Scenario scenario, double margin_m);
 
-/// Checks the cross-field rules (d_max < rope length, bounds ordered, ...); throws ScenarioError.
-void ValidateScenario(const Scenario& scenario);
+/// Checks every key's range (scenario_range), the cross-field rules (d_max < rope length,
+/// bounds ordered, ...) and the obstacle count of `limits`; throws ScenarioError (kInvalid).
+void ValidateScenario(const Scenario& scenario, const LoadLimits& limits = {});
+
+/// The validation of a scenario's keys: messages read "scenario '<source_path>': key '<key>'
+/// ..." ("<in memory>" for a scenario built in code) and throw ScenarioError (kInvalid).
+Validation ScenarioKeys(const std::string& source_path);
 
 }  // namespace tetherplan

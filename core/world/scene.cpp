@@ -9,7 +9,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <limits>
+#include <map>
+#include <string>
+#include <system_error>
 
 namespace tetherplan {
 
@@ -106,24 +110,80 @@ CollisionScratch::~CollisionScratch() = default;
 
 namespace {
 
+// Fails with "scenario '<file>': key 'obstacles[i].mesh': <problem>" (kInvalid).
+[[noreturn]] void FailObstacle(const Scenario& scenario, size_t i, const std::string& problem) {
+  throw ScenarioError(
+      ScenarioError::Kind::kInvalid,
+      ScenarioKeys(scenario.source_path).Name("obstacles[" + std::to_string(i) + "].mesh") + ": " +
+          problem);
+}
+
+// The mesh file of obstacle i in its own frame, read once per scene: `files` keeps every file
+// read so far by its resolved path.
+const TriangleMesh& MeshFile(const Scenario& scenario, size_t i, const LoadLimits& limits,
+                             std::map<std::string, TriangleMesh>* files) {
+  const std::string& path = scenario.obstacles[i].mesh_path;
+  std::error_code error;
+  std::string resolved = std::filesystem::weakly_canonical(path, error).string();
+  if (error) resolved = path;
+  const auto found = files->find(resolved);
+  if (found != files->end()) return found->second;
+  const std::uintmax_t bytes = std::filesystem::file_size(path, error);
+  if (!error && bytes > limits.max_mesh_file_bytes) {
+    FailObstacle(scenario, i,
+                 "mesh '" + path + "': is larger than " +
+                     std::to_string(limits.max_mesh_file_bytes) +
+                     " bytes (LoadLimits::max_mesh_file_bytes)");
+  }
+  try {
+    return files->emplace(resolved, LoadTriangleMesh(path)).first->second;
+  } catch (const std::runtime_error& e) {
+    FailObstacle(scenario, i, e.what());
+  }
+}
+
+// The mesh of obstacle i placed in the world, checked finite and within the coordinate range.
+TriangleMesh PlacedMesh(const Scenario& scenario, size_t i, const TriangleMesh& file) {
+  const ObstacleSpec& spec = scenario.obstacles[i];
+  const std::string name = "mesh '" + spec.mesh_path + "'";
+  TriangleMesh mesh;
+  try {
+    mesh = TransformMesh(
+        file, spec.scale,
+        RotationFromRollPitchYaw(spec.rpy_rad.x(), spec.rpy_rad.y(), spec.rpy_rad.z()),
+        spec.position_m);
+  } catch (const std::runtime_error& e) {
+    FailObstacle(scenario, i, name + ": " + e.what());
+  }
+  double reach = 0;
+  for (const Eigen::Vector3d& v : mesh.vertices) reach = std::max(reach, v.cwiseAbs().maxCoeff());
+  if (reach > scenario_range::kMaxCoordinateM) {
+    FailObstacle(scenario, i,
+                 name + " placed by its scale, rpy_deg and position reaches a coordinate of " +
+                     FormatValue(reach) + " m, beyond the range [" +
+                     FormatValue(-scenario_range::kMaxCoordinateM) + ", " +
+                     FormatValue(scenario_range::kMaxCoordinateM) + "] m");
+  }
+  return mesh;
+}
+
 // Every obstacle mesh of `scenario` in the world frame, in one BVH.
-std::shared_ptr<const Scene::Collision> LoadObstacles(const Scenario& scenario) {
+std::shared_ptr<const Scene::Collision> LoadObstacles(const Scenario& scenario,
+                                                      const LoadLimits& limits) {
   auto collision = std::make_shared<Scene::Collision>();
+  std::map<std::string, TriangleMesh> files;
   std::vector<fcl::Vector3<double>> all_vertices;
   std::vector<fcl::Triangle> all_triangles;
   for (size_t i = 0; i < scenario.obstacles.size(); ++i) {
-    const ObstacleSpec& spec = scenario.obstacles[i];
-    TriangleMesh mesh;
-    try {
-      mesh = LoadTriangleMesh(
-          spec.mesh_path, spec.scale,
-          RotationFromRollPitchYaw(spec.rpy_rad.x(), spec.rpy_rad.y(), spec.rpy_rad.z()),
-          spec.position_m);
-    } catch (const std::runtime_error& e) {
-      throw ScenarioError(ScenarioError::Kind::kInvalid,
-                          "scenario '" + scenario.source_path + "': key 'obstacles[" +
-                              std::to_string(i) + "].mesh': " + e.what());
+    const TriangleMesh& file = MeshFile(scenario, i, limits, &files);
+    if (all_triangles.size() + file.triangles.size() > limits.max_scene_triangles) {
+      FailObstacle(scenario, i,
+                   "mesh '" + scenario.obstacles[i].mesh_path + "' brings the scene to " +
+                       std::to_string(all_triangles.size() + file.triangles.size()) +
+                       " triangles, more than " + std::to_string(limits.max_scene_triangles) +
+                       " (LoadLimits::max_scene_triangles)");
     }
+    TriangleMesh mesh = PlacedMesh(scenario, i, file);
     const int base = static_cast<int>(all_vertices.size());
     for (const Eigen::Vector3d& v : mesh.vertices) all_vertices.push_back(v);
     for (const Eigen::Vector3i& t : mesh.triangles) {
@@ -146,20 +206,21 @@ std::shared_ptr<const Scene::Collision> LoadObstacles(const Scenario& scenario) 
 
 // Validates before anything is built from the scenario, so that a bad value is reported with
 // its key rather than by whatever it breaks first.
-Scenario ValidatedScenario(Scenario scenario) {
-  ValidateScenario(scenario);
+Scenario ValidatedScenario(Scenario scenario, const LoadLimits& limits) {
+  ValidateScenario(scenario, limits);
   return scenario;
 }
 
 }  // namespace
 
-Scene::Scene(Scenario scenario)
-    : Scene(Validated{}, ValidatedScenario(std::move(scenario)), nullptr) {}
+Scene::Scene(Scenario scenario, const LoadLimits& limits)
+    : Scene(Validated{}, ValidatedScenario(std::move(scenario), limits), nullptr, limits) {}
 
-Scene::Scene(Validated, Scenario scenario, std::shared_ptr<const Collision> collision)
+Scene::Scene(Validated, Scenario scenario, std::shared_ptr<const Collision> collision,
+             const LoadLimits& limits)
     : scenario_(std::move(scenario)),
       body_(scenario_.body, scenario_.rope_length_m),
-      collision_(collision ? std::move(collision) : LoadObstacles(scenario_)) {
+      collision_(collision ? std::move(collision) : LoadObstacles(scenario_, limits)) {
   auto faces = std::make_shared<std::vector<int>>();
   faces->reserve(4 * body_.triangle_count());
   for (const Eigen::Vector3i& t : body_.triangles()) {
@@ -170,9 +231,10 @@ Scene::Scene(Validated, Scenario scenario, std::shared_ptr<const Collision> coll
 
 Scene::~Scene() = default;
 
-std::shared_ptr<const Scene> Scene::Load(const std::string& path) {
+std::shared_ptr<const Scene> Scene::Load(const std::string& path, const LoadLimits& limits) {
   // LoadScenario validated every key: do not validate again.
-  return std::shared_ptr<const Scene>(new Scene(Validated{}, LoadScenario(path), nullptr));
+  return std::shared_ptr<const Scene>(
+      new Scene(Validated{}, LoadScenario(path, limits), nullptr, limits));
 }
 
 std::shared_ptr<const Scene> Scene::WithMargin(double margin_m) const {

@@ -37,10 +37,12 @@ class CollisionScratch {
 /// Immutable after construction; Check() is thread-safe given one CollisionScratch per thread.
 class Scene {
  public:
-  /// Loads the meshes of `scenario` (throws ScenarioError naming the obstacle on failure).
-  explicit Scene(Scenario scenario);
-  /// LoadScenario(path) then the scene (the scenario is validated once, at load).
-  static std::shared_ptr<const Scene> Load(const std::string& path);
+  /// Validates `scenario` and loads its meshes, each file once however many obstacles name it
+  /// (throws ScenarioError naming the obstacle and the file on failure, or when a placed mesh
+  /// leaves the coordinate range or the scene exceeds a cap of `limits`).
+  explicit Scene(Scenario scenario, const LoadLimits& limits = {});
+  /// LoadScenario(path, limits) then the scene (the scenario is validated once, at load).
+  static std::shared_ptr<const Scene> Load(const std::string& path, const LoadLimits& limits = {});
   ~Scene();
 
   /// This scene with every margin of its V body grown by `margin_m` (WithTrackingMargin), the
@@ -91,7 +93,9 @@ class Scene {
  private:
   friend class CollisionScratch;
   struct Validated {};  // tags a scenario that was validated already
-  Scene(Validated, Scenario scenario, std::shared_ptr<const Collision> collision);
+  // Loads the obstacles under `limits` unless `collision` is given.
+  Scene(Validated, Scenario scenario, std::shared_ptr<const Collision> collision,
+        const LoadLimits& limits = {});
 
   Scenario scenario_;
   BodyBuilder body_;

@@ -91,7 +91,7 @@ def test_load_malformed_yaml_is_parse_error(tmp_path):
      "'distance'", ["rope_length"]),
     (minimal_yaml(extra="planner: {seed: 1.5}\n"), "'planner.seed'", ["integer"]),
     (minimal_yaml(extra="planner: {time_limit_s: -2}\n"), "'planner.time_limit_s'", []),
-    (minimal_yaml(extra="limits: {v_max: 0}\n"), "'limits.v_max'", ["> 0"]),
+    (minimal_yaml(extra="limits: {v_max: 0}\n"), "'limits.v_max'", ["[0.001, 1000]"]),
     (minimal_yaml(extra="obstacles:\n  - mesh: no_such_mesh.stl\n"), "'obstacles[0].mesh'",
      ["no_such_mesh.stl"]),
     (minimal_yaml().replace("start: [-4, 0, 0, 0, 0.5, 0]", "start: [-9, 0, 0, 0, 0.5, 0]"),

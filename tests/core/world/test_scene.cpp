@@ -491,8 +491,7 @@ TEST_F(SceneTest, InCodeScenarioIsValidatedBeforeTheBody) {
 
 TEST_F(SceneTest, FractionalDirectionsAreRejected) {
   const std::string message = LoadError(
-      Replace(BaseYaml(), "rope_length: 1.2", "rope_length: 1.2\nbody: {directions: 24.5}"),
-      "fractional.yaml");
+      Replace(BaseYaml(), "  directions: 24\n", "  directions: 24.5\n"), "fractional.yaml");
   ExpectNames(message, {"fractional.yaml", "body.directions", "integer", "24.5"});
 }
 
