@@ -234,7 +234,7 @@ std::string MeshPath(const Reader& in, const YAML::Node& mesh, const std::string
                      const std::filesystem::path& directory, std::set<std::string>* checked) {
   std::filesystem::path path(in.String(mesh, key, "a file name"));
   if (path.is_relative()) path = directory / path;
-  const std::string resolved = path.lexically_normal().string();
+  std::string resolved = path.lexically_normal().string();
   if (checked->count(resolved)) return resolved;
   if (const std::string problem = UnreadableFileProblem(resolved); !problem.empty()) {
     in.Fail(mesh, key, "file '" + resolved + "' " + problem);

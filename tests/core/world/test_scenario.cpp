@@ -88,7 +88,7 @@ class ScenarioTest : public ::testing::Test {
   static void TearDownTestSuite() { delete dir_; }
 
   static std::string Write(const std::string& text, const std::string& file) {
-    const std::string path = (dir_->path() / file).string();
+    std::string path = (dir_->path() / file).string();
     WriteText(path, text);
     return path;
   }
