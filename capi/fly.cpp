@@ -229,9 +229,9 @@ TP_API int tp_flight_problem(const tp_flight* flight, char* text, size_t capacit
 
 TP_API int tp_flight_trajectory(const tp_flight* flight, int uav, tp_trajectory** out) {
   return Guard(__func__, [&] {
+    if (out != nullptr) *out = nullptr;
     RequireNonNull(flight, "flight");
     RequireNonNull(out, "out");
-    *out = nullptr;
     if (uav != 1 && uav != 2) {
       throw Error(TP_ERR_INVALID_ARGUMENT, "uav must be 1 or 2, got " + std::to_string(uav));
     }

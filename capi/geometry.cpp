@@ -4,6 +4,7 @@
 #include "core/geometry/body.h"
 #include "core/geometry/catenary.h"
 #include "core/geometry/formation.h"
+#include "core/util/validation.h"
 
 #include <Eigen/Core>
 
@@ -17,6 +18,9 @@ using tetherplan::capi::RequireNonNull;
 using tetherplan::capi::RequireVersion;
 
 namespace {
+
+constexpr double kHalfPi = 1.57079632679489661923;
+constexpr size_t kMaxRopePoints = 10000000;  // tp_rope_points' documented bound
 
 Eigen::Vector3d ToVector(const double* p) { return Eigen::Vector3d(p[0], p[1], p[2]); }
 
@@ -126,7 +130,11 @@ TP_API int tp_catenary_solve(const double p1[3], const double p2[3], double leng
 TP_API int tp_rope_points(const double p1[3], const double p2[3], double length, size_t n,
                           double* out_xyz, size_t capacity, size_t* required) {
   return Guard(__func__, [&] {
-    if (n < 2) throw Error(TP_ERR_INVALID_ARGUMENT, "n must be >= 2, got " + std::to_string(n));
+    // Two rules, not one range: bindings match "n must be >= 2".
+    const tetherplan::Validation v("");
+    v.Require(n >= 2, "n", ">= 2", static_cast<double>(n));
+    v.Require(n <= kMaxRopePoints, "n", "<= " + std::to_string(kMaxRopePoints),
+              static_cast<double>(n));
     const tetherplan::Catenary rope = SolveRope(p1, p2, length);
     RequireCapacity(n, capacity, required, "out_xyz");
     RequireNonNull(out_xyz, "out_xyz");
@@ -155,7 +163,12 @@ TP_API int tp_formation_decompose(const double state[6], double out_p1[3], doubl
   return Guard(__func__, [&] {
     RequireNonNull(out_p1, "out_p1");
     RequireNonNull(out_p2, "out_p2");
-    const tetherplan::UavPositions uavs = tetherplan::Decompose(ToState(state));
+    const tetherplan::FormationState s = ToState(state);
+    // Decompose would mirror a negative d and wrap a theta beyond the poles: no such formation.
+    const tetherplan::Validation v("");
+    v.Positive(s[tetherplan::kDistance], "state[4] (d)");
+    v.InRange(s[tetherplan::kTheta], -kHalfPi, kHalfPi, "state[5] (theta)");
+    const tetherplan::UavPositions uavs = tetherplan::Decompose(s);
     Write(uavs.p1_world, out_p1);
     Write(uavs.p2_world, out_p2);
     return TP_OK;

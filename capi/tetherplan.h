@@ -11,6 +11,9 @@
  *  - units are metres, seconds and radians; arrays of points are row-major [n][3] doubles;
  *  - a formation state is double[6] = {x, y, z, yaw, d, theta}.
  * Thread safety: every function is reentrant; handles may be shared for reading.
+ * Handles: tp_x_free(NULL) is a no-op and tp_x_free frees only its handle: every handle owns
+ * what it needs, so objects made from it (paths and grown scenes from a scene, trajectories
+ * from a flight, a sync from its trajectories) stay valid after it is freed.
  */
 #ifndef TETHERPLAN_H
 #define TETHERPLAN_H
@@ -73,8 +76,8 @@ typedef struct tp_catenary {
 TP_API int tp_catenary_solve(const double p1[3], const double p2[3], double length,
                              tp_catenary* out);
 
-/** n ≥ 2 rope points, equally spaced in arc length from p1 to p2, into out_xyz[capacity][3].
- *  *required (may be NULL) receives n. */
+/** n rope points (2 ≤ n ≤ 10,000,000), equally spaced in arc length from p1 to p2, into
+ * out_xyz[capacity][3]. *required (may be NULL) receives n. */
 TP_API int tp_rope_points(const double p1[3], const double p2[3], double length, size_t n,
                           double* out_xyz, size_t capacity, size_t* required);
 
@@ -83,7 +86,9 @@ TP_API int tp_rope_points(const double p1[3], const double p2[3], double length,
 /** state = compose(p1, p2): centre, yaw = atan2(y1−y2, x1−x2), d = |p1−p2|,
  *  theta = asin((z1−z2)/d). Fails with TP_ERR_INVALID_ARGUMENT if p1 == p2. */
 TP_API int tp_formation_compose(const double p1[3], const double p2[3], double out_state[6]);
-/** p1 = c + h, p2 = c − h, h = (d/2)(cos θ cos ψ, cos θ sin ψ, sin θ). */
+/** p1 = c + h, p2 = c − h, h = (d/2)(cos θ cos ψ, cos θ sin ψ, sin θ). Fails with
+ *  TP_ERR_INVALID_ARGUMENT unless the state is finite, d = state[4] > 0 and
+ *  θ = state[5] ∈ [−π/2, π/2]. */
 TP_API int tp_formation_decompose(const double state[6], double out_p1[3], double out_p2[3]);
 
 /** Which formation rule a state breaks. */
@@ -140,7 +145,8 @@ typedef struct tp_scene tp_scene;
  *  (malformed YAML), TP_ERR_INVALID_ARGUMENT (a bad key or value; the message names the file,
  *  the key and the value). */
 TP_API int tp_scene_load(tp_scene** out, const char* path);
-/** Frees a scene (NULL is a no-op). Paths made from it stay valid. */
+/** Frees a scene (NULL is a no-op). Paths, flights and tp_scene_with_margin scenes made from it
+ *  stay valid (a grown scene shares the loaded obstacles, which live while either scene does). */
 TP_API void tp_scene_free(tp_scene* scene);
 
 /** The first rule a state breaks; TP_RULE_VALID when it is free. */
@@ -237,6 +243,7 @@ TP_API int tp_plan(const tp_scene* scene, const tp_plan_options* opts, tp_path**
  *  limit the clock does not reach, the outcome is the same at any machine speed. */
 TP_API int tp_plan_with_budget(const tp_scene* scene, const tp_plan_options* opts,
                                long long max_checks, tp_path** out_path);
+/** Frees a path (NULL is a no-op). Flights flown from it stay valid. */
 TP_API void tp_path_free(tp_path* path);
 /** A solved path from given formation waypoints formation[n][6] (e.g. a path JSON read back),
  *  after a dense re-check at half of motion_resolution (m), as tp_plan re-checks its own paths;
@@ -269,10 +276,13 @@ TP_API int tp_path_save_json(const tp_path* path, const char* file);
 /** A degree-7 piecewise polynomial in R³ (one UAV's trajectory). Immutable. */
 typedef struct tp_trajectory tp_trajectory;
 
-/** The minimum-snap trajectory through waypoints[n][3] (m) with durations[n − 1] (s): rest at
- *  both ends, C⁶ at interior waypoints. */
+/** The minimum-snap trajectory through waypoints[n][3] (m, every |coordinate| ≤ 1e4) with
+ *  durations[n − 1] (s, each in [1e-3, 1e5]): rest at both ends, C⁶ at interior waypoints.
+ *  TP_ERR_INVALID_ARGUMENT also when neighbouring durations are so unequal (~1e3:1) that the
+ *  solution would miss a waypoint by more than 1e-6 of the largest |coordinate|. */
 TP_API int tp_trajectory_create(tp_trajectory** out, const double* waypoints, size_t n,
                                 const double* durations);
+/** Frees a trajectory (NULL is a no-op). A tp_sync made from it stays valid (it holds copies). */
 TP_API void tp_trajectory_free(tp_trajectory* trajectory);
 TP_API int tp_trajectory_duration(const tp_trajectory* trajectory, double* out_duration);
 /** Derivative `derivative` (0..7) at times[n] (clamped to [0, duration]) into out[n][3]. */
@@ -282,8 +292,10 @@ TP_API int tp_trajectory_evaluate(const tp_trajectory* trajectory, const double*
 TP_API int tp_trajectory_durations(const tp_trajectory* trajectory, double* out, size_t capacity,
                                    size_t* count);
 
-/** Two trajectories on one shared time line, from waypoint lists of equal length n, with
- *  durations allocated from v_max (m/s) and a_max (m/s²) and stretched until both respect them. */
+/** Two trajectories on one shared time line, from waypoint lists of equal length n (every
+ *  |coordinate| ≤ 1e4 m), with durations allocated from v_max (m/s, in [1e-3, 1e3]) and a_max
+ *  (m/s², in [1e-3, 1e4]) and stretched until both respect them (TP_ERR_INVALID_ARGUMENT if a
+ *  segment would then last more than 1e5 s). On failure both outputs are NULL. */
 TP_API int tp_trajectory_pair_create(tp_trajectory** out_uav1, tp_trajectory** out_uav2,
                                      const double* waypoints1, const double* waypoints2, size_t n,
                                      double v_max, double a_max);
@@ -294,6 +306,7 @@ typedef struct tp_sync tp_sync;
 
 TP_API int tp_sync_create(tp_sync** out, const tp_trajectory* leader, const tp_trajectory* follower,
                           double tolerance);
+/** Frees a sync (NULL is a no-op); its trajectories are the caller's and stay valid. */
 TP_API void tp_sync_free(tp_sync* sync);
 /** *out_time = the t found, out_command = follower(t), *out_exact = 1 if a common root was found
  *  (0: the closest point in time was used, e.g. for a noisy wp1). */
@@ -315,7 +328,7 @@ typedef enum tp_mpc_algorithm {
  *  roll_ref, pitch_ref]. Weights are the diagonals of Q_x, Q_N, Q_u, Q_Δu. */
 typedef struct tp_mpc_options {
   unsigned int version; /**< TP_MPC_OPTIONS_VERSION */
-  int horizon_steps;    /**< N, default 40 */
+  int horizon_steps;    /**< N, in [1, 10000]; default 40 */
   double step;          /**< dt, s, default 0.05 */
   double state_weight[8], terminal_state_weight[8];
   double input_weight[3], input_rate_weight[3];
@@ -324,8 +337,8 @@ typedef struct tp_mpc_options {
   double separation_weight, separation_min, separation_max; /**< 1/m², m, m (max may be inf) */
   int algorithm;                                            /**< tp_mpc_algorithm */
   double ftol_rel, xtol_rel;
-  int max_evaluations;
-  double max_time; /**< s per solve, 0 = none */
+  int max_evaluations; /**< per solve, in [1, 1000000]; default 200 */
+  double max_time;     /**< s per solve, in [0, 1e5]; 0 = none */
   /* the model */
   double gravity, drag[3], gain_roll, gain_pitch, tau_roll, tau_pitch;
 } tp_mpc_options;
@@ -334,6 +347,7 @@ TP_API int tp_mpc_options_init(tp_mpc_options* opts, unsigned int version);
 
 typedef struct tp_mpc tp_mpc;
 TP_API int tp_mpc_create(tp_mpc** out, const tp_mpc_options* opts);
+/** Frees an MPC (NULL is a no-op). */
 TP_API void tp_mpc_free(tp_mpc* mpc);
 
 typedef struct tp_mpc_solution {
@@ -362,16 +376,19 @@ typedef void (*tp_progress_fn)(double fraction, void* user);
 
 typedef struct tp_fly_options {
   unsigned int version;   /**< TP_FLY_OPTIONS_VERSION */
-  double v_max, a_max;    /**< m/s, m/s²; tp_scene_fly_options takes the scenario's */
-  double tracking_margin; /**< m: the flight plan is checked with the body grown by this;
-                               default 0.02 */
-  double physics_rate, control_rate, publish_period, log_rate; /**< Hz, Hz, s, Hz */
-  double position_noise; /**< m, std dev on measured positions */
-  double wind[3];        /**< m/s², constant */
-  double wind_gust;      /**< m/s², std dev of gusts */
-  double command_delay;  /**< s */
+  double v_max, a_max;    /**< m/s in [1e-3, 1e3], m/s² in [1e-3, 1e4]; tp_scene_fly_options
+                               takes the scenario's */
+  double tracking_margin; /**< m, in [0, 1]: the flight plan is checked with the body grown by
+                               this; default 0.02 */
+  /** Hz, Hz, s, Hz: each in (0, 1e5]; control_rate must be 20 (the MPC step), the others whole
+   *  multiples (periods) or fractions (rates) of the physics step */
+  double physics_rate, control_rate, publish_period, log_rate;
+  double position_noise; /**< m, std dev on measured positions, in [0, 10] */
+  double wind[3];        /**< m/s², constant, each |component| ≤ 1e3 */
+  double wind_gust;      /**< m/s², std dev of gusts, in [0, 1e3] */
+  double command_delay;  /**< s, in [0, 1e5] */
   uint32_t seed;
-  double hover_after;      /**< s held at the goal after the trajectory ends */
+  double hover_after;      /**< s held at the goal after the trajectory ends, in [0, 1e5] */
   int monitor_clearance;   /**< non-zero: log the body's clearance (fcl distance) */
   tp_progress_fn progress; /**< may be NULL; called with the completed fraction */
   void* progress_user;
@@ -403,6 +420,8 @@ TP_API int tp_fly(const tp_scene* scene, const tp_path* path, const tp_fly_optio
  *  simulation. */
 TP_API int tp_fly_plan(const tp_scene* scene, const tp_plan_options* plan_opts,
                        const tp_fly_options* fly_opts, tp_path** out_path, tp_flight** out_flight);
+/** Frees a flight (NULL is a no-op). Trajectories from tp_flight_trajectory are copies and
+ *  stay valid. */
 TP_API void tp_flight_free(tp_flight* flight);
 
 typedef struct tp_flight_summary {

@@ -81,9 +81,10 @@ TP_API int tp_trajectory_pair_create(tp_trajectory** out_uav1, tp_trajectory** o
                                      const double* waypoints1, const double* waypoints2, size_t n,
                                      double v_max, double a_max) {
   return Guard(__func__, [&] {
+    if (out_uav1 != nullptr) *out_uav1 = nullptr;
+    if (out_uav2 != nullptr) *out_uav2 = nullptr;
     RequireNonNull(out_uav1, "out_uav1");
     RequireNonNull(out_uav2, "out_uav2");
-    *out_uav1 = *out_uav2 = nullptr;
     if (n < 2)
       throw Error(TP_ERR_INVALID_ARGUMENT,
                   "at least 2 waypoints are needed, got " + std::to_string(n));

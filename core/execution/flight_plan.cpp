@@ -66,9 +66,7 @@ double DurationRatio(const std::vector<double>& d) {
 void ValidateInputs(const std::vector<FormationState>& formation_path,
                     const TrajectoryLimits& limits, const FlightPlanOptions& options) {
   ValidateFlightPlanOptions(options);
-  const Validation v("PlanFlight: limits.");
-  v.Positive(limits.v_max_mps, "v_max_mps");
-  v.Positive(limits.a_max_mps2, "a_max_mps2");
+  ValidateTrajectoryLimits(limits, Validation("PlanFlight: limits."));
   if (formation_path.size() < 2) {
     throw std::invalid_argument("PlanFlight: the formation path needs at least 2 waypoints, got " +
                                 std::to_string(formation_path.size()));
@@ -204,12 +202,15 @@ int SplitFailing(const DenseCheck& check, const FlightPlanOptions& options, Knot
 
 void ValidateFlightPlanOptions(const FlightPlanOptions& options) {
   const Validation v("FlightPlanOptions::");
-  v.Positive(options.sample_spacing_m, "sample_spacing_m");
-  v.Require(options.max_refinements >= 0, "max_refinements", ">= 0", options.max_refinements);
-  v.Require(options.max_waypoints >= 2, "max_waypoints", ">= 2", options.max_waypoints);
-  v.Positive(options.min_segment_length_m, "min_segment_length_m");
-  v.Require(std::isfinite(options.max_duration_ratio) && options.max_duration_ratio > 1,
-            "max_duration_ratio", "finite and > 1", options.max_duration_ratio);
+  using O = FlightPlanOptions;
+  v.InRange(options.sample_spacing_m, O::kMinSampleSpacing_m, O::kMaxLength_m, "sample_spacing_m");
+  v.IntInRange(options.max_refinements, 0, O::kMaxRefinements, "max_refinements");
+  v.IntInRange(options.max_waypoints, 2, O::kMaxWaypoints, "max_waypoints");
+  v.InRange(options.min_segment_length_m, O::kMinSampleSpacing_m, O::kMaxLength_m,
+            "min_segment_length_m");
+  v.Require(options.max_duration_ratio > 1 && options.max_duration_ratio <= O::kMaxDurationRatio,
+            "max_duration_ratio", "in (1, " + FormatValue(O::kMaxDurationRatio) + "]",
+            options.max_duration_ratio);
 }
 
 TrajectoryLimits LimitsFromScenario(const Scenario& scenario) {

@@ -13,16 +13,26 @@ namespace tetherplan {
 
 /// Settings of PlanFlight.
 struct FlightPlanOptions {
+  /// Bounds of the fields below: past them the dense check or the refinement would not end in
+  /// useful time.
+  static constexpr double kMinSampleSpacing_m = 1e-4, kMaxLength_m = 10.0;
+  static constexpr int kMaxRefinements = 100, kMaxWaypoints = 100000;
+  static constexpr double kMaxDurationRatio = 1e6;
+
   /// Largest displacement of either UAV between two checked samples of the flown trajectories
-  /// (m), > 0. The time step is sample_spacing_m / v_max (the trajectories respect v_max).
+  /// (m), in [kMinSampleSpacing_m, kMaxLength_m]. The time step is sample_spacing_m / v_max
+  /// (the trajectories respect v_max).
   double sample_spacing_m = 0.01;
-  /// Re-solve rounds after the first, >= 0. Each round splits every failing segment.
+  /// Re-solve rounds after the first, in [0, kMaxRefinements]. Each round splits every failing
+  /// segment.
   int max_refinements = 12;
-  /// Upper bound on the waypoint count after refinement, >= 2.
+  /// Upper bound on the waypoint count after refinement, in [2, kMaxWaypoints].
   int max_waypoints = 600;
-  /// A failing segment whose longer UAV chord is below this (m, > 0) is not split further.
+  /// A failing segment whose longer UAV chord is below this (m, in [kMinSampleSpacing_m,
+  /// kMaxLength_m]) is not split further.
   double min_segment_length_m = 0.01;
-  /// Neighbouring segment durations (as allocated) may differ by at most this factor (> 1):
+  /// Neighbouring segment durations (as allocated) may differ by at most this factor
+  /// (in (1, kMaxDurationRatio]):
   /// after a split, the longer neighbour of a too-short segment is split too (at its midpoint,
   /// on the planned formation segment), so min-snap stays well conditioned.
   double max_duration_ratio = 20.0;

@@ -28,9 +28,8 @@ FlyOptions FlyOptionsFromScenario(const Scenario& scenario) {
 
 void ValidateFlyOptions(const FlyOptions& options) {
   const Validation v("FlyOptions::");
-  v.NonNegative(options.tracking_margin_m, "tracking_margin_m");
-  v.Positive(options.limits.v_max_mps, "limits.v_max_mps");
-  v.Positive(options.limits.a_max_mps2, "limits.a_max_mps2");
+  v.InRange(options.tracking_margin_m, 0.0, FlyOptions::kMaxTrackingMargin_m, "tracking_margin_m");
+  ValidateTrajectoryLimits(options.limits, Validation("FlyOptions::limits."));
   ValidateFlightPlanOptions(options.flight_plan);
   ValidateSimOptions(options.sim);
 }

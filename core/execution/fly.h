@@ -19,7 +19,10 @@ namespace tetherplan {
 
 /// Settings of FlyPath and PlanAndFly.
 struct FlyOptions {
-  /// Every margin of the V body is grown by this (m, finite, >= 0; see WithTrackingMargin) to
+  /// Beyond a metre of tracking error the flight has failed anyway.
+  static constexpr double kMaxTrackingMargin_m = 1.0;
+
+  /// Every margin of the V body is grown by this (m, in [0, kMaxTrackingMargin_m]) to
   /// plan the path and check the trajectories, while the flight and its monitor use the nominal
   /// scene: about this much tracking error then stays collision-free. Paths planned against
   /// the nominal body may pass obstacles with well under 1 mm of clearance.

@@ -46,7 +46,7 @@ void RequireSize(const std::vector<Eigen::Matrix<double, n, 1>>& values, size_t 
 
 void MpcOptions::Validate() const {
   const Validation v("MpcOptions::");
-  v.Require(horizon_steps >= 1, "horizon_steps", ">= 1", horizon_steps);
+  v.IntInRange(horizon_steps, 1, kMaxHorizonSteps, "horizon_steps");
   v.Positive(step_s, "step_s");
   RequireWeight(v, state_weight, "state_weight");
   RequireWeight(v, terminal_state_weight, "terminal_state_weight");
@@ -68,8 +68,8 @@ void MpcOptions::Validate() const {
             "algorithm", "an MpcAlgorithm enumerator", static_cast<int>(algorithm));
   v.NonNegative(ftol_rel, "ftol_rel");
   v.NonNegative(xtol_rel, "xtol_rel");
-  v.Require(max_evaluations >= 1, "max_evaluations", ">= 1", max_evaluations);
-  v.NonNegative(max_time_s, "max_time_s");
+  v.IntInRange(max_evaluations, 1, kMaxEvaluations, "max_evaluations");
+  v.InRange(max_time_s, 0.0, kMaxTime_s, "max_time_s");
 }
 
 Mpc::Mpc(const QuadrotorModel& model, const MpcOptions& options)

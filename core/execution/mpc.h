@@ -22,7 +22,13 @@ enum class MpcAlgorithm {
 /// radius 1 m within 15 mm (Crazyflie-like QuadrotorModel defaults); the default tolerances
 /// keep a warm-started solve at ≈ 30 evaluations, 0.25 ms.
 struct MpcOptions {
-  int horizon_steps = 40;  ///< N, prediction steps, >= 1.
+  /// Upper bounds of the counts and durations below: beyond them a solve would not return in
+  /// useful time (or the buffers of 3·N doubles would not fit an int index).
+  static constexpr int kMaxHorizonSteps = 10000;
+  static constexpr int kMaxEvaluations = 1000000;
+  static constexpr double kMaxTime_s = 1e5;
+
+  int horizon_steps = 40;  ///< N, prediction steps, in [1, kMaxHorizonSteps].
   double step_s = 0.05;    ///< dt (s) of the Euler prediction; > 0 and < 2·τ (Euler stability).
 
   /// Q_x on x_k − x_ref,k for k = 0..N−1.
@@ -51,8 +57,8 @@ struct MpcOptions {
   MpcAlgorithm algorithm = MpcAlgorithm::kLbfgs;
   double ftol_rel = 1e-6;     ///< NLopt relative cost tolerance, >= 0.
   double xtol_rel = 1e-5;     ///< NLopt relative input tolerance, >= 0.
-  int max_evaluations = 200;  ///< Cost+gradient evaluations per solve, >= 1.
-  double max_time_s = 0.0;    ///< Wall-clock limit per solve (s), >= 0; 0 means none.
+  int max_evaluations = 200;  ///< Evaluations per solve, in [1, kMaxEvaluations].
+  double max_time_s = 0.0;    ///< Wall-clock limit per solve (s), in [0, kMaxTime_s]; 0: none.
 
   /// Throws std::invalid_argument naming the first bad field.
   void Validate() const;

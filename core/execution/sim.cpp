@@ -456,23 +456,30 @@ SimOptions DefaultDisturbance() {
 
 void ValidateSimOptions(const SimOptions& o) {
   const Validation v("SimOptions::");
-  v.Positive(o.physics_rate_hz, "physics_rate_hz");
-  v.Positive(o.control_rate_hz, "control_rate_hz");
-  v.Positive(o.publish_period_s, "publish_period_s");
-  v.Positive(o.log_rate_hz, "log_rate_hz");
+  // (0, hi]: a rate or period, finite and > 0 and bounded so that the loop ends.
+  const auto positive_up_to = [&v](double value, double hi, const char* field) {
+    v.Require(value > 0 && value <= hi, field, "in (0, " + FormatValue(hi) + "]", value);
+  };
+  positive_up_to(o.physics_rate_hz, SimOptions::kMaxRate_hz, "physics_rate_hz");
+  positive_up_to(o.control_rate_hz, SimOptions::kMaxRate_hz, "control_rate_hz");
+  positive_up_to(o.publish_period_s, SimOptions::kMaxDuration_s, "publish_period_s");
+  positive_up_to(o.log_rate_hz, SimOptions::kMaxRate_hz, "log_rate_hz");
   Schedule periods;
   periods.dt_s = 1.0 / o.physics_rate_hz;
   SetPeriodSteps(o, &periods);
-  v.NonNegative(o.position_noise_m, "position_noise_m");
-  v.Require(o.wind_mps2.allFinite(), "wind_mps2", "finite");
-  v.NonNegative(o.wind_gust_mps2, "wind_gust_mps2");
-  v.Positive(o.gust_time_constant_s, "gust_time_constant_s");
-  v.NonNegative(o.command_delay_s, "command_delay_s");
-  v.NonNegative(o.hover_after_s, "hover_after_s");
+  v.InRange(o.position_noise_m, 0.0, SimOptions::kMaxPositionNoise_m, "position_noise_m");
+  v.Require(o.wind_mps2.allFinite() &&
+                o.wind_mps2.cwiseAbs().maxCoeff() <= SimOptions::kMaxAcceleration_mps2,
+            "wind_mps2",
+            "finite, each |component| <= " + FormatValue(SimOptions::kMaxAcceleration_mps2));
+  v.InRange(o.wind_gust_mps2, 0.0, SimOptions::kMaxAcceleration_mps2, "wind_gust_mps2");
+  positive_up_to(o.gust_time_constant_s, SimOptions::kMaxDuration_s, "gust_time_constant_s");
+  v.InRange(o.command_delay_s, 0.0, SimOptions::kMaxDuration_s, "command_delay_s");
+  v.InRange(o.hover_after_s, 0.0, SimOptions::kMaxDuration_s, "hover_after_s");
   v.Require(o.observer_gain > 0 && o.observer_gain <= 1, "observer_gain", "in (0, 1]",
             o.observer_gain);
-  v.Positive(o.observer_limit_mps2, "observer_limit_mps2");
-  v.NonNegative(o.separation_margin_m, "separation_margin_m");
+  positive_up_to(o.observer_limit_mps2, SimOptions::kMaxAcceleration_mps2, "observer_limit_mps2");
+  v.InRange(o.separation_margin_m, 0.0, SimOptions::kMaxSeparationMargin_m, "separation_margin_m");
   o.model.Validate();
   o.mpc.Validate();
   v.Require(!(std::abs(o.control_rate_hz * o.mpc.step_s - 1.0) > 1e-9), "control_rate_hz",

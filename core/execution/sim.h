@@ -27,34 +27,50 @@ MpcOptions DefaultSimMpcOptions();
 
 /// Settings of Simulate. Rates must be integer fractions of physics_rate_hz.
 struct SimOptions {
-  double physics_rate_hz = 500;  ///< RK4 integration rate of both UAVs (Hz), > 0.
-  /// MPC solve rate (Hz); must equal 1 / mpc.step_s (the MPC's warm start and the reference
-  /// sampling assume it).
+  /// Upper bounds of the fields below: past them a run would not end in useful time (rates,
+  /// durations) or the physics would leave double range (disturbances).
+  static constexpr double kMaxRate_hz = 1e5;
+  static constexpr double kMaxDuration_s = 1e5;
+  static constexpr double kMaxPositionNoise_m = 10.0;
+  static constexpr double kMaxAcceleration_mps2 = 1e3;
+  static constexpr double kMaxSeparationMargin_m = 10.0;
+
+  /// RK4 integration rate of both UAVs (Hz), in (0, kMaxRate_hz].
+  double physics_rate_hz = 500;
+  /// MPC solve rate (Hz), in (0, kMaxRate_hz]; must equal 1 / mpc.step_s (the MPC's warm start
+  /// and the reference sampling assume it).
   double control_rate_hz = 20;
-  /// UAV1 publishes its set-point wp1 = tr1(t1) at t1 = i·publish_period_s (s), > 0; UAV2
-  /// recovers the time by SyncFollower::Lookup and advances it by the time since publication.
+  /// UAV1 publishes its set-point wp1 = tr1(t1) at t1 = i·publish_period_s (s, in
+  /// (0, kMaxDuration_s]); UAV2 recovers the time by SyncFollower::Lookup and advances it by the
+  /// time since publication.
   double publish_period_s = 0.05;
-  double log_rate_hz = 100;  ///< Rows of the log and monitor samples (Hz), > 0.
+  /// Rows of the log and monitor samples (Hz), in (0, kMaxRate_hz].
+  double log_rate_hz = 100;
   /// Standard deviation (m) of the white Gaussian noise on each measured position coordinate
-  /// fed to the MPC (the true state drives the physics and the monitor), >= 0.
+  /// fed to the MPC (the true state drives the physics and the monitor), in
+  /// [0, kMaxPositionNoise_m].
   double position_noise_m = 0;
-  /// Constant acceleration disturbance on both UAVs (m/s², world frame), e.g. wind drag.
+  /// Constant acceleration disturbance on both UAVs (m/s², world frame), e.g. wind drag; each
+  /// |component| <= kMaxAcceleration_mps2.
   Eigen::Vector3d wind_mps2 = Eigen::Vector3d::Zero();
   /// Standard deviation (m/s², per axis) of a random gust acceleration, independent per UAV:
-  /// an Ornstein–Uhlenbeck process with time constant gust_time_constant_s, >= 0.
+  /// an Ornstein–Uhlenbeck process with time constant gust_time_constant_s; in
+  /// [0, kMaxAcceleration_mps2].
   double wind_gust_mps2 = 0;
-  double gust_time_constant_s = 1.0;  ///< > 0.
-  /// Time (s, >= 0) from an MPC solve to the application of its input (rounded to physics steps).
+  double gust_time_constant_s = 1.0;  ///< in (0, kMaxDuration_s].
+  /// Time (s, in [0, kMaxDuration_s]) from an MPC solve to the application of its input
+  /// (rounded to physics steps).
   double command_delay_s = 0;
   std::uint32_t seed = 1;  ///< Seeds the per-run noise and gust generator.
-  /// Simulated time after the trajectories end, holding the final set-points (s), >= 0.
+  /// Simulated time after the trajectories end, holding the final set-points (s), in
+  /// [0, kMaxDuration_s].
   double hover_after_s = 1.0;
   /// When true (default) the MPC separation band becomes
   /// [distance_min − separation_margin_m, rope_length − separation_margin_m] of the scene,
   /// replacing mpc.separation_min_m / separation_max_m; the other UAV's reference positions
   /// are always fed to the MPC.
   bool separation_from_scene = true;
-  double separation_margin_m = 0.05;  ///< >= 0.
+  double separation_margin_m = 0.05;  ///< in [0, kMaxSeparationMargin_m].
   /// When true (default) the MPC references carry the roll and pitch of the trajectory's
   /// acceleration (differential flatness of the model, drag included); else zero attitude.
   bool attitude_feedforward = true;
@@ -65,7 +81,7 @@ struct SimOptions {
   /// Without disturbances the estimate stays exactly zero.
   bool disturbance_observer = true;
   double observer_gain = 0.5;        ///< in (0, 1]
-  double observer_limit_mps2 = 3.0;  ///< |ŵ| bound (m/s²), > 0
+  double observer_limit_mps2 = 3.0;  ///< |ŵ| bound (m/s²), in (0, kMaxAcceleration_mps2]
   /// When true (default) every logged sample also gets Scene::Clearance (fcl::distance).
   bool monitor_clearance = true;
   MpcOptions mpc = DefaultSimMpcOptions();

@@ -30,18 +30,14 @@ double Binomial(int n, int k) {
 
 std::string SegmentName(std::size_t k) { return "segment " + std::to_string(k); }
 
-void CheckFinite(const Eigen::Vector3d& p, const std::string& what) {
+// A trajectory waypoint `what` ("MinimumSnap: waypoint 3"): finite and within the coordinate
+// bound.
+void CheckWaypoint(const Eigen::Vector3d& p, const std::string& what) {
   if (!p.allFinite()) throw std::invalid_argument(what + " is not finite");
-}
-
-void CheckLimits(const TrajectoryLimits& limits) {
-  if (!(std::isfinite(limits.v_max_mps) && limits.v_max_mps > 0.0)) {
-    throw std::invalid_argument("TrajectoryLimits: v_max_mps must be finite and > 0, got " +
-                                std::to_string(limits.v_max_mps));
-  }
-  if (!(std::isfinite(limits.a_max_mps2) && limits.a_max_mps2 > 0.0)) {
-    throw std::invalid_argument("TrajectoryLimits: a_max_mps2 must be finite and > 0, got " +
-                                std::to_string(limits.a_max_mps2));
+  const Validation v(what + " ");
+  constexpr const char* kAxes[] = {"x", "y", "z"};
+  for (int axis = 0; axis < 3; ++axis) {
+    v.InRange(p[axis], -kMaxWaypointCoordinate_m, kMaxWaypointCoordinate_m, kAxes[axis]);
   }
 }
 
@@ -56,7 +52,7 @@ void CheckWaypointSets(const std::vector<std::vector<Eigen::Vector3d>>& sets) {
                                   std::to_string(n));
     }
     for (std::size_t i = 0; i < n; ++i) {
-      CheckFinite(sets[j][i], "waypoint " + std::to_string(i) + " of UAV " + std::to_string(j));
+      CheckWaypoint(sets[j][i], "waypoint " + std::to_string(i) + " of UAV " + std::to_string(j));
     }
   }
 }
@@ -89,6 +85,29 @@ double PeakNorm(const PiecewisePolynomial& p, int k, int derivative, int samples
     best = std::max({best, f1, f2});
   }
   return std::sqrt(best);
+}
+
+// Very unequal neighbouring durations (within the duration bounds) leave the normalised
+// system so ill-conditioned that the solve returns a trajectory missing its own waypoints (by
+// kilometres at 1e5:1) without any error: checked here, so that no wrong answer leaves.
+void RequireInterpolates(const std::vector<Eigen::Vector3d>& waypoints,
+                         const std::vector<double>& durations_s,
+                         const std::vector<PiecewisePolynomial::SegmentCoefficients>& c) {
+  double scale = 1.0;
+  for (const Eigen::Vector3d& w : waypoints) scale = std::max(scale, w.cwiseAbs().maxCoeff());
+  const double tolerance = 1e-6 * scale;
+  for (std::size_t k = 0; k < durations_s.size(); ++k) {
+    const double error =
+        std::max((EvaluateSegment(c[k], 0.0, 0) - waypoints[k]).norm(),
+                 (EvaluateSegment(c[k], durations_s[k], 0) - waypoints[k + 1]).norm());
+    if (!(error <= tolerance)) {
+      throw std::invalid_argument(
+          "MinimumSnap: " + SegmentName(k) + " misses its waypoints by " + FormatValue(error) +
+          " m: neighbouring durations too unequal for an accurate solve (durations " +
+          (k > 0 ? FormatValue(durations_s[k - 1]) + ", " : "") + FormatValue(durations_s[k]) +
+          (k + 1 < durations_s.size() ? ", " + FormatValue(durations_s[k + 1]) : "") + " s)");
+    }
+  }
 }
 
 }  // namespace
@@ -159,13 +178,11 @@ PiecewisePolynomial MinimumSnap(const std::vector<Eigen::Vector3d>& waypoints,
                                 " durations, got " + std::to_string(durations_s.size()));
   }
   for (std::size_t i = 0; i < waypoints.size(); ++i) {
-    CheckFinite(waypoints[i], "MinimumSnap: waypoint " + std::to_string(i));
+    CheckWaypoint(waypoints[i], "MinimumSnap: waypoint " + std::to_string(i));
   }
+  const Validation v("MinimumSnap: duration of ");
   for (std::size_t k = 0; k < durations_s.size(); ++k) {
-    if (!(std::isfinite(durations_s[k]) && durations_s[k] > 0.0)) {
-      throw std::invalid_argument("MinimumSnap: duration of " + SegmentName(k) +
-                                  " must be finite and > 0, got " + std::to_string(durations_s[k]));
-    }
+    v.InRange(durations_s[k], kMinSnapSegmentDuration_s, kMaxSnapSegmentDuration_s, SegmentName(k));
   }
 
   // Unknowns: per segment k the coefficients c_{k,i} of s^i with s = τ/d_k ∈ [0, 1], so every
@@ -226,13 +243,21 @@ PiecewisePolynomial MinimumSnap(const std::vector<Eigen::Vector3d>& waypoints,
       scale /= durations_s[k];
     }
   }
+  RequireInterpolates(waypoints, durations_s, coefficients);
   return PiecewisePolynomial(durations_s, std::move(coefficients));
+}
+
+void ValidateTrajectoryLimits(const TrajectoryLimits& limits, const Validation& v) {
+  v.InRange(limits.v_max_mps, TrajectoryLimits::kMinSpeed_mps, TrajectoryLimits::kMaxSpeed_mps,
+            "v_max_mps");
+  v.InRange(limits.a_max_mps2, TrajectoryLimits::kMinAcceleration_mps2,
+            TrajectoryLimits::kMaxAcceleration_mps2, "a_max_mps2");
 }
 
 std::vector<double> AllocateDurations(
     const std::vector<std::vector<Eigen::Vector3d>>& waypoint_sets,
     const TrajectoryLimits& limits) {
-  CheckLimits(limits);
+  ValidateTrajectoryLimits(limits);
   CheckWaypointSets(waypoint_sets);
   const double v = limits.v_max_mps, a = limits.a_max_mps2;
   const std::size_t segments = waypoint_sets.front().size() - 1;

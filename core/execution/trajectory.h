@@ -1,10 +1,20 @@
 #pragma once
 
+#include "core/util/validation.h"
+
 #include <Eigen/Core>
 #include <ostream>
 #include <vector>
 
 namespace tetherplan {
+
+/// Largest |coordinate| of a trajectory waypoint (m): far beyond any scene, and small enough
+/// that positions and their polynomials stay well inside double range.
+inline constexpr double kMaxWaypointCoordinate_m = 1e4;
+/// The durations MinimumSnap accepts for a segment (s): outside them the normalised system
+/// loses its precision (coefficients scale as d^-7) or the solve fails.
+inline constexpr double kMinSnapSegmentDuration_s = 1e-3;
+inline constexpr double kMaxSnapSegmentDuration_s = 1e5;
 
 /// A piecewise polynomial of degree 7 in R^3, continuous in time over [0, duration_s()].
 ///
@@ -59,15 +69,26 @@ Eigen::Vector3d EvaluateSegment(const PiecewisePolynomial::SegmentCoefficients& 
 /// the overall time scale does not matter; accuracy does degrade with the ratio of neighbouring
 /// durations (constraints hold to ~1e-11 m at 10:1, ~1e-8 m at 100:1 for waypoints ~5 m apart).
 /// @throws std::invalid_argument for fewer than 2 waypoints, durations_s.size() !=
-///         waypoints.size() − 1, a non-finite waypoint or a non-finite or non-positive duration.
+///         waypoints.size() − 1, a waypoint coordinate beyond ±kMaxWaypointCoordinate_m (or not
+///         finite), a duration outside [kMinSnapSegmentDuration_s, kMaxSnapSegmentDuration_s], or
+///         neighbouring durations so unequal (~1e3:1 and beyond) that the solution would miss a
+///         waypoint by more than 1e-6 of the largest |coordinate| (checked after the solve).
 PiecewisePolynomial MinimumSnap(const std::vector<Eigen::Vector3d>& waypoints,
                                 const std::vector<double>& durations_s);
 
 /// Speed and acceleration bounds shared by all UAVs (norms of the 3-D vectors).
 struct TrajectoryLimits {
-  double v_max_mps = 1.0;
-  double a_max_mps2 = 2.0;
+  static constexpr double kMinSpeed_mps = 1e-3, kMaxSpeed_mps = 1e3;
+  static constexpr double kMinAcceleration_mps2 = 1e-3, kMaxAcceleration_mps2 = 1e4;
+
+  double v_max_mps = 1.0;   ///< in [kMinSpeed_mps, kMaxSpeed_mps]
+  double a_max_mps2 = 2.0;  ///< in [kMinAcceleration_mps2, kMaxAcceleration_mps2]
 };
+
+/// The one rule for TrajectoryLimits: throws through `v` (which names the fields, e.g.
+/// Validation("FlyOptions::limits.")) unless both bounds are within their ranges.
+void ValidateTrajectoryLimits(const TrajectoryLimits& limits,
+                              const Validation& v = Validation("TrajectoryLimits::"));
 
 /// Shortest duration AllocateDurations gives a segment (s), so that coincident waypoints still
 /// yield a well-posed segment.
@@ -76,8 +97,8 @@ inline constexpr double kMinSegmentDuration_s = 0.1;
 /// One duration per segment shared by all UAVs: the rest-to-rest trapezoidal-velocity time of
 /// the longest of the UAVs' segment lengths, at least kMinSegmentDuration_s.
 /// @param waypoint_sets waypoint_sets[j] is UAV j's waypoint list (m); all the same length >= 2.
-/// @throws std::invalid_argument on empty or unequal sets, non-finite waypoints or limits that
-///         are not finite and positive.
+/// @throws std::invalid_argument on empty or unequal sets, waypoints MinimumSnap rejects or
+///         limits ValidateTrajectoryLimits rejects.
 std::vector<double> AllocateDurations(
     const std::vector<std::vector<Eigen::Vector3d>>& waypoint_sets, const TrajectoryLimits& limits);
 

@@ -56,7 +56,7 @@ static int check_report(void) {
 
 /* The bundled scenarios' folder into out[capacity]: argv[1], else $TETHERPLAN_SCENARIOS, else
  * <repo>/scenarios found from this file's path (__FILE__ of check.h), else ../scenarios. */
-static void find_scenario_dir(int argc, char** argv, char* out, size_t capacity) {
+static inline void find_scenario_dir(int argc, char** argv, char* out, size_t capacity) {
   const char* env = getenv("TETHERPLAN_SCENARIOS");
   const char* marker = "tests/capi/";
   const char* file = __FILE__;

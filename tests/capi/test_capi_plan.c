@@ -1273,7 +1273,7 @@ static void test_mpc(void) {
     bad.horizon_steps = 0;
     mpc = DUMMY(tp_mpc);
     CHECK_ERROR(tp_mpc_create(&mpc, &bad), TP_ERR_INVALID_ARGUMENT, "tp_mpc_create",
-                "horizon_steps", ">= 1");
+                "horizon_steps", "[1, 10000]");
     CHECK(mpc == NULL);
     bad.horizon_steps = -3;
     CHECK_ERROR(tp_mpc_create(&mpc, &bad), TP_ERR_INVALID_ARGUMENT, "tp_mpc_create",

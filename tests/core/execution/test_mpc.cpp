@@ -388,6 +388,14 @@ TEST(Mpc, InvalidOptionsThrowNamingTheField) {
   expect_field(with([](MpcOptions* o) { o->xtol_rel = std::nan(""); }), "xtol_rel");
   expect_field(with([](MpcOptions* o) { o->max_evaluations = 0; }), "max_evaluations");
   expect_field(with([](MpcOptions* o) { o->max_time_s = -1.0; }), "max_time_s");
+  // Upper bounds: INT_MAX steps would overflow the 3·N buffers and never return.
+  expect_field(with([](MpcOptions* o) { o->horizon_steps = MpcOptions::kMaxHorizonSteps + 1; }),
+               "horizon_steps must be an integer in [1, 10000]");
+  expect_field(with([](MpcOptions* o) { o->horizon_steps = std::numeric_limits<int>::max(); }),
+               "horizon_steps");
+  expect_field(with([](MpcOptions* o) { o->max_evaluations = std::numeric_limits<int>::max(); }),
+               "max_evaluations");
+  expect_field(with([](MpcOptions* o) { o->max_time_s = 1e300; }), "max_time_s");
 
   QuadrotorModel bad_model;
   bad_model.tau_pitch_s = -0.1;

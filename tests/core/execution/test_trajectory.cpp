@@ -359,6 +359,43 @@ TEST(MinimumSnap, RejectsBadInput) {
             std::string::npos);
 }
 
+// Every duration and coordinate inside the bounds gives a trajectory (no "factorisation
+// failed"), whatever the neighbour ratio; outside them, invalid_argument names the value.
+TEST(MinimumSnap, BoundsAreTheWholeStory) {
+  const Eigen::Vector3d a(-kMaxWaypointCoordinate_m, 0, kMaxWaypointCoordinate_m);
+  const Eigen::Vector3d b(kMaxWaypointCoordinate_m, -kMaxWaypointCoordinate_m, 0);
+  const double lo = kMinSnapSegmentDuration_s, hi = kMaxSnapSegmentDuration_s;
+  for (const std::vector<double>& d :
+       std::vector<std::vector<double>>{{lo, lo}, {hi, hi}, {lo, 10 * lo}, {hi / 10, hi}}) {
+    const PiecewisePolynomial p = MinimumSnap({a, b, a}, d);
+    EXPECT_LE((p.Evaluate(0) - a).norm(), 1e-6 * kMaxWaypointCoordinate_m);
+    EXPECT_LE((p.Evaluate(d[0]) - b).norm(), 1e-6 * kMaxWaypointCoordinate_m);
+    EXPECT_LE((p.Evaluate(p.duration_s()) - a).norm(), 1e-6 * kMaxWaypointCoordinate_m);
+  }
+  // Within the bounds but far too unequal: an error, not a trajectory that misses its waypoints
+  // (by 3.7e13 m at 1e8:1 before the check).
+  const auto message = [](const std::vector<Eigen::Vector3d>& w, const std::vector<double>& d) {
+    try {
+      MinimumSnap(w, d);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no exception");
+  };
+  for (const std::vector<double>& d :
+       std::vector<std::vector<double>>{{lo, hi}, {hi, lo}, {1.0, hi}}) {
+    EXPECT_NE(message({a, b, a}, d).find("too unequal"), std::string::npos) << d[0] << ", " << d[1];
+  }
+  for (double bad : {1e300, 1e-300, 0.99 * lo, 1.01 * hi}) {
+    EXPECT_NE(message({a, b, a}, {1.0, bad}).find("segment 1 must be in [0.001, 1e+05]"),
+              std::string::npos)
+        << bad;
+  }
+  const Eigen::Vector3d far(0, 1.0001 * kMaxWaypointCoordinate_m, 0);
+  EXPECT_NE(message({a, far}, {1.0}).find("waypoint 1 y must be in [-10000, 10000]"),
+            std::string::npos);
+}
+
 TEST(AllocateDurations, TrapezoidOfLongestSegment) {
   const TrajectoryLimits limits{2.0, 1.0};  // v²/a = 4 m
   const std::vector<Eigen::Vector3d> uav1{{0, 0, 0}, {1, 0, 0}, {1, 10, 0}, {1, 10, 0}};
@@ -380,8 +417,10 @@ TEST(AllocateDurations, RejectsBadInput) {
   EXPECT_THROW(AllocateDurations({ok, {ok[0], ok[1], ok[0]}}, {}), std::invalid_argument);
   EXPECT_THROW(AllocateDurations({ok, {ok[0], Eigen::Vector3d(kInf, 0, 0)}}, {}),
                std::invalid_argument);
-  for (const TrajectoryLimits bad : {TrajectoryLimits{0.0, 1.0}, TrajectoryLimits{-1.0, 1.0},
-                                     TrajectoryLimits{1.0, kNaN}, TrajectoryLimits{kInf, 1.0}}) {
+  for (const TrajectoryLimits bad :
+       {TrajectoryLimits{0.0, 1.0}, TrajectoryLimits{-1.0, 1.0}, TrajectoryLimits{1.0, kNaN},
+        TrajectoryLimits{kInf, 1.0}, TrajectoryLimits{1e-300, 1.0}, TrajectoryLimits{1e300, 1.0},
+        TrajectoryLimits{1.0, 1e-300}, TrajectoryLimits{1.0, 1e300}}) {
     EXPECT_THROW(AllocateDurations({ok}, bad), std::invalid_argument);
     EXPECT_THROW(PlanSynchronized({ok}, bad), std::invalid_argument);
   }
