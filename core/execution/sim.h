@@ -6,6 +6,7 @@
 #include "core/execution/quadrotor.h"
 #include "core/execution/trajectory.h"
 #include "core/geometry/formation.h"
+#include "core/util/ranges.h"
 #include "core/world/scene.h"
 
 #include <Eigen/Core>
@@ -30,7 +31,7 @@ struct SimOptions {
   /// Upper bounds of the fields below: past them a run would not end in useful time (rates,
   /// durations) or the physics would leave double range (disturbances).
   static constexpr double kMaxRate_hz = 1e5;
-  static constexpr double kMaxDuration_s = 1e5;
+  static constexpr double kMaxDuration_s = range::kMaxDurationS;
   static constexpr double kMaxPositionNoise_m = 10.0;
   static constexpr double kMaxAcceleration_mps2 = 1e3;
   static constexpr double kMaxSeparationMargin_m = 10.0;

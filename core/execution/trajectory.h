@@ -1,5 +1,6 @@
 #pragma once
 
+#include "core/util/ranges.h"
 #include "core/util/validation.h"
 
 #include <Eigen/Core>
@@ -10,11 +11,11 @@ namespace tetherplan {
 
 /// Largest |coordinate| of a trajectory waypoint (m): far beyond any scene, and small enough
 /// that positions and their polynomials stay well inside double range.
-inline constexpr double kMaxWaypointCoordinate_m = 1e4;
+inline constexpr double kMaxWaypointCoordinate_m = range::kMaxCoordinateM;
 /// The durations MinimumSnap accepts for a segment (s): outside them the normalised system
 /// loses its precision (coefficients scale as d^-7) or the solve fails.
 inline constexpr double kMinSnapSegmentDuration_s = 1e-3;
-inline constexpr double kMaxSnapSegmentDuration_s = 1e5;
+inline constexpr double kMaxSnapSegmentDuration_s = range::kMaxDurationS;
 
 /// A piecewise polynomial of degree 7 in R^3, continuous in time over [0, duration_s()].
 ///
@@ -78,8 +79,10 @@ PiecewisePolynomial MinimumSnap(const std::vector<Eigen::Vector3d>& waypoints,
 
 /// Speed and acceleration bounds shared by all UAVs (norms of the 3-D vectors).
 struct TrajectoryLimits {
-  static constexpr double kMinSpeed_mps = 1e-3, kMaxSpeed_mps = 1e3;
-  static constexpr double kMinAcceleration_mps2 = 1e-3, kMaxAcceleration_mps2 = 1e4;
+  static constexpr double kMinSpeed_mps = range::kMinSpeedMps;
+  static constexpr double kMaxSpeed_mps = range::kMaxSpeedMps;
+  static constexpr double kMinAcceleration_mps2 = range::kMinAccelerationMps2;
+  static constexpr double kMaxAcceleration_mps2 = range::kMaxAccelerationMps2;
 
   double v_max_mps = 1.0;   ///< in [kMinSpeed_mps, kMaxSpeed_mps]
   double a_max_mps2 = 2.0;  ///< in [kMinAcceleration_mps2, kMaxAcceleration_mps2]

@@ -1,5 +1,7 @@
 #include "core/geometry/body.h"
 
+#include "core/util/ranges.h"
+
 #include <Eigen/Geometry>
 
 #include <algorithm>
@@ -57,10 +59,10 @@ double BracketedNewton(F&& value_and_derivative, double lo, double hi) {
 }  // namespace
 
 void ValidateBodyParams(const BodyParams& params, const Validation& v) {
-  v.Positive(params.uav_radius_m, "uav_radius_m");
-  v.NonNegative(params.horizontal_offset_m, "horizontal_offset_m");
-  v.Positive(params.thickness_m, "thickness_m");
-  v.NonNegative(params.vertical_margin_m, "vertical_margin_m");
+  v.InRange(params.uav_radius_m, range::kMinLengthM, range::kMaxLengthM, "uav_radius_m");
+  v.InRange(params.horizontal_offset_m, 0, range::kMaxLengthM, "horizontal_offset_m");
+  v.InRange(params.thickness_m, range::kMinLengthM, range::kMaxLengthM, "thickness_m");
+  v.InRange(params.vertical_margin_m, 0, range::kMaxLengthM, "vertical_margin_m");
   v.IntInRange(params.directions, 8, kMaxDirections, "directions");
   v.Require(params.directions % 4 == 0, "directions", "a multiple of 4", params.directions);
 }

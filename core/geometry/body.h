@@ -33,9 +33,9 @@ struct BodyParams {
   int directions = 24;
 };
 
-/// Throws (std::invalid_argument unless `v` says otherwise) naming the field unless every margin
-/// is finite and ≥ 0, the UAV radius and thickness are > 0 and directions is a multiple of 4 in
-/// [8, kMaxDirections].
+/// Throws (std::invalid_argument unless `v` says otherwise) naming the field unless the UAV
+/// radius and thickness lie in [range::kMinLengthM, range::kMaxLengthM], the margins in
+/// [0, range::kMaxLengthM], and directions is a multiple of 4 in [8, kMaxDirections].
 void ValidateBodyParams(const BodyParams& params, const Validation& v = Validation("BodyParams::"));
 
 /// The seed paper's V construction in the formation plane, for comparison and figures. In-plane

@@ -60,9 +60,12 @@ void ValidateRequest(const PlanRequest& r) {
     for (const std::string& n : names) known += (known.empty() ? "" : ", ") + n;
     v.Fail("algorithm", "'" + r.algorithm + "' is not one of " + known);
   }
-  v.Positive(r.time_limit_s, "time_limit_s");
-  v.Positive(r.motion_resolution_m, "motion_resolution_m");
-  v.NonNegative(r.simplify_time_s, "simplify_time_s");
+  namespace sr = scenario_range;
+  v.Require(r.time_limit_s > 0 && r.time_limit_s <= sr::kMaxTimeS, "time_limit_s",
+            "in (0, " + FormatValue(sr::kMaxTimeS) + "] s", r.time_limit_s);
+  v.InRange(r.motion_resolution_m, sr::kMinMotionResolutionM, sr::kMaxMotionResolutionM,
+            "motion_resolution_m");
+  v.InRange(r.simplify_time_s, 0, sr::kMaxTimeS, "simplify_time_s");
   v.Require(r.max_checks >= 0, "max_checks", ">= 0 (0: unlimited)",
             static_cast<double>(r.max_checks));
 }

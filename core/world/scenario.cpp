@@ -408,10 +408,6 @@ void ValidateScenario(const Scenario& s, const LoadLimits& limits) {
                                         {"thickness_m", "body.thickness"},
                                         {"vertical_margin_m", "body.vertical_margin"},
                                         {"directions", "body.directions"}}));
-  v.InRange(s.body.uav_radius_m, r::kMinLengthM, r::kMaxLengthM, "uav_radius");
-  v.InRange(s.body.horizontal_offset_m, 0, r::kMaxLengthM, "body.horizontal_offset");
-  v.InRange(s.body.thickness_m, r::kMinLengthM, r::kMaxLengthM, "body.thickness");
-  v.InRange(s.body.vertical_margin_m, 0, r::kMaxLengthM, "body.vertical_margin");
   for (int i = 0; i < 3; ++i) {
     const std::string axis = "[" + std::to_string(i) + "]";
     v.InRange(s.bounds_min_m[i], -r::kMaxCoordinateM, r::kMaxCoordinateM, "bounds.min" + axis);

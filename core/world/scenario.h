@@ -3,6 +3,7 @@
 
 #include "core/geometry/body.h"
 #include "core/geometry/formation.h"
+#include "core/util/ranges.h"
 #include "core/util/validation.h"
 
 #include <Eigen/Core>
@@ -33,25 +34,25 @@ class ScenarioError : public std::runtime_error {
 namespace scenario_range {
 /// Lengths and radii (m): rope_length, uav_radius, body.thickness, distance limits, start and goal
 /// d. Margins (body.horizontal_offset, body.vertical_margin) may also be 0.
-inline constexpr double kMinLengthM = 1e-6;
-inline constexpr double kMaxLengthM = 1e4;
+inline constexpr double kMinLengthM = range::kMinLengthM;
+inline constexpr double kMaxLengthM = range::kMaxLengthM;
 /// |coordinate| (m) of bounds, obstacle positions and every obstacle vertex once placed.
-inline constexpr double kMaxCoordinateM = 1e4;
+inline constexpr double kMaxCoordinateM = range::kMaxCoordinateM;
 /// |scale| of each axis of an obstacle (not zero; negative mirrors).
 inline constexpr double kMinScale = 1e-6;
 inline constexpr double kMaxScale = 1e6;
 /// |angle| (deg) of start and goal yaw and theta and of obstacle rpy_deg.
 inline constexpr double kMaxAngleDeg = 360;
 /// planner.time_limit_s (> 0) and planner.simplify_time_s (>= 0), s.
-inline constexpr double kMaxTimeS = 1e5;
+inline constexpr double kMaxTimeS = range::kMaxDurationS;
 /// planner.motion_resolution_m, m.
 inline constexpr double kMinMotionResolutionM = 1e-5;
 inline constexpr double kMaxMotionResolutionM = 1;
 /// limits.v_max (m/s) and limits.a_max (m/s²).
-inline constexpr double kMinSpeedMps = 1e-3;
-inline constexpr double kMaxSpeedMps = 1e3;
-inline constexpr double kMinAccelerationMps2 = 1e-3;
-inline constexpr double kMaxAccelerationMps2 = 1e4;
+inline constexpr double kMinSpeedMps = range::kMinSpeedMps;
+inline constexpr double kMaxSpeedMps = range::kMaxSpeedMps;
+inline constexpr double kMinAccelerationMps2 = range::kMinAccelerationMps2;
+inline constexpr double kMaxAccelerationMps2 = range::kMaxAccelerationMps2;
 }  // namespace scenario_range
 
 /// Resource caps of loading a scenario and its scene, so that a hostile file is rejected quickly

@@ -63,9 +63,6 @@ enum class Want {
   kIo,        // TP_ERR_IO
   kError,     // any documented error but TP_ERR_INTERNAL
   kMaybe,     // TP_OK or any documented error but TP_ERR_INTERNAL
-  // Should fail with TP_ERR_INVALID_ARGUMENT but is accepted today: a bound missing in a layer
-  // this test does not own (see Gap()). Checked as kMaybe, and listed at the end.
-  kGap,
 };
 
 bool Matches(Want want, int status) {
@@ -85,7 +82,6 @@ bool Matches(Want want, int status) {
     case Want::kError:
       return status < 0;
     case Want::kMaybe:
-    case Want::kGap:
       return true;
   }
   return false;
@@ -158,10 +154,9 @@ class Outs {
   std::array<Slot, 2> slots_;
 };
 
-// The calls made, the functions they covered and the known gaps that were accepted.
+// The calls made and the functions they covered.
 int g_calls = 0;
 std::set<std::string> g_covered;
-std::vector<std::string> g_gaps;
 
 // Runs `call` once with fresh outputs and checks the contract for `want`.
 void Run(const std::string& fn, const std::string& label, Want want,
@@ -191,7 +186,6 @@ void Run(const std::string& fn, const std::string& label, Want want,
     EXPECT_NE(message.find(fn), std::string::npos) << where;
     EXPECT_TRUE(o.Untouched()) << where << ": an output was written on failure";
   }
-  if (want == Want::kGap && status == TP_OK) g_gaps.push_back(fn + "(" + label + ")");
   const std::string handles = o.CheckHandles(status == TP_OK);
   EXPECT_EQ(handles, "") << where;
 }
@@ -522,7 +516,7 @@ void Body() {
     };
     Sweep(mesh, std::string("opts->") + name, Join(kNonFinite, {-1.0}), Want::kInvalid, with);
     // ValidateBodyParams (core/geometry) has no upper bounds yet.
-    Sweep(mesh, std::string("opts->") + name, {1e300}, Want::kGap, with);
+    Sweep(mesh, std::string("opts->") + name, {1e300}, Want::kInvalid, with);
   }
   SweepInts(mesh, "opts->directions", {INT_MIN, -1, 0, 7, 257, INT_MAX}, Want::kInvalid,
             [&](Outs& o, int x) {
@@ -556,10 +550,6 @@ void SceneLoad() {
   std::stringstream text;
   text << in.rdbuf();
   const std::string yaml = text.str();
-  // Values the scenario validation (core/world) accepts today although no scene has them.
-  const std::set<std::string> gaps = {
-      "rope_length: 1e300",  "uav_radius: 1e300", "max: [1e300, 3.0, 3.0]",
-      "time_limit_s: 1e300", "scale: 1e300",      "start: [-1.0, 1.2, 1.9, 90.0, -0.7, 0.0]"};
   const std::vector<std::pair<std::string, std::string>> edits = {
       {"rope_length: 1.2", "rope_length: .nan"},
       {"rope_length: 1.2", "rope_length: 1e300"},
@@ -590,7 +580,7 @@ void SceneLoad() {
     edited.replace(at, from.size(), to);
     const std::string file = tunnel + "bad_input_test.yaml";
     std::ofstream(file) << edited;
-    Run(fn, to, gaps.count(to) ? Want::kGap : Want::kError,
+    Run(fn, to, Want::kError,
         [&](Outs& o) { return tp_scene_load(o.Handle<tp_scene>(0, tp_scene_free), file.c_str()); });
     std::remove(file.c_str());
   }
@@ -670,7 +660,7 @@ void SceneQueries() {
   };
   Sweep(margin, "margin", Join(kNonFinite, {-1.0, -1e-300, -1e300}), Want::kInvalid, grow);
   // Scene::WithMargin (core/world) has no upper bound yet.
-  Sweep(margin, "margin", {1e300}, Want::kGap, grow);
+  Sweep(margin, "margin", {1e300}, Want::kInvalid, grow);
   Sweep(margin, "margin", {0.0, 1e-300}, Want::kOk, [&](Outs& o, double x) {
     return tp_scene_with_margin(scene, x, o.Handle<tp_scene>(0, tp_scene_free));
   });
@@ -681,7 +671,7 @@ struct PlanField {
   const char* name;
   double tp_plan_options::*field;
   std::vector<double> invalid;
-  std::vector<double> gaps;
+  std::vector<double> out_of_range;  // finite but beyond the documented bounds
 };
 
 void Planning() {
@@ -735,7 +725,6 @@ void Planning() {
           });
     }
   }
-  // PlanRequest's validation (core/planning) has no upper bounds yet: the huge values are gaps.
   const std::vector<PlanField> fields = {
       {"time_limit", &tp_plan_options::time_limit, Join(kNonFinite, {0.0, -1.0, -1e300}), {1e300}},
       {"motion_resolution",
@@ -751,7 +740,7 @@ void Planning() {
       return plan(o, &p);
     };
     Sweep("tp_plan_with_budget", f.name, f.invalid, Want::kInvalid, with);
-    Sweep("tp_plan_with_budget", f.name, f.gaps, Want::kGap, with);
+    Sweep("tp_plan_with_budget", f.name, f.out_of_range, Want::kInvalid, with);
   }
   for (long long budget : {-1LL, LLONG_MIN}) {
     Run("tp_plan_with_budget", "max_checks=" + std::to_string(budget), Want::kInvalid,
@@ -1374,8 +1363,6 @@ void CoversEveryExport() {
     EXPECT_TRUE(all.count(fn) == 1) << fn << " is not exported";
   std::printf("bad-input matrix: %d calls over %zu functions (%zu exported)\n", g_calls,
               g_covered.size(), exported.size());
-  std::printf("accepted although out of any sane range (bounds missing outside the C ABI):\n");
-  for (const std::string& gap : g_gaps) std::printf("  %s\n", gap.c_str());
 }
 
 }  // namespace

@@ -448,13 +448,13 @@ TEST_F(PlannerTest, UnknownAlgorithmAndBadSettingsThrowNamingTheField) {
   };
   const Case cases[] = {
       {[](PlanRequest* r) { r->time_limit_s = 0; },
-       "PlanRequest::time_limit_s must be finite and > 0, got 0"},
+       "PlanRequest::time_limit_s must be in (0, 1e+05] s, got 0"},
       {[](PlanRequest* r) { r->time_limit_s = std::nan(""); },
-       "PlanRequest::time_limit_s must be finite and > 0, got nan"},
+       "PlanRequest::time_limit_s must be in (0, 1e+05] s, got nan"},
       {[](PlanRequest* r) { r->motion_resolution_m = 0; },
-       "PlanRequest::motion_resolution_m must be finite and > 0, got 0"},
+       "PlanRequest::motion_resolution_m must be in [1e-05, 1], got 0"},
       {[](PlanRequest* r) { r->simplify_time_s = -1; },
-       "PlanRequest::simplify_time_s must be finite and >= 0, got -1"},
+       "PlanRequest::simplify_time_s must be in [0, 1e+05], got -1"},
       {[](PlanRequest* r) { r->max_checks = -1; },
        "PlanRequest::max_checks must be >= 0 (0: unlimited), got -1"},
   };
