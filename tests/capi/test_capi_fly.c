@@ -91,15 +91,22 @@ static int same_formation(const tp_path* a, const tp_path* b) {
   return same;
 }
 
-/* tp_fly_plan with NULL options is exactly tp_scene_with_margin(0.02) + tp_plan + tp_fly. */
+/* tp_fly_plan with the default fly options is exactly tp_scene_with_margin(0.02) + tp_plan +
+ * tp_fly. The scenario's planning settings, with limits never reached, so that both plans end
+ * on their own (same seed, same path) at any machine speed. */
 static void test_fly_plan_matches_the_steps(const tp_scene* scene) {
   tp_path *path = DUMMY(tp_path), *by_hand = NULL;
   tp_flight *flight = DUMMY(tp_flight), *by_hand_flight = NULL;
   tp_scene* grown = NULL;
   tp_flight_summary summary;
+  tp_plan_options plan_opts;
   int status = -1;
 
-  CHECK(tp_fly_plan(scene, NULL, NULL, &path, &flight) == TP_OK);
+  plan_opts.version = TP_PLAN_OPTIONS_VERSION;
+  CHECK(tp_scene_plan_options(scene, &plan_opts) == TP_OK);
+  plan_opts.time_limit = 3600;
+  plan_opts.simplify_time = 3600;
+  CHECK(tp_fly_plan(scene, &plan_opts, NULL, &path, &flight) == TP_OK);
   CHECK(path != NULL && path != DUMMY(tp_path) && flight != NULL && flight != DUMMY(tp_flight));
   if (path == NULL || path == DUMMY(tp_path) || flight == NULL || flight == DUMMY(tp_flight)) {
     return;
@@ -110,7 +117,7 @@ static void test_fly_plan_matches_the_steps(const tp_scene* scene) {
   CHECK(summary.samples > 0 && summary.min_clearance > 0);
 
   CHECK(tp_scene_with_margin(scene, 0.02, &grown) == TP_OK && grown != NULL);
-  CHECK(tp_plan(grown, NULL, &by_hand) == TP_OK && by_hand != NULL);
+  CHECK(tp_plan(grown, &plan_opts, &by_hand) == TP_OK && by_hand != NULL);
   if (by_hand != NULL) {
     CHECK(same_formation(path, by_hand));
     CHECK(tp_fly(scene, by_hand, NULL, &by_hand_flight) == TP_OK && by_hand_flight != NULL);
@@ -164,6 +171,10 @@ static void test_fly_plan_options(const tp_scene* scene) {
   CHECK(tp_plan_options_init(&plan_opts, TP_PLAN_OPTIONS_VERSION) == TP_OK);
   CHECK(tp_scene_plan_options(scene, &plan_opts) == TP_OK);
   plan_opts.seed = 2;
+  /* Limits never reached, so that both plans below end on their own (same seed, same path) at
+   * any machine speed: rrt stops at its first solution, the simplifier after its rounds. */
+  plan_opts.time_limit = 3600;
+  plan_opts.simplify_time = 3600;
   CHECK(tp_fly_options_init(&fly_opts, TP_FLY_OPTIONS_VERSION) == TP_OK);
   CHECK(tp_scene_fly_options(scene, &fly_opts) == TP_OK);
   fly_opts.tracking_margin = 0.03;

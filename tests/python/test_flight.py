@@ -394,8 +394,11 @@ def test_simulate_with_disturbance(name, planned, tmp_path):
 def test_plan_and_fly_is_the_two_steps_in_one(planned):
     """tp_fly_plan plans in the grown scene and flies: the same path as with_margin().plan()
     and the same flight as simulate() of it, value for value."""
-    scene, path = planned("tunnel")
-    one_path, one_flight = tp.plan_and_fly(scene, {"seed": 1}, tracking_margin=TRACKING_MARGIN_M)
+    scene, _ = planned("tunnel")
+    # Limits never reached: both plans end on their own, the same at any machine speed.
+    settings = {"seed": 1, "time_limit": 3600.0, "simplify_time": 3600.0}
+    path = scene.with_margin(TRACKING_MARGIN_M).plan(**settings)
+    one_path, one_flight = tp.plan_and_fly(scene, settings, tracking_margin=TRACKING_MARGIN_M)
     assert one_path.status == "solved" and one_flight is not None
     np.testing.assert_array_equal(one_path.formation, path.formation)
     flight = tp.simulate(scene, path, tracking_margin=TRACKING_MARGIN_M)
