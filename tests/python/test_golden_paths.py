@@ -1,8 +1,8 @@
 """Refactoring must not change behaviour: plans and flights replayed against recordings.
 
 tests/data/golden_paths.json holds paths recorded before the layered-core refactor (every
-reproducible planner, five scenarios, seeds 1-3, only runs that ended well before their 30 s
-limit, so that the clock did not end them) and the flights of the five scenarios with and
+reproducible planner, five scenarios, seeds 1-3, recorded with a 30 s limit; only the runs that
+ended well before it, so that the clock did not end them) and the flights of the five scenarios with and
 without the default disturbance. A planner change that is meant to change paths re-records the
 file (``--record``) and says why in its commit.
 """
@@ -18,7 +18,9 @@ import tetherplan as tp
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 GOLDEN = json.loads((REPO / "tests" / "data" / "golden_paths.json").read_text())
-TIME_LIMIT_S = 30.0
+# The recorded runs ended on their own (planner and simplifier) well before their limits, so
+# limits that are never reached give the same paths at any machine speed (sanitized builds too).
+NEVER_REACHED_S = 3600.0
 # Wall-clock figures of a flight: they differ from run to run.
 TIMED = ("mpc_ms", "real_time", "wall_time", "sync_lookup_us")
 
@@ -33,7 +35,8 @@ def _scene(name, cache={}):  # noqa: B006 - a per-session cache of loaded scenes
 def test_path_is_bit_identical(key):
     scenario, planner, seed = key.split("/")
     want = GOLDEN["paths"][key]
-    path = _scene(scenario).plan(planner=planner, seed=int(seed), time_limit=TIME_LIMIT_S)
+    path = _scene(scenario).plan(planner=planner, seed=int(seed), time_limit=NEVER_REACHED_S,
+                                 simplify_time=NEVER_REACHED_S)
     assert path.status == want["status"]
     # Exact equality: the doubles round-trip through JSON, and the same seed must give the
     # same path bit for bit.
@@ -49,7 +52,8 @@ def test_flight_is_unchanged(key):
     scenario, disturbed = key.split("/")
     want = GOLDEN["flights"][key]
     scene = _scene(scenario)
-    path = scene.with_margin(0.02).plan(seed=1)
+    path = scene.with_margin(0.02).plan(seed=1, time_limit=NEVER_REACHED_S,
+                                        simplify_time=NEVER_REACHED_S)
     flight = tp.simulate(scene, path, disturbance=disturbed == "True", seed=1,
                          tracking_margin=0.02)
     summary = {k: v for k, v in flight.summary.items() if not k.startswith(TIMED)}
