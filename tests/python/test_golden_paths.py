@@ -2,9 +2,10 @@
 
 tests/data/golden_paths.json holds paths recorded before the layered-core refactor (every
 reproducible planner, five scenarios, seeds 1-3, recorded with a 30 s limit; only the runs that
-ended well before it, so that the clock did not end them) and the flights of the five scenarios with and
-without the default disturbance. A planner change that is meant to change paths re-records the
-file (``--record``) and says why in its commit.
+ended well before it, so that the clock did not end them) and the flights of the five scenarios
+with and without the default disturbance. A planner change that is meant to change paths
+re-records the file (the same plans and flights, written with these keys) and says why in its
+commit.
 """
 
 import hashlib
