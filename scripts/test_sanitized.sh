@@ -3,8 +3,10 @@
 # debug-asan-ubsan, build-asan/): every C++ and C test (ctest), then the Python tests against the
 # sanitized library (libasan preloaded into the interpreter; leak checks off there, since
 # CPython itself keeps allocations to exit). Set-up as scripts/setup.sh (dependencies and .venv).
-#   scripts/test_sanitized.sh [pytest args...]
+#   scripts/test_sanitized.sh [--ctest-only] [pytest args...]
 set -euo pipefail
+ctest_only=0
+if [ "${1:-}" = "--ctest-only" ]; then ctest_only=1; shift; fi
 root=$(cd "$(dirname "$(readlink -f "${BASH_SOURCE[0]}")")/.." && pwd)
 "$root/scripts/setup.sh" --no-build
 cd "$root"
@@ -19,6 +21,7 @@ cmake --build build-asan -j"$jobs" > build-asan/build.log 2>&1 ||
 
 echo "== C++ and C tests under ASan + UBSan (ctest)"
 ctest --preset debug-asan-ubsan --no-tests=error -j"$jobs"
+[ $ctest_only -eq 1 ] && exit 0
 
 echo "== Python tests against the sanitized library"
 libasan=$(gcc -print-file-name=libasan.so)
