@@ -56,9 +56,7 @@ void ValidateRequest(const PlanRequest& r) {
   const Validation v("PlanRequest::");
   const auto& names = PlannerNames();
   if (std::find(names.begin(), names.end(), r.algorithm) == names.end()) {
-    std::string known;
-    for (const std::string& n : names) known += (known.empty() ? "" : ", ") + n;
-    v.Fail("algorithm", "'" + r.algorithm + "' is not one of " + known);
+    v.Fail("algorithm", "'" + r.algorithm + "' is not one of " + PlannerNameList());
   }
   namespace sr = scenario_range;
   v.Require(r.time_limit_s > 0 && r.time_limit_s <= sr::kMaxTimeS, "time_limit_s",

@@ -381,6 +381,12 @@ const std::vector<std::string>& PlannerNames() {
   return names;
 }
 
+std::string PlannerNameList() {
+  std::string list;
+  for (const std::string& name : PlannerNames()) list += (list.empty() ? "" : ", ") + name;
+  return list;
+}
+
 Scenario LoadScenario(const std::string& path) { return LoadScenario(path, LoadLimits{}); }
 
 Scenario LoadScenario(const std::string& path, const LoadLimits& limits) {
@@ -437,10 +443,8 @@ void ValidateScenario(const Scenario& s, const LoadLimits& limits) {
   }
   const auto& names = PlannerNames();
   if (std::find(names.begin(), names.end(), s.planner.algorithm) == names.end()) {
-    std::string known;
-    for (const std::string& n : names) known += (known.empty() ? "" : ", ") + n;
-    v.Fail("planner.algorithm",
-           "names an unknown planner '" + s.planner.algorithm + "' (known: " + known + ")");
+    v.Fail("planner.algorithm", "names an unknown planner '" + s.planner.algorithm +
+                                    "' (known: " + PlannerNameList() + ")");
   }
   v.Require(s.planner.time_limit_s > 0 && s.planner.time_limit_s <= r::kMaxTimeS,
             "planner.time_limit_s", "in (0, " + FormatValue(r::kMaxTimeS) + "] s",

@@ -79,6 +79,8 @@ struct ObstacleSpec {
 
 /// Planner names accepted in scenario files and PlanRequest::algorithm; the first is the default.
 const std::vector<std::string>& PlannerNames();
+/// PlannerNames() as one comma-separated list, for messages.
+std::string PlannerNameList();
 
 /// Planner settings with their defaults.
 struct PlannerSettings {

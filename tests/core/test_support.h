@@ -21,6 +21,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <system_error>
 #include <utility>
@@ -28,6 +29,14 @@
 
 namespace tetherplan {
 namespace testing {
+
+/// `text` with the first `from` replaced by `to`; throws (failing the test) when `from` is
+/// missing, so that an edit meant to break a file cannot silently leave it valid.
+inline std::string Replace(std::string text, const std::string& from, const std::string& to) {
+  const size_t at = text.find(from);
+  if (at == std::string::npos) throw std::logic_error("Replace: '" + from + "' is not in the text");
+  return text.replace(at, from.size(), to);
+}
 
 inline constexpr double kDeg = M_PI / 180;
 

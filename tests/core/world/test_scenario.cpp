@@ -26,6 +26,8 @@
 namespace tetherplan {
 namespace {
 
+using testing::Replace;
+
 namespace fs = std::filesystem;
 using Vec3 = Eigen::Vector3d;
 using Kind = ScenarioError::Kind;
@@ -63,13 +65,6 @@ std::string BaseYaml() {
          "limits:\n"
          "  v_max: 1\n"
          "  a_max: 2\n";
-}
-
-std::string Replace(std::string text, const std::string& from, const std::string& to) {
-  const size_t at = text.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  if (at != std::string::npos) text.replace(at, from.size(), to);
-  return text;
 }
 
 void ExpectNames(const std::string& message, const std::vector<std::string>& parts) {

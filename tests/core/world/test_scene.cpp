@@ -37,6 +37,7 @@ using Vec3 = Eigen::Vector3d;
 using testing::AddBox;
 using testing::Facet;
 using testing::kDeg;
+using testing::Replace;
 using testing::State;
 using testing::TempDir;
 using testing::WriteBinaryStl;
@@ -90,13 +91,6 @@ std::string BaseYaml() {
          "  algorithm: rrt\n"
          "  time_limit_s: 5\n"
          "  seed: 3\n";
-}
-
-std::string Replace(std::string text, const std::string& from, const std::string& to) {
-  const size_t at = text.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  if (at != std::string::npos) text.replace(at, from.size(), to);
-  return text;
 }
 
 class SceneTest : public ::testing::Test {
