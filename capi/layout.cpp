@@ -62,6 +62,14 @@ constexpr FieldLayout kSceneInfo[] = {
     TP_FIELD(tp_scene_info, v_max),       TP_FIELD(tp_scene_info, a_max),
 };
 
+constexpr FieldLayout kLoadOptions[] = {
+    TP_FIELD(tp_load_options, version),
+    TP_FIELD(tp_load_options, max_file_bytes),
+    TP_FIELD(tp_load_options, max_obstacles),
+    TP_FIELD(tp_load_options, max_scene_triangles),
+    TP_FIELD(tp_load_options, max_mesh_file_bytes),
+};
+
 constexpr FieldLayout kPlanOptions[] = {
     TP_FIELD(tp_plan_options, version),       TP_FIELD(tp_plan_options, algorithm),
     TP_FIELD(tp_plan_options, time_limit),    TP_FIELD(tp_plan_options, seed),
@@ -170,6 +178,7 @@ constexpr StructLayout kStructs[] = {
     TP_STRUCT(tp_plan_options, kPlanOptions), TP_STRUCT(tp_plan_stats, kPlanStats),
     TP_STRUCT(tp_mpc_options, kMpcOptions),   TP_STRUCT(tp_mpc_solution, kMpcSolution),
     TP_STRUCT(tp_fly_options, kFlyOptions),   TP_STRUCT(tp_flight_summary, kFlightSummary),
+    TP_STRUCT(tp_load_options, kLoadOptions),
 };
 
 #undef TP_STRUCT

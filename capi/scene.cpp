@@ -6,6 +6,7 @@
 #include "capi/handles.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <cstring>
 #include <memory>
 #include <string>
@@ -14,6 +15,7 @@ using tetherplan::capi::Error;
 using tetherplan::capi::Guard;
 using tetherplan::capi::RequireCapacity;
 using tetherplan::capi::RequireNonNull;
+using tetherplan::capi::RequireVersion;
 using tetherplan::capi::SceneOf;
 using tetherplan::capi::StateRuleFromC;
 
@@ -31,23 +33,73 @@ int StatusOf(tetherplan::ScenarioError::Kind kind) {
   return TP_ERR_INTERNAL;
 }
 
+// The caps of tp_load_options hold every value of LoadLimits' fields, and back.
+static_assert(sizeof(std::uintmax_t) == sizeof(uint64_t) &&
+                  sizeof(tetherplan::LoadLimits::max_obstacles) == sizeof(size_t),
+              "tp_load_options and LoadLimits differ");
+
+// The body of tp_scene_load*: sets *out to the loaded scene, NULL on failure.
+int LoadScene(tp_scene** out, const char* path, const tetherplan::LoadLimits& limits) {
+  RequireNonNull(out, "out");
+  *out = nullptr;
+  RequireNonNull(path, "path");
+  try {
+    auto handle = std::make_unique<tp_scene>();
+    handle->scene = tetherplan::Scene::Load(path, limits);
+    *out = handle.release();
+  } catch (const tetherplan::ScenarioError& e) {
+    throw Error(StatusOf(e.kind()), e.what());
+  }
+  return TP_OK;
+}
+
+// Throws TP_ERR_INVALID_ARGUMENT unless `index` names one of the scene's obstacles.
+void RequireObstacleIndex(const tetherplan::Scene& scene, size_t index) {
+  const size_t count = scene.obstacle_meshes().size();
+  if (index >= count) {
+    throw Error(TP_ERR_INVALID_ARGUMENT, "obstacle index " + std::to_string(index) +
+                                             " out of range (the scene has " +
+                                             std::to_string(count) + ")");
+  }
+}
+
 }  // namespace
 
 extern "C" {
 
 TP_API int tp_scene_load(tp_scene** out, const char* path) {
+  return Guard(__func__, [&] { return LoadScene(out, path, tetherplan::LoadLimits{}); });
+}
+
+TP_API int tp_load_options_init(tp_load_options* opts, unsigned int version) {
   return Guard(__func__, [&] {
-    RequireNonNull(out, "out");
-    *out = nullptr;
-    RequireNonNull(path, "path");
-    try {
-      auto handle = std::make_unique<tp_scene>();
-      handle->scene = tetherplan::Scene::Load(path);
-      *out = handle.release();
-    } catch (const tetherplan::ScenarioError& e) {
-      throw Error(StatusOf(e.kind()), e.what());
-    }
+    RequireNonNull(opts, "opts");
+    RequireVersion(version, TP_LOAD_OPTIONS_VERSION, "tp_load_options");
+    const tetherplan::LoadLimits defaults;
+    tp_load_options o{};
+    o.version = version;
+    o.max_file_bytes = defaults.max_file_bytes;
+    o.max_obstacles = defaults.max_obstacles;
+    o.max_scene_triangles = defaults.max_scene_triangles;
+    o.max_mesh_file_bytes = defaults.max_mesh_file_bytes;
+    *opts = o;
     return TP_OK;
+  });
+}
+
+TP_API int tp_scene_load_with_options(tp_scene** out, const char* path,
+                                      const tp_load_options* opts) {
+  return Guard(__func__, [&] {
+    if (out != nullptr) *out = nullptr;
+    tetherplan::LoadLimits limits;
+    if (opts != nullptr) {
+      RequireVersion(opts->version, TP_LOAD_OPTIONS_VERSION, "tp_load_options");
+      limits.max_file_bytes = opts->max_file_bytes;
+      limits.max_obstacles = opts->max_obstacles;
+      limits.max_scene_triangles = opts->max_scene_triangles;
+      limits.max_mesh_file_bytes = opts->max_mesh_file_bytes;
+    }
+    return LoadScene(out, path, limits);
   });
 }
 
@@ -132,11 +184,7 @@ TP_API int tp_scene_obstacle_mesh(const tp_scene* scene, size_t index, double* v
                                   size_t triangle_capacity, size_t* triangle_count) {
   return Guard(__func__, [&] {
     const tetherplan::Scene& s = SceneOf(scene);
-    if (index >= s.obstacle_meshes().size()) {
-      throw Error(TP_ERR_INVALID_ARGUMENT, "obstacle index " + std::to_string(index) +
-                                               " out of range (the scene has " +
-                                               std::to_string(s.obstacle_meshes().size()) + ")");
-    }
+    RequireObstacleIndex(s, index);
     const tetherplan::TriangleMesh& mesh = s.obstacle_meshes()[index];
     if (vertex_count != nullptr) *vertex_count = mesh.vertices.size();
     RequireCapacity(mesh.triangles.size(), triangle_capacity, triangle_count, "triangles");
@@ -149,6 +197,19 @@ TP_API int tp_scene_obstacle_mesh(const tp_scene* scene, size_t index, double* v
     for (size_t t = 0; t < mesh.triangles.size(); ++t) {
       for (int j = 0; j < 3; ++j) triangles[3 * t + j] = mesh.triangles[t][j];
     }
+    return TP_OK;
+  });
+}
+
+TP_API int tp_scene_obstacle_file(const tp_scene* scene, size_t index, char* path, size_t capacity,
+                                  size_t* required) {
+  return Guard(__func__, [&] {
+    const tetherplan::Scene& s = SceneOf(scene);
+    RequireObstacleIndex(s, index);
+    const std::string& value = s.scenario().obstacles[index].mesh_path;
+    RequireCapacity(value.size() + 1, capacity, required, "path");
+    RequireNonNull(path, "path");
+    std::memcpy(path, value.c_str(), value.size() + 1);
     return TP_OK;
   });
 }

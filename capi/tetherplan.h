@@ -145,6 +145,29 @@ typedef struct tp_scene tp_scene;
  *  (malformed YAML), TP_ERR_INVALID_ARGUMENT (a bad key or value; the message names the file,
  *  the key and the value). */
 TP_API int tp_scene_load(tp_scene** out, const char* path);
+
+#define TP_LOAD_OPTIONS_VERSION 1
+
+/** Resource caps of tp_scene_load_with_options, so that a hostile file is refused quickly
+ *  instead of exhausting memory or time; tp_scene_load uses the defaults. A scenario beyond a cap
+ *  fails with TP_ERR_INVALID_ARGUMENT, the message naming the file, the cap
+ *  ("LoadLimits::max_obstacles": the field of the same name) and the value found. Every value of
+ *  a field's type is accepted (0 refuses every obstacle, triangle or non-empty file). */
+typedef struct tp_load_options {
+  unsigned int version;         /**< TP_LOAD_OPTIONS_VERSION */
+  uint64_t max_file_bytes;      /**< bytes of the scenario YAML file; default 1048576 (1 MiB) */
+  size_t max_obstacles;         /**< obstacles, a YAML alias counting once per use; default 1000 */
+  size_t max_scene_triangles;   /**< triangles of all obstacles together, a mesh file named twice
+                                     counting twice; default 5000000 */
+  uint64_t max_mesh_file_bytes; /**< bytes of each mesh file; default 536870912 (512 MiB) */
+} tp_load_options;
+
+/** Fills *opts with the defaults of `version` (those tp_scene_load uses). */
+TP_API int tp_load_options_init(tp_load_options* opts, unsigned int version);
+/** tp_scene_load with the caps of *opts (NULL: the defaults). Errors as tp_scene_load's; a cap
+ *  exceeded is TP_ERR_INVALID_ARGUMENT (see tp_load_options). On failure *out is NULL. */
+TP_API int tp_scene_load_with_options(tp_scene** out, const char* path,
+                                      const tp_load_options* opts);
 /** Frees a scene (NULL is a no-op). Paths, flights and tp_scene_with_margin scenes made from it
  *  stay valid (a grown scene shares the loaded obstacles, which live while either scene does). */
 TP_API void tp_scene_free(tp_scene* scene);
@@ -193,6 +216,12 @@ TP_API int tp_scene_name(const tp_scene* scene, char* name, size_t capacity, siz
 TP_API int tp_scene_obstacle_mesh(const tp_scene* scene, size_t index, double* vertices_xyz,
                                   size_t vertex_capacity, size_t* vertex_count, int32_t* triangles,
                                   size_t triangle_capacity, size_t* triangle_count);
+
+/** The mesh file of obstacle `index` as the scene loaded it (the scenario's `mesh` key resolved
+ *  against the scenario's folder), NUL-terminated into path[capacity]; *required gets
+ *  strlen + 1. TP_ERR_INVALID_ARGUMENT for an index past the obstacles. */
+TP_API int tp_scene_obstacle_file(const tp_scene* scene, size_t index, char* path, size_t capacity,
+                                  size_t* required);
 
 /* ---- planning ------------------------------------------------------------------------------- */
 

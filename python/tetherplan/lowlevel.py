@@ -39,6 +39,7 @@ from ctypes import (
     c_size_t,
     c_uint,
     c_uint32,
+    c_uint64,
     c_void_p,
     create_string_buffer,
 )
@@ -53,6 +54,7 @@ TP_BODY_OPTIONS_VERSION = 1
 TP_PLAN_OPTIONS_VERSION = 1
 TP_MPC_OPTIONS_VERSION = 1
 TP_FLY_OPTIONS_VERSION = 1
+TP_LOAD_OPTIONS_VERSION = 1
 
 _PACKAGE_DIR = pathlib.Path(__file__).resolve().parent
 _REPO_DIR = _PACKAGE_DIR.parent.parent
@@ -264,6 +266,18 @@ class TpSceneInfo(Structure):
         ("obstacle_count", c_size_t),
         ("v_max", c_double),
         ("a_max", c_double),
+    ]
+
+
+class TpLoadOptions(Structure):
+    """``tp_load_options``: the caps of loading a scene; create with :func:`load_options`."""
+
+    _fields_ = [
+        ("version", c_uint),
+        ("max_file_bytes", c_uint64),
+        ("max_obstacles", c_size_t),
+        ("max_scene_triangles", c_size_t),
+        ("max_mesh_file_bytes", c_uint64),
     ]
 
 
@@ -627,6 +641,9 @@ tp_body_mesh = _func("tp_body_mesh", _STATUS,
 
 # Scenes and state validity.
 tp_scene_load = _func("tp_scene_load", _STATUS, [_HANDLE_OUT, c_char_p])
+tp_load_options_init = _func("tp_load_options_init", _STATUS, [POINTER(TpLoadOptions), c_uint])
+tp_scene_load_with_options = _func("tp_scene_load_with_options", _STATUS,
+                                   [_HANDLE_OUT, c_char_p, POINTER(TpLoadOptions)])
 tp_scene_free = _func("tp_scene_free", None, [TpScene])
 tp_state_rule_string = _func("tp_state_rule_string", c_char_p, [c_int])
 tp_state_rule_name = _func("tp_state_rule_name", c_char_p, [c_int])
@@ -637,6 +654,8 @@ tp_scene_name = _func("tp_scene_name", _STATUS, [TpScene, c_char_p, c_size_t, _S
 tp_scene_obstacle_mesh = _func("tp_scene_obstacle_mesh", _STATUS,
                                [TpScene, c_size_t, _F64_OUT, c_size_t, _SIZE_P,
                                 _I32_OUT, c_size_t, _SIZE_P])
+tp_scene_obstacle_file = _func("tp_scene_obstacle_file", _STATUS,
+                               [TpScene, c_size_t, c_char_p, c_size_t, _SIZE_P])
 
 # Planning.
 tp_plan_options_init = _func("tp_plan_options_init", _STATUS, [POINTER(TpPlanOptions), c_uint])
@@ -790,6 +809,23 @@ def body_options(**fields) -> TpBodyOptions:
         else:
             raise TypeError(f"unknown body option {key!r}")
     return options
+
+
+def load_options(**caps) -> TpLoadOptions:
+    """A ``tp_load_options`` filled by ``tp_load_options_init`` (the defaults of
+    TP_LOAD_OPTIONS_VERSION), with the given caps overridden: max_file_bytes, max_obstacles,
+    max_scene_triangles, max_mesh_file_bytes (non-negative integers)."""
+    options = TpLoadOptions()
+    tp_load_options_init(byref(options), TP_LOAD_OPTIONS_VERSION)
+    for key, value in caps.items():
+        if key not in LOAD_CAPS:
+            raise TypeError(f"unknown load option {key!r} (one of {', '.join(LOAD_CAPS)})")
+        setattr(options, key, as_count(value, key, bits=8 * getattr(TpLoadOptions, key).size))
+    return options
+
+
+#: The fields of ``tp_load_options`` that are caps (all but ``version``).
+LOAD_CAPS = tuple(name for name, _ in TpLoadOptions._fields_ if name != "version")
 
 
 def query_sizes(call: Callable[[], object]) -> None:

@@ -43,9 +43,17 @@ class Scene(_ll.TpScene):
     """
 
     @classmethod
-    def load(cls, path) -> "Scene":
+    def load(cls, path, **caps) -> "Scene":
+        """Loads a scenario file. Keyword arguments set the resource caps of ``tp_load_options``
+        (``max_file_bytes``, ``max_obstacles``, ``max_scene_triangles``, ``max_mesh_file_bytes``;
+        the others keep the library's defaults, listed in the header and the README); a file
+        beyond a cap raises InvalidArgumentError naming the cap and the value."""
         handle = c_void_p()
-        _ll.tp_scene_load(byref(handle), os.fsencode(os.fspath(path)))
+        file = os.fsencode(os.fspath(path))
+        if caps:
+            _ll.tp_scene_load_with_options(byref(handle), file, byref(_ll.load_options(**caps)))
+        else:
+            _ll.tp_scene_load(byref(handle), file)
         scene = cls(handle)
         scene.path = pathlib.Path(path)
         return scene
@@ -84,6 +92,11 @@ class Scene(_ll.TpScene):
         """Every obstacle as ``(vertices (V, 3) float64, triangles (T, 3) int32)``, world frame."""
         return [_ll.read_mesh("tp_scene_obstacle_mesh",
                               functools.partial(_ll.tp_scene_obstacle_mesh, self, index))
+                for index in range(self.info.obstacle_count)]
+
+    def obstacle_files(self) -> list:
+        """The mesh file of every obstacle, as loaded (resolved against the scenario's folder)."""
+        return [_ll.read_text(functools.partial(_ll.tp_scene_obstacle_file, self, index))
                 for index in range(self.info.obstacle_count)]
 
     def check(self, states) -> np.ndarray:

@@ -46,7 +46,7 @@ static void check_error_at(int status, int expected, const char* function, const
 #define CHECK_ERROR(call, expected, function, word1, word2) \
   check_error_at((call), (expected), (function), (word1), (word2), #call, __FILE__, __LINE__)
 
-static int near(double a, double b, double tolerance) { return fabs(a - b) <= tolerance; }
+static inline int near(double a, double b, double tolerance) { return fabs(a - b) <= tolerance; }
 
 /* Prints the closing "N passed, M failed" line and returns the exit status. */
 static int check_report(void) {

@@ -1308,6 +1308,86 @@ void StructLayout() {
   }
 }
 
+// ---- load options (tp_load_options) ----------------------------------------------------------
+
+void LoadOptions() {
+  const std::string init = "tp_load_options_init";
+  Run(init, "opts=NULL", Want::kNull,
+      [](Outs&) { return tp_load_options_init(nullptr, TP_LOAD_OPTIONS_VERSION); });
+  for (unsigned version : {0u, 2u, UINT_MAX}) {
+    Run(init, "version=" + std::to_string(version), Want::kVersion,
+        [version](Outs& o) { return tp_load_options_init(o.As<tp_load_options>(), version); });
+  }
+  Run(init, "ok", Want::kOk, [](Outs& o) {
+    return tp_load_options_init(o.As<tp_load_options>(), TP_LOAD_OPTIONS_VERSION);
+  });
+
+  const std::string fn = "tp_scene_load_with_options";
+  const std::string& file = fixture_->scenario_file;
+  tp_load_options defaults;
+  tp_load_options_init(&defaults, TP_LOAD_OPTIONS_VERSION);
+  const auto load = [&](Outs& o, const char* path, const tp_load_options* opts) {
+    return tp_scene_load_with_options(o.Handle<tp_scene>(0, tp_scene_free), path, opts);
+  };
+  Run(fn, "out=NULL", Want::kNull,
+      [&](Outs&) { return tp_scene_load_with_options(nullptr, file.c_str(), &defaults); });
+  Run(fn, "path=NULL", Want::kNull, [&](Outs& o) { return load(o, nullptr, &defaults); });
+  Run(fn, "opts=NULL", Want::kOk, [&](Outs& o) { return load(o, file.c_str(), nullptr); });
+  for (unsigned version : {0u, 2u, UINT_MAX}) {
+    tp_load_options opts = defaults;
+    opts.version = version;
+    Run(fn, "version=" + std::to_string(version), Want::kVersion,
+        [&](Outs& o) { return load(o, file.c_str(), &opts); });
+  }
+  for (const std::string& path : {std::string(""), std::string("/nonexistent/x.yaml"),
+                                  Repo() + "scenarios/tunnel/", Repo() + "capi/tetherplan.h"}) {
+    Run(fn, "path=" + path, Want::kError,
+        [&](Outs& o) { return load(o, path.c_str(), &defaults); });
+  }
+  // Each cap at 0 refuses the tunnel; at the top of its type it loads.
+  const std::pair<const char*, void (*)(tp_load_options*, bool)> caps[] = {
+      {"max_file_bytes",
+       [](tp_load_options* x, bool top) { x->max_file_bytes = top ? UINT64_MAX : 0; }},
+      {"max_obstacles",
+       [](tp_load_options* x, bool top) { x->max_obstacles = top ? SIZE_MAX : 0; }},
+      {"max_scene_triangles",
+       [](tp_load_options* x, bool top) { x->max_scene_triangles = top ? SIZE_MAX : 0; }},
+      {"max_mesh_file_bytes",
+       [](tp_load_options* x, bool top) { x->max_mesh_file_bytes = top ? UINT64_MAX : 0; }},
+  };
+  for (const auto& [name, set] : caps) {
+    for (bool top : {false, true}) {
+      tp_load_options opts = defaults;
+      set(&opts, top);
+      Run(fn, std::string(name) + (top ? "=max" : "=0"), top ? Want::kOk : Want::kInvalid,
+          [&](Outs& o) { return load(o, file.c_str(), &opts); });
+    }
+  }
+}
+
+// ---- obstacle files (tp_scene_obstacle_file) ---------------------------------------------------
+
+void ObstacleFile() {
+  const std::string fn = "tp_scene_obstacle_file";
+  const tp_scene* scene = fixture_->scene;
+  Run(fn, "scene=NULL", Want::kNull,
+      [](Outs& o) { return tp_scene_obstacle_file(nullptr, 0, o.Text(), 4096, o.Size(0)); });
+  Run(fn, "path=NULL", Want::kNull,
+      [&](Outs& o) { return tp_scene_obstacle_file(scene, 0, nullptr, 4096, o.Size(0)); });
+  Run(fn, "required=NULL", Want::kOk,
+      [&](Outs& o) { return tp_scene_obstacle_file(scene, 1, o.Text(), 4096, nullptr); });
+  for (size_t capacity : {size_t{0}, size_t{1}}) {
+    Run(fn, "capacity=" + std::to_string(capacity), Want::kTooSmall,
+        [&](Outs& o) { return tp_scene_obstacle_file(scene, 0, o.Text(), capacity, o.Size(0)); });
+  }
+  Run(fn, "capacity=0,path=NULL", Want::kTooSmall,
+      [&](Outs& o) { return tp_scene_obstacle_file(scene, 0, nullptr, 0, o.Size(0)); });
+  for (size_t index : {size_t{2}, size_t{99}, SIZE_MAX}) {
+    Run(fn, "index=" + std::to_string(index), Want::kInvalid,
+        [&](Outs& o) { return tp_scene_obstacle_file(scene, index, o.Text(), 4096, o.Size(0)); });
+  }
+}
+
 // ---- coverage: every exported function has cases ---------------------------------------------
 
 // The TP_API functions capi/tetherplan.h declares.
@@ -1389,6 +1469,8 @@ TEST(CapiBadInput, EveryExportedFunction) {
       {"Fly", Fly},
       {"Flight", Flight},
       {"StructLayout", StructLayout},
+      {"LoadOptions", LoadOptions},
+      {"ObstacleFile", ObstacleFile},
   };
   for (const auto& [name, group] : groups) {
     SCOPED_TRACE(name);

@@ -97,7 +97,9 @@ def handle_parameters(function) -> list:
 
 
 def test_the_header_parses():
-    assert len(header_structs()) == 10 and header_structs()["tp_catenary"][:3] == ["a", "b", "c"]
+    # at least the structs of 0.1.0; the exact list is test_every_struct_has_a_ctypes_mirror's
+    assert len(header_structs()) >= 10 and header_structs()["tp_catenary"][:3] == ["a", "b", "c"]
+    assert header_structs()["tp_load_options"][:2] == ["version", "max_file_bytes"]
     assert header_structs()["tp_scene_info"][2:4] == ["bounds_min", "bounds_max"]
     functions = header_functions()
     assert functions["tp_version"] == ("const char*", [])
