@@ -1,4 +1,4 @@
-"""The ``scripts/tetherplan`` command line: plan, view (and fly)."""
+"""The ``scripts/tetherplan`` command line: plan, view, check (and fly)."""
 
 from __future__ import annotations
 
@@ -55,6 +55,29 @@ def cmd_view(args) -> int:
     return 0
 
 
+def _xyz(point) -> str:
+    return "[" + ", ".join(f"{value:.3f}" for value in point) + "]"
+
+
+def cmd_check(args) -> int:
+    scene = Scene.load(args.scenario)
+    meshes = scene.obstacle_meshes()
+    print(f"{scene.name}: {len(meshes)} obstacles, "
+          f"{sum(len(triangles) for _, triangles in meshes)} triangles")
+    for index, (file, (vertices, triangles)) in enumerate(
+            zip(scene.obstacle_files(), meshes, strict=True)):
+        print(f"obstacle {index}: {file}: {len(triangles)} triangles, bounds "
+              f"{_xyz(vertices.min(axis=0))} .. {_xyz(vertices.max(axis=0))} m")
+    valid = True
+    for name, state in (("start", scene.start), ("goal", scene.goal)):
+        rule = scene.rule(state)
+        valid = valid and rule == "valid"
+        verdict = "valid" if rule == "valid" else f"invalid ({rule})"
+        print(f"{name}: {verdict}; centre {_xyz(state[:3])} m, yaw {np.rad2deg(state[3]):.1f} deg,"
+              f" d {state[4]:.3f} m, theta {np.rad2deg(state[5]):.1f} deg")
+    return EXIT_SOLVED if valid else EXIT_NOT_SOLVED
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="tetherplan",
@@ -80,6 +103,15 @@ def build_parser() -> argparse.ArgumentParser:
     view.add_argument("path", nargs="?", help="path JSON from 'tetherplan plan'")
     view.add_argument("--png", required=True, help="output PNG")
     view.set_defaults(run=cmd_view)
+
+    check = sub.add_parser("check", help="load a scenario and check its start and goal",
+                           description="Load a scenario without planning: print each "
+                                       "obstacle's mesh file, triangle count and world bounds, "
+                                       "and whether the start and the goal are valid (else the "
+                                       "rule broken). Exit status: 0 both valid, 2 either "
+                                       "invalid, 1 bad input.")
+    check.add_argument("scenario", help="scenario YAML file")
+    check.set_defaults(run=cmd_check)
 
     flight_cli.add_parser(sub)
     return parser

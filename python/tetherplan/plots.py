@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .geometry import body_mesh, decompose, rope_points
+from .lowlevel import TetherplanError
 
 
 def _obstacle_polys(meshes, max_triangles=6000):
@@ -23,9 +24,28 @@ def _snapshot_indices(formation, count=8):
     return sorted(set(np.linspace(0, len(formation) - 1, count).round().astype(int)))
 
 
+#: Colour and marker of an invalid start or goal.
+INVALID_COLOUR, INVALID_MARKER = "red", "x"
+
+
+def _mark_invalid(ax3, top, side, state, text):
+    """A red cross at the formation centre of an invalid ``state`` in all three views, labelled
+    ``text`` ("start invalid: collision")."""
+    centre = np.asarray(state[:3], dtype=float)
+    ax3.scatter(*centre, color=INVALID_COLOUR, marker=INVALID_MARKER, s=120, linewidths=2.5,
+                zorder=10)
+    ax3.text(*centre, f"  {text}", color=INVALID_COLOUR, fontsize=9, fontweight="bold")
+    for ax, (i, j) in ((top, (0, 1)), (side, (0, 2))):
+        ax.plot(centre[i], centre[j], INVALID_MARKER, color=INVALID_COLOUR, ms=12, mew=2.5,
+                zorder=10)
+        ax.annotate(text, (centre[i], centre[j]), xytext=(6, 6), textcoords="offset points",
+                    color=INVALID_COLOUR, fontsize=9, fontweight="bold")
+
+
 def scene_figure(scene, path_data=None, snapshots=8):
     """Three views (3-D, top, side) of the obstacles and, if given, the formation path: the
-    centre line, both UAV paths, and the rope and V body at up to ``snapshots`` waypoints."""
+    centre line, both UAV paths, and the rope and V body at up to ``snapshots`` waypoints. An
+    invalid start or goal is marked with a red cross and "start invalid: <rule>"."""
     import matplotlib.pyplot as plt
     from matplotlib.collections import PolyCollection
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
@@ -70,9 +90,17 @@ def scene_figure(scene, path_data=None, snapshots=8):
 
     length = info.rope_length
     for label, state, colour in states:
-        p1, p2 = decompose(state)
-        rope = rope_points(p1, p2, length, n=60)
-        vertices, triangles = body_mesh(state, length, **scene.body_options)
+        rule = scene.rule(state) if label else "valid"
+        if rule != "valid":
+            _mark_invalid(ax3, top, side, state, f"{label} invalid: {rule}")
+        try:
+            p1, p2 = decompose(state)
+            rope = rope_points(p1, p2, length, n=60)
+            vertices, triangles = body_mesh(state, length, **scene.body_options)
+        except TetherplanError:
+            if rule == "valid":
+                raise
+            continue  # e.g. a taut rope: only the mark is drawn
         ax3.add_collection3d(Poly3DCollection(vertices[triangles], facecolor=colour,
                                               edgecolor="none", alpha=0.12))
         for ax, (i, j) in ((top, (0, 1)), (side, (0, 2))):
@@ -80,7 +108,7 @@ def scene_figure(scene, path_data=None, snapshots=8):
             ax.plot([p1[i], p2[i]], [p1[j], p2[j]], "o", color=colour, ms=3)
         ax3.plot(*rope.T, color=colour, lw=1.2)
         ax3.scatter(*np.array([p1, p2]).T, color=colour, s=8)
-        if label:
+        if label and rule == "valid":  # an invalid one carries its mark's label instead
             ax3.text(*state[:3], label, color=colour, fontsize=8)
 
     title = f"{scene.name}"
