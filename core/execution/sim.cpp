@@ -284,6 +284,9 @@ class SummaryAccumulator {
     ++sum_.sync_lookups;
     if (r == nullptr) return;
     if (!r->exact) ++sum_.sync_inexact;
+    if (r->ambiguous) ++sum_.sync_ambiguous;
+    if (r->rule == SyncRule::kNearestExpected) ++sum_.sync_by_expected;
+    if (r->rule == SyncRule::kStamp) ++sum_.sync_by_stamp;
     const double error = std::abs(r->t_s - true_time_s);
     sync_error_sum_ += error;
     sum_.sync_error_max_s = std::max(sum_.sync_error_max_s, error);
@@ -409,12 +412,15 @@ SimRow ExecutionMonitor::Sample(double t_s, const Eigen::Vector3d& p1, const Eig
   return row;
 }
 
-// UAV1 publishes its set-point at t_s; UAV2's clock recovers the time from it.
-void Publish(double t_s, const PiecewisePolynomial& tr1, FollowerClock* clock,
+// UAV1 publishes its set-point at t_s (with t_s as its stamp if `stamp`); UAV2's clock
+// recovers the time from it, expecting its own time since the previous publication to have
+// passed.
+void Publish(double t_s, bool stamp, const PiecewisePolynomial& tr1, FollowerClock* clock,
              SummaryAccumulator* summary) {
-  const Eigen::Vector3d wp1 = tr1.Evaluate(t_s);
+  const LeaderMessage message{tr1.Evaluate(t_s), stamp ? std::optional(t_s) : std::nullopt};
   const Clock::time_point start = Clock::now();
-  const std::optional<SyncFollower::Result> r = clock->follower.TryLookup(wp1);
+  const std::optional<SyncFollower::Result> r =
+      clock->follower.TryLookup(message, t_s - clock->published_at_s);
   const double lookup_s = std::chrono::duration<double>(Clock::now() - start).count();
   if (r) {
     clock->recovered_t_s = r->t_s;
@@ -511,7 +517,7 @@ SimResult Simulate(const Scene& scene, const SynchronizedTrajectories& trajector
   const long progress_every = std::max(1L, total_steps / 100);
   for (long n = 0; n <= total_steps; ++n) {
     const double t = n * schedule.dt_s;
-    if (n % schedule.publish_steps == 0) Publish(t, tr1, &clock, &summary);
+    if (n % schedule.publish_steps == 0) Publish(t, options.publish_stamp, tr1, &clock, &summary);
     if (n % schedule.control_steps == 0) {
       // UAV1 at the true time, UAV2 at the time it recovered.
       summary.AddSolve(SolveMpc(c, n, t, &noise, &uavs[0]));

@@ -45,6 +45,10 @@ struct SimOptions {
   /// (0, kMaxDuration_s]); UAV2 recovers the time by SyncFollower::Lookup and advances it by the
   /// time since publication.
   double publish_period_s = 0.05;
+  /// When true UAV1 sends its trajectory time with each set-point (LeaderMessage::stamp_s),
+  /// which UAV2 uses where the set-point is ambiguous (see SyncFollower); default false: the
+  /// seed's set-point alone, UAV2 then resolves ambiguities by its expected time.
+  bool publish_stamp = false;
   /// Rows of the log and monitor samples (Hz), in (0, kMaxRate_hz].
   double log_rate_hz = 100;
   /// Standard deviation (m) of the white Gaussian noise on each measured position coordinate
@@ -135,6 +139,9 @@ struct SimSummary {
   double sync_error_mean_s = 0;  ///< mean |recovered − true time| at publication
   int sync_lookups = 0;
   int sync_inexact = 0;            ///< lookups that fell back to the closest point
+  int sync_ambiguous = 0;          ///< lookups whose set-point was ambiguous (see SyncFollower)
+  int sync_by_expected = 0;        ///< ambiguous lookups answered by the expected time
+  int sync_by_stamp = 0;           ///< ambiguous lookups answered by UAV1's stamp
   double sync_lookup_us_mean = 0;  ///< wall-clock cost of one lookup (µs)
   double wall_time_s = 0;
   double real_time_factor = 0;  ///< simulated_time_s / wall_time_s

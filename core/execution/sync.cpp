@@ -7,6 +7,8 @@
 #include <string>
 #include <utility>
 
+#include "core/util/validation.h"
+
 namespace tetherplan {
 namespace {
 
@@ -16,6 +18,10 @@ constexpr int kCoeffs = PiecewisePolynomial::kDegree + 1;
 constexpr double kTimeSlack_s = 1e-9;
 // Samples per segment when bracketing local minima of the distance in the fallback.
 constexpr int kClosestSamples = 32;
+// Answers closer in time than this are one answer (the roots of one crossing from different
+// coordinates, a root at a knot found in both segments); answers farther apart are distinct
+// visits of the leader.
+constexpr double kSameAnswer_s = 1e-6;
 
 double Horner(const double* c, int n, double x) {
   double p = c[n - 1];
@@ -108,18 +114,28 @@ Eigen::Vector3d LeaderPosition(const Coefficients3& c, double tau) {
 
 }  // namespace
 
+void ValidateSyncOptions(const SyncOptions& options) {
+  const Validation v("SyncOptions::");
+  v.Positive(options.tolerance_m, "tolerance_m");
+  v.NonNegative(options.min_speed_mps, "min_speed_mps");
+  v.NonNegative(options.ambiguity_m, "ambiguity_m");
+}
+
 SyncFollower::SyncFollower(const PiecewisePolynomial& leader, const PiecewisePolynomial& follower,
                            double tolerance_m)
-    : leader_(leader), follower_(follower), tolerance_m_(tolerance_m) {
-  if (!(std::isfinite(tolerance_m) && tolerance_m > 0.0)) {
-    throw std::invalid_argument("SyncFollower: tolerance_m must be finite and > 0, got " +
-                                std::to_string(tolerance_m));
-  }
+    : SyncFollower(leader, follower, SyncOptions{tolerance_m}) {}
+
+SyncFollower::SyncFollower(const PiecewisePolynomial& leader, const PiecewisePolynomial& follower,
+                           const SyncOptions& options)
+    : leader_(leader), follower_(follower), options_(options) {
+  ValidateSyncOptions(options);
+  const double tolerance_m = options.tolerance_m;
   segments_.reserve(leader_.segment_count());
   for (int k = 0; k < leader_.segment_count(); ++k) {
     Segment s;
     s.t0_s = leader_.segment_start_times_s()[k];
     s.d_s = leader_.durations_s()[k];
+    s.constant = true;
     for (int i = 0; i < 3; ++i) {
       Axis& axis = s.axis[i];
       Coefficients& c = s.c[i];
@@ -136,7 +152,8 @@ SyncFollower::SyncFollower(const PiecewisePolynomial& leader, const PiecewisePol
       s.lo_m[i] = *lo;
       s.hi_m[i] = *hi;
       // Below this a coordinate cannot tell times apart at the requested tolerance.
-      axis.constant = *hi - *lo <= 1e-3 * tolerance_m_;
+      axis.constant = *hi - *lo <= 1e-3 * tolerance_m;
+      s.constant = s.constant && axis.constant;
     }
     segments_.push_back(std::move(s));
   }
@@ -149,6 +166,7 @@ void SyncFollower::Reset() {
 
 std::optional<double> SyncFollower::EarliestRoot(const Segment& s, const Eigen::Vector3d& w,
                                                  double tau_min_s) const {
+  const double tolerance_m = options_.tolerance_m;
   double best = std::numeric_limits<double>::infinity();
   const auto consider = [&](double tau) {
     // Gauss-Newton on |tr1(τ) − w|² pulls a root of one coordinate onto the common root
@@ -163,14 +181,12 @@ std::optional<double> SyncFollower::EarliestRoot(const Segment& s, const Eigen::
       if (!(next_residual < residual)) break;
       tau = next, residual = next_residual;
     }
-    if (residual <= tolerance_m_ && tau >= tau_min_s && tau < best) best = tau;
+    if (residual <= tolerance_m && tau >= tau_min_s && tau < best) best = tau;
   };
 
-  bool all_constant = true;
   for (int i = 0; i < 3; ++i) {
     const Axis& axis = s.axis[i];
     if (axis.constant) continue;
-    all_constant = false;
     const int n = static_cast<int>(axis.knot_tau_s.size());
     const auto f = [&](int j) { return axis.knot_value_m[j] - w[i]; };
     const auto crosses = [&](int j) {  // strict sign change on (τ_j, τ_j+1)
@@ -194,15 +210,49 @@ std::optional<double> SyncFollower::EarliestRoot(const Segment& s, const Eigen::
       // A touching (double) root at an extremum shows no sign change; rounding or a little
       // noise may even lift it off zero. Only taken where no crossing root is adjacent,
       // which is the better-conditioned answer.
-      if (std::abs(f(j)) <= tolerance_m_ && !crosses(j - 1) && !crosses(j)) {
+      if (std::abs(f(j)) <= tolerance_m && !crosses(j - 1) && !crosses(j)) {
         consider(axis.knot_tau_s[j]);
       }
     }
   }
-  // At rest every τ maps to the same point: take the one nearest the previous answer.
-  if (all_constant) consider(std::clamp(tau_min_s, 0.0, s.d_s));
+  // At rest every τ maps to the same point: the one nearest the previous answer (the caller
+  // widens it to the rest of the segment).
+  if (s.constant) consider(std::clamp(tau_min_s, 0.0, s.d_s));
   if (best == std::numeric_limits<double>::infinity()) return std::nullopt;
   return best;
+}
+
+std::vector<SyncFollower::Candidate> SyncFollower::RootCandidates(const Eigen::Vector3d& w,
+                                                                  int first, int last,
+                                                                  double t_min_s) const {
+  std::vector<Candidate> out;
+  for (int k = first; k <= last; ++k) {
+    const Segment& s = segments_[k];
+    const bool inside_box = ((w - s.lo_m).array() >= -options_.tolerance_m).all() &&
+                            ((s.hi_m - w).array() >= -options_.tolerance_m).all();
+    if (!inside_box) continue;
+    // The earliest root (the seed's answer, so its value stays the seed's), then the next one
+    // past it by more than the same-answer gap, and so on.
+    double tau_min = t_min_s - s.t0_s;
+    while (const auto tau = EarliestRoot(s, w, tau_min)) {
+      const Candidate c{k, s.t0_s + *tau, s.constant ? s.t0_s + s.d_s : s.t0_s + *tau, s.constant};
+      // One visit if the leader did not leave wp1 in between: a crossing found on several
+      // coordinates, or a slow approach that stays within the tolerance for a while.
+      const bool same_visit =
+          !out.empty() && (c.lo_s <= out.back().hi_s + kSameAnswer_s ||
+                           (leader_.Evaluate(0.5 * (out.back().hi_s + c.lo_s)) - w).norm() <=
+                               2.0 * options_.tolerance_m);
+      if (same_visit) {
+        out.back().hi_s = std::max(out.back().hi_s, c.hi_s);
+        out.back().stretch = out.back().stretch || c.stretch;
+      } else {
+        out.push_back(c);
+      }
+      if (s.constant) break;
+      tau_min = *tau + kSameAnswer_s;
+    }
+  }
+  return out;
 }
 
 bool SyncFollower::Prefer(double a_s, double b_s) const {
@@ -212,23 +262,28 @@ bool SyncFollower::Prefer(double a_s, double b_s) const {
   return std::abs(a_s - previous_t_s_) < std::abs(b_s - previous_t_s_);
 }
 
-SyncFollower::Hit SyncFollower::ClosestPoint(const Eigen::Vector3d& w) const {
+SyncFollower::Hit SyncFollower::ClosestPoint(const Eigen::Vector3d& w,
+                                             std::vector<Hit>* others) const {
+  const double tolerance_m = options_.tolerance_m;
   Hit best{previous_segment_, previous_t_s_, std::numeric_limits<double>::infinity()};
+  std::vector<Hit> offers;
   const auto offer = [&](int k, double tau) {
     const Segment& s = segments_[k];
     const Hit h{k, s.t0_s + tau, (LeaderPosition(s.c, tau) - w).norm()};
-    const bool better = h.residual_m < best.residual_m - tolerance_m_ ||
-                        (h.residual_m <= best.residual_m + tolerance_m_ && Prefer(h.t_s, best.t_s));
+    offers.push_back(h);
+    const bool better = h.residual_m < best.residual_m - tolerance_m ||
+                        (h.residual_m <= best.residual_m + tolerance_m && Prefer(h.t_s, best.t_s));
     if (better) best = h;
   };
   const int m = static_cast<int>(segments_.size());
+  const double margin_m = std::max(tolerance_m, options_.ambiguity_m);
   // The previous segment first: it usually holds the answer, and its distance then prunes the
   // others by their bounding boxes (a lower bound on their distance to w).
   for (int step = 0; step < m; ++step) {
     const int k = step == 0 ? previous_segment_ : (step <= previous_segment_ ? step - 1 : step);
     const Segment& s = segments_[k];
     const double lower_bound = (w - w.cwiseMax(s.lo_m).cwiseMin(s.hi_m)).norm();
-    if (lower_bound > best.residual_m + tolerance_m_) continue;
+    if (lower_bound > best.residual_m + margin_m) continue;
     // Local minima of |tr1 − w|²/2 are where g = (tr1 − w)·tr1' rises through zero.
     const auto g = [&](double tau) {
       const State3 x = EvaluateLeader(s.c, tau);
@@ -245,49 +300,128 @@ SyncFollower::Hit SyncFollower::ClosestPoint(const Eigen::Vector3d& w) const {
     }
     if (g_prev <= 0.0) offer(k, s.d_s);
   }
+  // Other visits that explain w as well: a candidate on the stretch of tr1 around the best one
+  // (a segment end next to it, another minimum of a slow wiggle) is the same visit; another
+  // visit has the leader away from w somewhere in between.
+  const double admissible_m = best.residual_m + options_.ambiguity_m;
+  others->clear();
+  for (const Hit& h : offers) {
+    if (!(h.residual_m <= admissible_m) || std::abs(h.t_s - best.t_s) <= kSameAnswer_s) continue;
+    bool left = false;
+    for (const double f : {0.25, 0.5, 0.75}) {
+      left =
+          left || (leader_.Evaluate(best.t_s + f * (h.t_s - best.t_s)) - w).norm() > admissible_m;
+    }
+    if (left) others->push_back(h);
+  }
   return best;
+}
+
+bool SyncFollower::Slow(double t_s) const {
+  return leader_.Evaluate(t_s, 1).norm() < options_.min_speed_mps;
+}
+
+SyncFollower::Result SyncFollower::Finish(int segment, double t_s, const Eigen::Vector3d& w,
+                                          SyncRule rule, bool ambiguous, bool root) {
+  previous_segment_ = segment;
+  previous_t_s_ = t_s;
+  const double residual = (leader_.Evaluate(t_s) - w).norm();
+  const bool exact = root || residual <= options_.tolerance_m;
+  return Result{t_s, follower_.Evaluate(t_s), exact, residual, rule, ambiguous};
+}
+
+SyncFollower::Result SyncFollower::Answer(const LeaderMessage& message, double expected_s) {
+  const Eigen::Vector3d& w = message.waypoint_m;
+  const int m = static_cast<int>(segments_.size());
+  const double duration = leader_.duration_s();
+  const auto at = [&](double t, SyncRule rule, bool root) {
+    return Finish(leader_.SegmentAt(t), t, w, rule, true, root);
+  };
+  const auto stamped = [&](bool root) {
+    return at(std::clamp(*message.stamp_s, 0.0, duration), SyncRule::kStamp, root);
+  };
+
+  // Roots not before the previous answer. Distinct visits of a moving leader, and a constant
+  // stretch, are told apart by the expected time; roots where the leader is slow are one rest
+  // (it stays within the tolerance of wp1 between them), of which the seed's earliest stays.
+  std::vector<Candidate> roots =
+      RootCandidates(w, previous_segment_, m - 1, previous_t_s_ - kTimeSlack_s);
+  if (!roots.empty()) {
+    const auto value = [&](const Candidate& c) {
+      return c.stretch ? std::clamp(expected_s, c.lo_s, c.hi_s) : c.lo_s;
+    };
+    bool stretch = false, moving = true;
+    for (const Candidate& c : roots) {
+      stretch = stretch || c.stretch;
+      moving = moving && !c.stretch && !Slow(c.lo_s);
+    }
+    const bool by_expected = stretch || (roots.size() > 1 && moving);
+    const Candidate* pick = &roots.front();
+    for (const Candidate& c : roots) {
+      if (by_expected && std::abs(value(c) - expected_s) < std::abs(value(*pick) - expected_s)) {
+        pick = &c;
+      }
+    }
+    const double t = std::max(value(*pick), previous_t_s_);
+    const bool ambiguous = roots.size() > 1 || stretch || Slow(t);
+    if (!ambiguous) return Finish(pick->segment, t, w, SyncRule::kRoot, false, true);
+    if (message.stamp_s) return stamped(true);
+    const SyncRule rule = by_expected ? SyncRule::kNearestExpected : SyncRule::kRoot;
+    return Finish(pick->segment, t, w, rule, true, true);
+  }
+  // ...then from the start (the leader restarted, or wp1 went back in time): the earliest,
+  // since the expected time says nothing about a restart.
+  roots = RootCandidates(w, 0, previous_segment_, -std::numeric_limits<double>::infinity());
+  if (!roots.empty()) {
+    const Candidate& first = roots.front();
+    const bool ambiguous = roots.size() > 1 || first.stretch || Slow(first.lo_s);
+    if (ambiguous && message.stamp_s) return stamped(true);
+    return Finish(first.segment, first.lo_s, w, SyncRule::kRoot, ambiguous, true);
+  }
+  // No root: the closest point, unless another local closest point or a slow leader makes
+  // the position ambiguous.
+  std::vector<Hit> others;
+  const Hit hit = ClosestPoint(w, &others);
+  if (others.empty() && !Slow(hit.t_s)) {
+    return Finish(hit.segment, hit.t_s, w, SyncRule::kClosestPoint, false, false);
+  }
+  if (message.stamp_s) return stamped(false);
+  const double t_expected = std::clamp(expected_s, 0.0, duration);
+  const double admissible_m = hit.residual_m + options_.ambiguity_m;
+  if ((leader_.Evaluate(t_expected) - w).norm() <= admissible_m) {
+    return at(t_expected, SyncRule::kNearestExpected, false);
+  }
+  Hit pick = hit;
+  for (const Hit& h : others) {
+    if (std::abs(h.t_s - expected_s) < std::abs(pick.t_s - expected_s)) pick = h;
+  }
+  return Finish(pick.segment, pick.t_s, w, SyncRule::kNearestExpected, true, false);
+}
+
+std::optional<SyncFollower::Result> SyncFollower::TryLookup(const LeaderMessage& message,
+                                                            double elapsed_s) noexcept {
+  if (!message.waypoint_m.allFinite()) return std::nullopt;
+  if (message.stamp_s && !std::isfinite(*message.stamp_s)) return std::nullopt;
+  if (!(std::isfinite(elapsed_s) && elapsed_s >= 0.0)) return std::nullopt;
+  return Answer(message, previous_t_s_ + elapsed_s);
 }
 
 std::optional<SyncFollower::Result> SyncFollower::TryLookup(
     const Eigen::Vector3d& leader_waypoint) noexcept {
-  if (!leader_waypoint.allFinite()) return std::nullopt;
-  const Eigen::Vector3d& w = leader_waypoint;
-  const int m = static_cast<int>(segments_.size());
-  const auto inside_box = [&](const Segment& s) {
-    return ((w - s.lo_m).array() >= -tolerance_m_).all() &&
-           ((s.hi_m - w).array() >= -tolerance_m_).all();
-  };
-  const auto finish = [&](int k, double t, bool exact) {
-    previous_segment_ = k;
-    previous_t_s_ = t;
-    const double residual = (leader_.Evaluate(t) - w).norm();
-    return Result{t, follower_.Evaluate(t), exact, residual};
-  };
+  return TryLookup(LeaderMessage{leader_waypoint, std::nullopt}, 0.0);
+}
 
-  // Forward from the previous answer, not before it...
-  const double t_min = previous_t_s_ - kTimeSlack_s;
-  for (int k = previous_segment_; k < m; ++k) {
-    const Segment& s = segments_[k];
-    if (!inside_box(s)) continue;
-    if (const auto tau = EarliestRoot(s, w, t_min - s.t0_s)) {
-      return finish(k, std::max(s.t0_s + *tau, previous_t_s_), true);
-    }
-  }
-  // ...then from the start (the leader restarted, or wp1 went back in time).
-  for (int k = 0; k <= previous_segment_; ++k) {
-    const Segment& s = segments_[k];
-    if (!inside_box(s)) continue;
-    if (const auto tau = EarliestRoot(s, w, -std::numeric_limits<double>::infinity())) {
-      return finish(k, s.t0_s + *tau, true);
-    }
-  }
-  const Hit hit = ClosestPoint(w);
-  return finish(hit.segment, hit.t_s, false);
+SyncFollower::Result SyncFollower::Lookup(const LeaderMessage& message, double elapsed_s) {
+  if (auto result = TryLookup(message, elapsed_s)) return *result;
+  const Validation v("SyncFollower::Lookup: ");
+  v.Require(message.waypoint_m.allFinite(), "leader_waypoint", "finite");
+  if (message.stamp_s) v.Finite(*message.stamp_s, "stamp_s");
+  v.NonNegative(elapsed_s, "elapsed_s");
+  v.Fail("input", "is invalid");  // not reached: TryLookup fails only for the cases above
 }
 
 SyncFollower::Result SyncFollower::Lookup(const Eigen::Vector3d& leader_waypoint) {
-  if (auto result = TryLookup(leader_waypoint)) return *result;
-  throw std::invalid_argument("SyncFollower::Lookup: leader_waypoint is not finite");
+  return Lookup(LeaderMessage{leader_waypoint, std::nullopt}, 0.0);
 }
 
 }  // namespace tetherplan
