@@ -348,6 +348,34 @@ TEST(Simulate, CommandDelayAndSlowPublishingStayStable) {
   EXPECT_LT(r.summary.sync_error_max_s, 1e-3);
 }
 
+TEST(Simulate, PivotAboutStandingUav1KeepsUav2OnTime) {
+  // UAV1 stands while UAV2 circles it at 0.6 m: every set-point of UAV1 is ambiguous, and
+  // UAV2 keeps time by its own clock (or by UAV1's stamps).
+  const Scene scene(FreeScenario());
+  const Eigen::Vector3d centre(0, 0, 1.5);
+  std::vector<Eigen::Vector3d> stand, circle;
+  for (int i = 0; i <= 8; ++i) {
+    const double a = 2.0 * M_PI * i / 8.0;
+    stand.push_back(centre);
+    circle.push_back(centre + 0.6 * Eigen::Vector3d(std::cos(a), std::sin(a), 0.0));
+  }
+  SynchronizedTrajectories tr;
+  tr.durations_s.assign(8, 1.5);
+  tr.uav = {MinimumSnap(stand, tr.durations_s), MinimumSnap(circle, tr.durations_s)};
+  SimOptions options;
+  options.hover_after_s = 0.2;
+  for (const bool stamp : {false, true}) {
+    options.publish_stamp = stamp;
+    const SimResult r = Simulate(scene, tr, options);
+    Print("free", stamp ? "pivot, stamped" : "pivot", r.summary);
+    EXPECT_EQ(r.summary.sync_ambiguous, r.summary.sync_lookups);
+    EXPECT_EQ(r.summary.sync_by_stamp, stamp ? r.summary.sync_lookups : 0);
+    EXPECT_EQ(r.summary.sync_by_expected, stamp ? 0 : r.summary.sync_lookups);
+    EXPECT_LT(r.summary.sync_error_max_s, 1e-9);
+    EXPECT_LT(r.summary.position_error_max_m[1], 0.05);
+  }
+}
+
 TEST(Simulate, ConcurrentRunsMatchSerialRuns) {
   const Scene scene(FreeScenario());
   const auto tr = Straight(StateRad(0, 0, 1, 0, 0.5, 0), StateRad(1, 1, 1.5, 0.5, 0.7, 0.2));
