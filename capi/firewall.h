@@ -3,6 +3,7 @@
 // C++ exception into a tp_status and a thread-local message. Nothing else may throw across.
 
 #include "capi/tetherplan.h"
+#include "core/util/cancel_token.h"
 
 #include <cmath>
 #include <cstddef>
@@ -32,6 +33,9 @@ int Guard(const char* function, Body&& body) noexcept {
   } catch (const Error& e) {
     SetLastError(std::string(function) + ": " + e.what());
     return e.status();
+  } catch (const tetherplan::Cancelled& e) {
+    SetLastError(std::string(function) + ": " + e.what());
+    return TP_ERR_CANCELLED;
   } catch (const std::invalid_argument& e) {
     SetLastError(std::string(function) + ": " + e.what());
     return TP_ERR_INVALID_ARGUMENT;
@@ -63,14 +67,23 @@ inline void RequireFinite(const double* values, std::size_t n, const char* name)
   }
 }
 
-/// Throws Error(TP_ERR_VERSION) unless an options struct's `version` is the one this library
-/// supports; `struct_name` names it in the message ("tp_fly_options").
-inline void RequireVersion(unsigned int version, unsigned int supported, const char* struct_name) {
-  if (version != supported) {
+/// Throws Error(TP_ERR_VERSION) unless an options struct's `version` is one this library
+/// supports, oldest to newest (a struct whose later versions append fields); `struct_name`
+/// names it in the message ("tp_fly_options").
+inline void RequireVersion(unsigned int version, unsigned int oldest, unsigned int newest,
+                           const char* struct_name) {
+  if (version < oldest || version > newest) {
+    const std::string expected = oldest == newest
+                                     ? std::to_string(newest)
+                                     : std::to_string(oldest) + " to " + std::to_string(newest);
     throw Error(TP_ERR_VERSION, std::string(struct_name) + " version " + std::to_string(version) +
-                                    " is not supported (expected " + std::to_string(supported) +
-                                    ")");
+                                    " is not supported (expected " + expected + ")");
   }
+}
+
+/// RequireVersion for a struct with one version.
+inline void RequireVersion(unsigned int version, unsigned int supported, const char* struct_name) {
+  RequireVersion(version, supported, supported, struct_name);
 }
 
 /// Reports `needed` through `required` (if given) and throws TP_ERR_BUFFER_TOO_SMALL when the

@@ -8,6 +8,7 @@
 #include "core/util/atomic_file.h"
 
 #include <algorithm>
+#include <cstddef>
 #include <cstring>
 #include <functional>
 #include <memory>
@@ -20,6 +21,7 @@ using tetherplan::capi::NewPath;
 using tetherplan::capi::RequireCapacity;
 using tetherplan::capi::RequireNonNull;
 using tetherplan::capi::RequireVersion;
+using tetherplan::capi::TokenOf;
 using tetherplan::capi::ToPlanRequest;
 
 struct tp_flight {
@@ -30,6 +32,21 @@ struct tp_flight {
 namespace {
 
 constexpr int kLogColumns = 26;  // the columns of tetherplan::SimCsvHeader()
+
+// Throws Error(TP_ERR_VERSION) unless `version` is 1 or TP_FLY_OPTIONS_VERSION.
+void RequireFlyOptionsVersion(unsigned int version) {
+  RequireVersion(version, 1, TP_FLY_OPTIONS_VERSION, "tp_fly_options");
+}
+
+// The bytes of a tp_fly_options of `version` (a valid one): version 1 ends before `cancel`.
+size_t FlyOptionsSize(unsigned int version) {
+  return version < 2 ? offsetof(tp_fly_options, cancel) : sizeof(tp_fly_options);
+}
+
+// The token of `opts` (nullptr for NULL options or version 1; the version is checked).
+const tetherplan::CancelToken* FlyCancelOf(const tp_fly_options* opts) {
+  return opts == nullptr || opts->version < 2 ? nullptr : TokenOf(opts->cancel);
+}
 
 // The fields of `fly` that tp_fly_options carries, into *o (version and callback untouched).
 void SetCOptions(const tetherplan::FlyOptions& fly, tp_fly_options* o) {
@@ -54,7 +71,7 @@ void SetCOptions(const tetherplan::FlyOptions& fly, tp_fly_options* o) {
 // FlyPath and PlanAndFly validate them.
 tetherplan::FlyOptions ToFlyOptions(const tetherplan::Scene& scene, const tp_fly_options* opts) {
   if (opts == nullptr) return tetherplan::FlyOptionsFromScenario(scene.scenario());
-  RequireVersion(opts->version, TP_FLY_OPTIONS_VERSION, "tp_fly_options");
+  RequireFlyOptionsVersion(opts->version);
   tetherplan::FlyOptions fly;
   fly.tracking_margin_m = opts->tracking_margin;
   fly.limits = tetherplan::TrajectoryLimits{opts->v_max, opts->a_max};
@@ -99,11 +116,11 @@ extern "C" {
 TP_API int tp_fly_options_init(tp_fly_options* opts, unsigned int version) {
   return Guard(__func__, [&] {
     RequireNonNull(opts, "opts");
-    RequireVersion(version, TP_FLY_OPTIONS_VERSION, "tp_fly_options");
+    RequireFlyOptionsVersion(version);
     tp_fly_options o{};
     o.version = version;
     SetCOptions(tetherplan::FlyOptions(), &o);
-    *opts = o;
+    std::memcpy(opts, &o, FlyOptionsSize(version));  // a version-1 struct is shorter
     return TP_OK;
   });
 }
@@ -112,7 +129,7 @@ TP_API int tp_scene_fly_options(const tp_scene* scene, tp_fly_options* opts) {
   return Guard(__func__, [&] {
     RequireNonNull(scene, "scene");
     RequireNonNull(opts, "opts");
-    RequireVersion(opts->version, TP_FLY_OPTIONS_VERSION, "tp_fly_options");
+    RequireFlyOptionsVersion(opts->version);
     const tetherplan::TrajectoryLimits limits =
         tetherplan::FlyOptionsFromScenario(scene->scene->scenario()).limits;
     opts->v_max = limits.v_max_mps;
@@ -124,7 +141,7 @@ TP_API int tp_scene_fly_options(const tp_scene* scene, tp_fly_options* opts) {
 TP_API int tp_fly_options_default_disturbance(tp_fly_options* opts) {
   return Guard(__func__, [&] {
     RequireNonNull(opts, "opts");
-    RequireVersion(opts->version, TP_FLY_OPTIONS_VERSION, "tp_fly_options");
+    RequireFlyOptionsVersion(opts->version);
     const tetherplan::SimOptions disturbed = tetherplan::DefaultDisturbance();
     opts->position_noise = disturbed.position_noise_m;
     for (int i = 0; i < 3; ++i) opts->wind[i] = disturbed.wind_mps2[i];
@@ -147,8 +164,8 @@ TP_API int tp_fly(const tp_scene* scene, const tp_path* path, const tp_fly_optio
                   std::string("only a solved path can be flown; this one is ") +
                       tetherplan::ToString(path->result.status));
     }
-    tetherplan::FlyResult result =
-        tetherplan::FlyPath(nominal, path->result.formation, options, ProgressOf(opts));
+    tetherplan::FlyResult result = tetherplan::FlyPath(nominal, path->result.formation, options,
+                                                       ProgressOf(opts), FlyCancelOf(opts));
     *out = NewFlight(&result).release();
     return TP_OK;
   });
@@ -165,8 +182,15 @@ TP_API int tp_fly_plan(const tp_scene* scene, const tp_plan_options* plan_opts,
     const tetherplan::Scene& nominal = *scene->scene;
     const tetherplan::FlyOptions options = ToFlyOptions(nominal, fly_opts);
     const tetherplan::PlanRequest request = ToPlanRequest(nominal, plan_opts);
+    const tetherplan::CancelToken* cancel = FlyCancelOf(fly_opts);
+    const tetherplan::CancelToken* plan_cancel = tetherplan::capi::PlanCancelOf(plan_opts);
+    if (cancel != nullptr && plan_cancel != nullptr && cancel != plan_cancel) {
+      throw Error(TP_ERR_INVALID_ARGUMENT,
+                  "plan_opts->cancel and fly_opts->cancel are different tokens: pass one");
+    }
+    if (cancel == nullptr) cancel = plan_cancel;
     tetherplan::FlyResult result =
-        tetherplan::PlanAndFly(nominal, request, options, ProgressOf(fly_opts));
+        tetherplan::PlanAndFly(nominal, request, options, ProgressOf(fly_opts), cancel);
     std::unique_ptr<tp_path> path = NewPath(nominal, std::move(*result.path));
     std::unique_ptr<tp_flight> flight;
     if (path->result.status == tetherplan::PlanStatus::kSolved) flight = NewFlight(&result);

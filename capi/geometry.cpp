@@ -101,6 +101,8 @@ TP_API const char* tp_status_string(int status) {
       return "i/o error";
     case TP_ERR_PARSE:
       return "parse error";
+    case TP_ERR_CANCELLED:
+      return "cancelled";
     case TP_ERR_INTERNAL:
       return "internal error";
     default:

@@ -24,12 +24,21 @@ struct tp_trajectory {
   tetherplan::PiecewisePolynomial polynomial;
 };
 
+struct tp_cancel {
+  tetherplan::CancelToken token;
+};
+
 namespace tetherplan::capi {
 
 /// The polynomial of the trajectory handle `name`; throws Error(TP_ERR_NULL_POINTER) for NULL.
 inline const PiecewisePolynomial& PolynomialOf(const tp_trajectory* trajectory, const char* name) {
   RequireNonNull(trajectory, name);
   return trajectory->polynomial;
+}
+
+/// The token behind a (possibly NULL) tp_cancel* of an options struct.
+inline const CancelToken* TokenOf(const tp_cancel* cancel) {
+  return cancel == nullptr ? nullptr : &cancel->token;
 }
 
 /// The scene behind a handle; throws Error(TP_ERR_NULL_POINTER) for NULL.

@@ -68,6 +68,7 @@ constexpr FieldLayout kPlanOptions[] = {
     TP_FIELD(tp_plan_options, simplify),      TP_FIELD(tp_plan_options, motion_resolution),
     TP_FIELD(tp_plan_options, simplify_time), TP_FIELD(tp_plan_options, override_endpoints),
     TP_FIELD(tp_plan_options, start),         TP_FIELD(tp_plan_options, goal),
+    TP_FIELD(tp_plan_options, cancel),
 };
 
 constexpr FieldLayout kPlanStats[] = {
@@ -132,6 +133,7 @@ constexpr FieldLayout kFlyOptions[] = {
     TP_FIELD(tp_fly_options, monitor_clearance),
     TP_FIELD(tp_fly_options, progress),
     TP_FIELD(tp_fly_options, progress_user),
+    TP_FIELD(tp_fly_options, cancel),
 };
 
 constexpr FieldLayout kFlightSummary[] = {

@@ -15,7 +15,7 @@ using tetherplan::capi::NewPath;
 using tetherplan::capi::PlanStatusFromC;
 using tetherplan::capi::RequireFinite;
 using tetherplan::capi::RequireNonNull;
-using tetherplan::capi::RequireVersion;
+using tetherplan::capi::RequirePlanOptionsVersion;
 using tetherplan::capi::SceneOf;
 
 namespace tetherplan::capi {
@@ -23,7 +23,7 @@ namespace tetherplan::capi {
 PlanRequest ToPlanRequest(const Scene& scene, const tp_plan_options* opts) {
   PlanRequest request = RequestFromScenario(scene.scenario());
   if (opts == nullptr) return request;
-  RequireVersion(opts->version, TP_PLAN_OPTIONS_VERSION, "tp_plan_options");
+  RequirePlanOptionsVersion(opts->version);
   RequireNonNull(opts->algorithm, "opts->algorithm");
   request.algorithm = opts->algorithm;
   request.time_limit_s = opts->time_limit;
@@ -41,6 +41,14 @@ PlanRequest ToPlanRequest(const Scene& scene, const tp_plan_options* opts) {
   return request;
 }
 
+const CancelToken* PlanCancelOf(const tp_plan_options* opts) {
+  return opts == nullptr || opts->version < 2 ? nullptr : TokenOf(opts->cancel);
+}
+
+void RequirePlanOptionsVersion(unsigned int version) {
+  RequireVersion(version, 1, TP_PLAN_OPTIONS_VERSION, "tp_plan_options");
+}
+
 }  // namespace tetherplan::capi
 
 namespace {
@@ -53,6 +61,7 @@ const char* StoredAlgorithmName(const std::string& name) {
   throw Error(TP_ERR_INVALID_ARGUMENT, "unknown planner '" + name + "'");
 }
 
+// Every field of opts->version's struct; the token (version 2) is NULL.
 void FillOptions(const tetherplan::PlanRequest& request, tp_plan_options* opts) {
   opts->algorithm = StoredAlgorithmName(request.algorithm);
   opts->time_limit = request.time_limit_s;
@@ -63,6 +72,7 @@ void FillOptions(const tetherplan::PlanRequest& request, tp_plan_options* opts) 
   opts->override_endpoints = request.override_endpoints ? 1 : 0;
   Eigen::Map<tetherplan::FormationState>(opts->start) = request.start;
   Eigen::Map<tetherplan::FormationState>(opts->goal) = request.goal;
+  if (opts->version >= 2) opts->cancel = nullptr;
 }
 
 /// tp_plan and tp_plan_with_budget: a new path in *out_path (NULL on failure).
@@ -73,7 +83,8 @@ void PlanInto(const tp_scene* scene, const tp_plan_options* opts, long long max_
   const tetherplan::Scene& s = SceneOf(scene);
   tetherplan::PlanRequest request = tetherplan::capi::ToPlanRequest(s, opts);
   request.max_checks = static_cast<long>(max_checks);
-  *out_path = NewPath(s, tetherplan::PlanFormationPath(s, request)).release();
+  const tetherplan::CancelToken* cancel = tetherplan::capi::PlanCancelOf(opts);
+  *out_path = NewPath(s, tetherplan::PlanFormationPath(s, request, cancel)).release();
 }
 
 }  // namespace
@@ -83,7 +94,7 @@ extern "C" {
 TP_API int tp_plan_options_init(tp_plan_options* opts, unsigned int version) {
   return Guard(__func__, [&] {
     RequireNonNull(opts, "opts");
-    RequireVersion(version, TP_PLAN_OPTIONS_VERSION, "tp_plan_options");
+    RequirePlanOptionsVersion(version);
     opts->version = version;
     FillOptions(tetherplan::PlanRequest{}, opts);
     return TP_OK;
@@ -94,7 +105,7 @@ TP_API int tp_scene_plan_options(const tp_scene* scene, tp_plan_options* opts) {
   return Guard(__func__, [&] {
     const tetherplan::Scene& s = SceneOf(scene);
     RequireNonNull(opts, "opts");
-    RequireVersion(opts->version, TP_PLAN_OPTIONS_VERSION, "tp_plan_options");
+    RequirePlanOptionsVersion(opts->version);
     FillOptions(tetherplan::RequestFromScenario(s.scenario()), opts);
     return TP_OK;
   });

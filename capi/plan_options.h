@@ -13,4 +13,12 @@ namespace tetherplan::capi {
 /// overridden endpoints (TP_ERR_INVALID_ARGUMENT); PlanFormationPath validates the rest.
 PlanRequest ToPlanRequest(const Scene& scene, const tp_plan_options* opts);
 
+/// The token of `opts` (version 2 and later; nullptr for NULL options or version 1). Call
+/// after ToPlanRequest, which checks the version.
+const CancelToken* PlanCancelOf(const tp_plan_options* opts);
+
+/// Throws Error(TP_ERR_VERSION) unless `version` is a tp_plan_options version this library
+/// reads (1 or TP_PLAN_OPTIONS_VERSION).
+void RequirePlanOptionsVersion(unsigned int version);
+
 }  // namespace tetherplan::capi

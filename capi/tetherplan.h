@@ -46,6 +46,7 @@ typedef enum tp_status {
   TP_ERR_VERSION = -5,          /**< an options struct of an unknown version */
   TP_ERR_IO = -6,               /**< a file could not be read or written */
   TP_ERR_PARSE = -7,            /**< a file's content is malformed */
+  TP_ERR_CANCELLED = -8,        /**< the call's tp_cancel token was requested; no outputs */
   TP_ERR_INTERNAL = -99         /**< an unexpected failure inside the library (a bug) */
 } tp_status;
 
@@ -58,6 +59,30 @@ TP_API int tp_version_number(void);
 TP_API const char* tp_last_error(void);
 /** A fixed description of a status code. */
 TP_API const char* tp_status_string(int status);
+
+/* ---- cancellation --------------------------------------------------------------------------- */
+
+/** A caller-owned cancellation token: a lock-free atomic flag that tp_plan, tp_plan_with_budget,
+ *  tp_fly and tp_fly_plan poll when given it through their options (the `cancel` field of
+ *  version-2 option structs). Once it is requested they stop within about 100 ms (planning at
+ *  its next termination check or simplification step, flight planning before its next repair
+ *  round, simulation at its next control step) and return TP_ERR_CANCELLED with their handle
+ *  outputs NULL. A request made after the last check lets the call finish normally. One token
+ *  may serve several calls and threads; it stays requested until tp_cancel_reset. */
+typedef struct tp_cancel tp_cancel;
+
+/** A new token, not requested, into *out (NULL on failure). */
+TP_API int tp_cancel_create(tp_cancel** out);
+/** Requests cancellation. Thread-safe, and async-signal-safe for a non-NULL token (it only
+ *  stores to a lock-free atomic): call it from a SIGINT handler or another thread while the
+ *  token is in use. NULL gives TP_ERR_NULL_POINTER (setting the message, which is not
+ *  async-signal-safe). */
+TP_API int tp_cancel_request(tp_cancel* cancel);
+/** Clears a request, so the token can serve a new call. Thread-safe; do not reset a token
+ *  while a call it should stop is still running. */
+TP_API int tp_cancel_reset(tp_cancel* cancel);
+/** Frees a token (NULL is a no-op); no call may still be using it. */
+TP_API void tp_cancel_free(tp_cancel* cancel);
 
 /* ---- rope ---------------------------------------------------------------------------------- */
 
@@ -196,10 +221,11 @@ TP_API int tp_scene_obstacle_mesh(const tp_scene* scene, size_t index, double* v
 
 /* ---- planning ------------------------------------------------------------------------------- */
 
-#define TP_PLAN_OPTIONS_VERSION 1
+/** Version 2 appends `cancel`; version-1 structs (without it) are still accepted everywhere. */
+#define TP_PLAN_OPTIONS_VERSION 2
 
 typedef struct tp_plan_options {
-  unsigned int version;     /**< TP_PLAN_OPTIONS_VERSION */
+  unsigned int version;     /**< TP_PLAN_OPTIONS_VERSION (or 1) */
   const char* algorithm;    /**< "rrt" (default), "rrtconnect", "rrtstar", "informed_rrtstar",
                                  "bitstar", "prm", "lazyprm", "kpiece"; copied during tp_plan */
   double time_limit;        /**< s, > 0; default 10 */
@@ -209,11 +235,14 @@ typedef struct tp_plan_options {
   double simplify_time;     /**< s; default 1 */
   int override_endpoints;   /**< non-zero: plan from start to goal below, not the scenario's */
   double start[6], goal[6];
+  tp_cancel* cancel; /**< version 2; may be NULL: stops the call once requested */
 } tp_plan_options;
 
-/** Fills *opts with the library defaults. */
+/** Fills *opts with the library defaults (cancel NULL) for `version` 1 or 2, writing only the
+ *  fields of that version. */
 TP_API int tp_plan_options_init(tp_plan_options* opts, unsigned int version);
-/** Fills *opts with what the scene's scenario file asks for (opts->version must be set). */
+/** Fills *opts with what the scene's scenario file asks for (opts->version must be set; a
+ *  version-2 struct gets cancel NULL). */
 TP_API int tp_scene_plan_options(const tp_scene* scene, tp_plan_options* opts);
 
 /** Planning outcomes, reported apart from errors (as OMPL's PlannerStatus). */
@@ -232,7 +261,8 @@ typedef struct tp_path tp_path;
 
 /** Plans on `scene` (opts NULL: the scenario's settings). On TP_OK *out_path is a new path
  *  whatever the outcome; read it with tp_path_outcome. Blocks for up to time_limit +
- *  simplify_time seconds. */
+ *  simplify_time seconds, or until opts->cancel is requested: TP_ERR_CANCELLED, *out_path
+ *  NULL. */
 TP_API int tp_plan(const tp_scene* scene, const tp_plan_options* opts, tp_path** out_path);
 /** As tp_plan, but the search also ends once max_checks collision queries were made (counted as
  *  tp_plan_stats.validity_checks, the two endpoint checks included; 0: unlimited, negative:
@@ -370,12 +400,13 @@ TP_API int tp_mpc_reset(tp_mpc* mpc);
  *  and about `margin` is left for tracking errors. */
 TP_API int tp_scene_with_margin(const tp_scene* scene, double margin, tp_scene** out);
 
-#define TP_FLY_OPTIONS_VERSION 1
+/** Version 2 appends `cancel`; version-1 structs (without it) are still accepted everywhere. */
+#define TP_FLY_OPTIONS_VERSION 2
 
 typedef void (*tp_progress_fn)(double fraction, void* user);
 
 typedef struct tp_fly_options {
-  unsigned int version;   /**< TP_FLY_OPTIONS_VERSION */
+  unsigned int version;   /**< TP_FLY_OPTIONS_VERSION (or 1) */
   double v_max, a_max;    /**< m/s in [1e-3, 1e3], m/s² in [1e-3, 1e4]; tp_scene_fly_options
                                takes the scenario's */
   double tracking_margin; /**< m, in [0, 1]: the flight plan is checked with the body grown by
@@ -392,9 +423,12 @@ typedef struct tp_fly_options {
   int monitor_clearance;   /**< non-zero: log the body's clearance (fcl distance) */
   tp_progress_fn progress; /**< may be NULL; called with the completed fraction */
   void* progress_user;
+  tp_cancel* cancel; /**< version 2; may be NULL: stops the call once requested (the progress
+                          callback may request it) */
 } tp_fly_options;
 
-/** Defaults without disturbance. */
+/** Defaults without disturbance (cancel NULL) for `version` 1 or 2, writing only the fields of
+ *  that version. */
 TP_API int tp_fly_options_init(tp_fly_options* opts, unsigned int version);
 /** The scene's flight limits into an initialised *opts. */
 TP_API int tp_scene_fly_options(const tp_scene* scene, tp_fly_options* opts);
@@ -408,7 +442,7 @@ typedef struct tp_flight tp_flight;
 /** Builds the trajectories for `path` (solved), repairs them until every densely sampled flown
  *  formation is valid, then simulates both UAVs with one MPC each. When no valid trajectory
  *  could be made, *out is still created: tp_flight_summary says valid = 0 and
- *  tp_flight_problem why. */
+ *  tp_flight_problem why. TP_ERR_CANCELLED (and *out NULL) once opts->cancel is requested. */
 TP_API int tp_fly(const tp_scene* scene, const tp_path* path, const tp_fly_options* opts,
                   tp_flight** out);
 /** The whole pipeline in one call: plans on `scene` with its body grown by
@@ -417,7 +451,8 @@ TP_API int tp_fly(const tp_scene* scene, const tp_path* path, const tp_fly_optio
  *  flies it as tp_fly does. On TP_OK *out_path is always a new path, whatever the planning
  *  outcome (read it with tp_path_outcome), and *out_flight is a new flight if the path was
  *  solved, else NULL. On error both outputs are NULL. Blocks for the planning time plus the
- *  simulation. */
+ *  simulation. The token of fly_opts->cancel or plan_opts->cancel (both may be set only to the
+ *  same token: else TP_ERR_INVALID_ARGUMENT) stops the whole pipeline: TP_ERR_CANCELLED. */
 TP_API int tp_fly_plan(const tp_scene* scene, const tp_plan_options* plan_opts,
                        const tp_fly_options* fly_opts, tp_path** out_path, tp_flight** out_flight);
 /** Frees a flight (NULL is a no-op). Trajectories from tp_flight_trajectory are copies and

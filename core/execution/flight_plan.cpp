@@ -221,7 +221,8 @@ TrajectoryLimits LimitsFromScenario(const Scenario& scenario) {
 }
 
 FlightPlan PlanFlight(const Scene& scene, const std::vector<FormationState>& formation_path,
-                      const TrajectoryLimits& limits, const FlightPlanOptions& options) {
+                      const TrajectoryLimits& limits, const FlightPlanOptions& options,
+                      const CancelToken* cancel) {
   ValidateInputs(formation_path, limits, options);
   Knots knots = KnotsOf(formation_path);
   FlightPlan plan;
@@ -229,6 +230,7 @@ FlightPlan PlanFlight(const Scene& scene, const std::vector<FormationState>& for
   if (RejectInvalidWaypoint(scene, formation_path, knots, &scratch, &plan)) return plan;
   BalanceDurations(limits, options, &knots);
   for (int round = 0;; ++round) {
+    ThrowIfCancelled(cancel, "flight planning");
     plan.refinements = round;
     plan.waypoints = knots.states;
     plan.trajectories = PlanSynchronized(DecomposePath(knots.states), limits);

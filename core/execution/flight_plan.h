@@ -3,6 +3,7 @@
 
 #include "core/execution/trajectory.h"
 #include "core/geometry/formation.h"
+#include "core/util/cancel_token.h"
 #include "core/world/scene.h"
 
 #include <limits>
@@ -88,11 +89,14 @@ struct FlightPlan {
 /// samples pass or the refinement budget is used up (then valid = false and `problem` says which
 /// segment broke which rule). An input waypoint that fails Scene::Check gives valid = false at
 /// once (no trajectories). Consecutive waypoints whose UAV positions coincide are merged.
-/// Thread-safe (one CollisionScratch per call).
+/// Thread-safe (one CollisionScratch per call). `cancel` (may be null) is polled before every
+/// round (one solve and one dense check).
 /// @throws std::invalid_argument for fewer than 2 waypoints, a non-finite waypoint or
-///         coincident UAVs in one, invalid limits or options.
+///         coincident UAVs in one, invalid limits or options; Cancelled once `cancel` is
+///         requested.
 FlightPlan PlanFlight(const Scene& scene, const std::vector<FormationState>& formation_path,
-                      const TrajectoryLimits& limits, const FlightPlanOptions& options = {});
+                      const TrajectoryLimits& limits, const FlightPlanOptions& options = {},
+                      const CancelToken* cancel = nullptr);
 
 /// The scenario's flight limits as trajectory limits.
 TrajectoryLimits LimitsFromScenario(const Scenario& scenario);

@@ -10,11 +10,11 @@ namespace {
 // Checks the trajectories of `formation_path` in result->grown_scene, flies them in `scene`.
 void Fly(const Scene& scene, const std::vector<FormationState>& formation_path,
          const FlyOptions& options, const std::function<void(double fraction)>& progress,
-         FlyResult* result) {
+         const CancelToken* cancel, FlyResult* result) {
   result->flight_plan =
-      PlanFlight(*result->grown_scene, formation_path, options.limits, options.flight_plan);
+      PlanFlight(*result->grown_scene, formation_path, options.limits, options.flight_plan, cancel);
   if (result->flight_plan.valid) {
-    result->sim = Simulate(scene, result->flight_plan.trajectories, options.sim, progress);
+    result->sim = Simulate(scene, result->flight_plan.trajectories, options.sim, progress, cancel);
   }
 }
 
@@ -35,22 +35,24 @@ void ValidateFlyOptions(const FlyOptions& options) {
 }
 
 FlyResult FlyPath(const Scene& scene, const std::vector<FormationState>& formation_path,
-                  const FlyOptions& options, const std::function<void(double fraction)>& progress) {
+                  const FlyOptions& options, const std::function<void(double fraction)>& progress,
+                  const CancelToken* cancel) {
   ValidateFlyOptions(options);
   FlyResult result;
   result.grown_scene = scene.WithMargin(options.tracking_margin_m);
-  Fly(scene, formation_path, options, progress, &result);
+  Fly(scene, formation_path, options, progress, cancel, &result);
   return result;
 }
 
 FlyResult PlanAndFly(const Scene& scene, const PlanRequest& request, const FlyOptions& options,
-                     const std::function<void(double fraction)>& progress) {
+                     const std::function<void(double fraction)>& progress,
+                     const CancelToken* cancel) {
   ValidateFlyOptions(options);
   FlyResult result;
   result.grown_scene = scene.WithMargin(options.tracking_margin_m);
-  result.path = PlanFormationPath(*result.grown_scene, request);
+  result.path = PlanFormationPath(*result.grown_scene, request, cancel);
   if (result.path->status == PlanStatus::kSolved) {
-    Fly(scene, result.path->formation, options, progress, &result);
+    Fly(scene, result.path->formation, options, progress, cancel, &result);
   } else {
     result.flight_plan.problem =
         std::string("not flown: the path is ") + ToString(result.path->status) + ", not solved";

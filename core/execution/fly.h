@@ -56,16 +56,21 @@ struct FlyResult {
 
 /// Builds the trajectories of `formation_path` with PlanFlight in the scene grown by
 /// options.tracking_margin_m and, if they are valid, flies them with Simulate in `scene`.
-/// `progress` is Simulate's. Thread-safe as PlanFlight and Simulate.
-/// @throws std::invalid_argument for invalid options or a path PlanFlight rejects.
+/// `progress` is Simulate's; `cancel` (may be null) is PlanFlight's and Simulate's.
+/// Thread-safe as PlanFlight and Simulate.
+/// @throws std::invalid_argument for invalid options or a path PlanFlight rejects; Cancelled
+///         once `cancel` is requested.
 FlyResult FlyPath(const Scene& scene, const std::vector<FormationState>& formation_path,
                   const FlyOptions& options,
-                  const std::function<void(double fraction)>& progress = {});
+                  const std::function<void(double fraction)>& progress = {},
+                  const CancelToken* cancel = nullptr);
 
 /// Plans `request` with PlanFormationPath in the scene grown by options.tracking_margin_m and,
-/// only if the path is kSolved, flies it as FlyPath does.
-/// @throws std::invalid_argument for invalid options or an invalid request.
+/// only if the path is kSolved, flies it as FlyPath does; `cancel` is passed to every stage.
+/// @throws std::invalid_argument for invalid options or an invalid request; Cancelled once
+///         `cancel` is requested.
 FlyResult PlanAndFly(const Scene& scene, const PlanRequest& request, const FlyOptions& options,
-                     const std::function<void(double fraction)>& progress = {});
+                     const std::function<void(double fraction)>& progress = {},
+                     const CancelToken* cancel = nullptr);
 
 }  // namespace tetherplan

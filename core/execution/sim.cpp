@@ -487,8 +487,8 @@ void ValidateSimOptions(const SimOptions& o) {
 }
 
 SimResult Simulate(const Scene& scene, const SynchronizedTrajectories& trajectories,
-                   const SimOptions& options,
-                   const std::function<void(double fraction)>& progress) {
+                   const SimOptions& options, const std::function<void(double fraction)>& progress,
+                   const CancelToken* cancel) {
   const Clock::time_point wall_start = Clock::now();
   ValidateSimOptions(options);
   RequireTwoSeparateStarts(trajectories);
@@ -513,6 +513,7 @@ SimResult Simulate(const Scene& scene, const SynchronizedTrajectories& trajector
     const double t = n * schedule.dt_s;
     if (n % schedule.publish_steps == 0) Publish(t, tr1, &clock, &summary);
     if (n % schedule.control_steps == 0) {
+      ThrowIfCancelled(cancel, "simulation");
       // UAV1 at the true time, UAV2 at the time it recovered.
       summary.AddSolve(SolveMpc(c, n, t, &noise, &uavs[0]));
       summary.AddSolve(SolveMpc(c, n, clock.Now(t), &noise, &uavs[1]));

@@ -6,6 +6,7 @@
 #include "core/execution/quadrotor.h"
 #include "core/execution/trajectory.h"
 #include "core/geometry/formation.h"
+#include "core/util/cancel_token.h"
 #include "core/util/ranges.h"
 #include "core/world/scene.h"
 
@@ -155,11 +156,14 @@ struct SimResult {
 /// execution monitor checks every logged sample with Scene::Check, the taut-rope rule and
 /// Scene::Clearance. `progress`, if set, is called with the completed fraction in [0, 1].
 /// Thread-safe: no shared state; noise is drawn from a generator seeded by options.seed.
+/// `cancel` (may be null) is polled once per control step.
 /// @throws std::invalid_argument for invalid options or anything but 2 trajectories, or
-///         trajectories that start with the UAVs at one point.
+///         trajectories that start with the UAVs at one point; Cancelled once `cancel` is
+///         requested.
 SimResult Simulate(const Scene& scene, const SynchronizedTrajectories& trajectories,
                    const SimOptions& options = {},
-                   const std::function<void(double fraction)>& progress = {});
+                   const std::function<void(double fraction)>& progress = {},
+                   const CancelToken* cancel = nullptr);
 
 /// Writes the rows as CSV with the header
 /// t,x1,y1,z1,x2,y2,z2,rx1,ry1,rz1,rx2,ry2,rz2,yaw,d,theta,yaw_ref,d_ref,theta_ref,

@@ -11,6 +11,7 @@
 #include "core/planning/formation_space.h"
 #include "core/planning/formation_validity.h"
 #include "core/planning/planner_factory.h"
+#include "core/util/cancel_token.h"
 #include "core/util/validation.h"
 #include "core/world/scenario.h"
 
@@ -126,13 +127,13 @@ std::vector<FormationState> ToStates(const og::PathGeometric& path) {
   return states;
 }
 
-/// Seeded, time-bounded simplification without B-spline smoothing. The time is checked between
-/// operations, so the result is reproducible unless the budget runs out.
+/// Seeded, time-bounded simplification without B-spline smoothing. The time (and `cancel`) is
+/// checked between operations, so the result is reproducible unless the budget runs out.
 void Simplify(const ob::SpaceInformationPtr& si, std::uint32_t seed, double budget_s,
-              og::PathGeometric* path) {
+              const CancelToken* cancel, og::PathGeometric* path) {
   Seeded<og::PathSimplifier> simplifier(MixSeed(seed, kSimplifierStream), si);
   const Clock::time_point deadline = Clock::now() + Duration(budget_s);
-  auto time_left = [&] { return Clock::now() < deadline; };
+  auto time_left = [&] { return Clock::now() < deadline && !IsCancelled(cancel); };
   if (!time_left()) return;
   simplifier.reduceVertices(*path);
   for (int round = 0; round < kSimplifyRounds && time_left(); ++round) {
@@ -174,16 +175,18 @@ class TreeSearch {
     handle_.planner->setup();
   }
 
-  /// Searches until the deadline, or until `checks_before` + checks() reaches max_checks (> 0).
+  /// Searches until the deadline, `cancel` is requested, or `checks_before` + checks() reaches
+  /// max_checks (> 0).
   /// rrt, rrtconnect, kpiece, prm and lazyprm return at their first exact solution. The
   /// optimising planners run to the end, or stop early once their best cost has stalled for
   /// max(kMinRefineIterations, checks-to-first-solution) termination checks: counting checks,
   /// not time, keeps them reproducible whenever the early stop (not the clock) ends them.
-  void Solve(Clock::time_point deadline, long max_checks, long checks_before) {
+  void Solve(Clock::time_point deadline, long max_checks, long checks_before,
+             const CancelToken* cancel) {
     long evaluations = 0, first_solution_at = -1, improved_at = -1;
     double best = std::numeric_limits<double>::infinity();
     const ob::PlannerTerminationCondition ptc([&] {
-      if (Clock::now() >= deadline) return true;
+      if (Clock::now() >= deadline || IsCancelled(cancel)) return true;
       if (max_checks > 0 && checks_before + checks() >= max_checks) return true;
       if (!handle_.optimizing) return false;
       ++evaluations;
@@ -280,7 +283,8 @@ PlanRequest RequestFromScenario(const Scenario& scenario) {
   return r;
 }
 
-PlanResult PlanFormationPath(const Scene& scene, const PlanRequest& request) {
+PlanResult PlanFormationPath(const Scene& scene, const PlanRequest& request,
+                             const CancelToken* cancel) {
   ValidateRequest(request);
   const Scenario& scenario = scene.scenario();
   const FormationState start = request.override_endpoints ? request.start : scenario.start;
@@ -294,7 +298,8 @@ PlanResult PlanFormationPath(const Scene& scene, const PlanRequest& request) {
   const Clock::time_point t0 = Clock::now();
   TreeSearch search(scene, SpaceParamsFor(scenario, request.motion_resolution_m, request.seed),
                     start, goal, request.algorithm, request.seed);
-  search.Solve(t0 + Duration(request.time_limit_s), request.max_checks, scratch.checks());
+  search.Solve(t0 + Duration(request.time_limit_s), request.max_checks, scratch.checks(), cancel);
+  ThrowIfCancelled(cancel, "planning");
   result.stats.planning_time_s = Seconds(Clock::now() - t0);
   result.stats.search_checks = scratch.checks() + search.checks();
   MotionChecker dense(scene, 0.5 * request.motion_resolution_m);
@@ -316,7 +321,8 @@ PlanResult PlanFormationPath(const Scene& scene, const PlanRequest& request) {
   bool ok = false;
   if (request.simplify && raw.getStateCount() > 2) {
     og::PathGeometric simplified(raw);
-    Simplify(search.si(), request.seed, request.simplify_time_s, &simplified);
+    Simplify(search.si(), request.seed, request.simplify_time_s, cancel, &simplified);
+    ThrowIfCancelled(cancel, "planning");
     chosen = WithEndpoints(ToStates(simplified), exact, start, goal);
     ok = DenseCheck(scene, chosen, &dense, &scratch, &length1, &length2);
     if (!ok) result.stats.simplification_reverted = true;

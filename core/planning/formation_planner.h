@@ -3,6 +3,7 @@
 
 #include "core/geometry/formation.h"
 #include "core/planning/motion_check.h"
+#include "core/util/cancel_token.h"
 #include "core/world/scene.h"
 
 #include <Eigen/Core>
@@ -82,7 +83,11 @@ struct PlanResult {
 /// fails it falls back to the raw one. Throws std::invalid_argument naming the field of an
 /// invalid request (an unknown algorithm, a time or resolution not finite and > 0, a negative
 /// simplify_time_s or max_checks). Thread-safe: concurrent calls on one Scene are allowed.
-PlanResult PlanFormationPath(const Scene& scene, const PlanRequest& request);
+/// `cancel` (may be null) is polled at every planner termination check and between
+/// simplification steps; once it is requested the call throws Cancelled (within about one
+/// planner iteration or simplification step) and returns nothing.
+PlanResult PlanFormationPath(const Scene& scene, const PlanRequest& request,
+                             const CancelToken* cancel = nullptr);
 
 /// A path given as formation waypoints (e.g. read back from a path JSON), re-checked densely at
 /// half of `resolution_m`, as PlanFormationPath re-checks its paths: a kSolved result with UAV

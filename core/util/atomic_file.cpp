@@ -3,24 +3,30 @@
 #include <fcntl.h>
 #include <unistd.h>
 #include <cerrno>
+#include <cstddef>
 #include <cstdio>
 #include <cstring>
 #include <random>
 #include <sstream>
 #include <stdexcept>
+#include <string>
 
 namespace tetherplan {
 namespace {
 
-// Creates a new, uniquely named file beside `path` (O_EXCL, so concurrent writers of the same
-// target, in any thread or process, never share a temporary).
+// Creates a new, uniquely named hidden file beside `path`, ".NAME.tmp-PID-RANDOM" (O_EXCL, so
+// concurrent writers of the same target, in any thread or process, never share a temporary).
+// The pattern is python/tetherplan/_files.py's, which removes those of dead processes.
 int CreateTemporary(const std::string& path, std::string* name) {
+  const std::size_t slash = path.rfind('/');
+  const std::string directory = slash == std::string::npos ? "" : path.substr(0, slash + 1);
+  const std::string base = slash == std::string::npos ? path : path.substr(slash + 1);
   std::random_device entropy;
   for (int attempt = 0; attempt < 100; ++attempt) {
     char suffix[64];
-    std::snprintf(suffix, sizeof suffix, ".tmp.%ld.%08x%08x", static_cast<long>(::getpid()),
+    std::snprintf(suffix, sizeof suffix, ".tmp-%ld-%08x%08x", static_cast<long>(::getpid()),
                   entropy(), entropy());
-    *name = path + suffix;
+    *name = directory + "." + base + suffix;
     const int fd = ::open(name->c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
     if (fd >= 0 || errno != EEXIST) return fd;
   }

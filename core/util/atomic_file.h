@@ -7,8 +7,9 @@
 
 namespace tetherplan {
 
-/// Calls `write` on a temporary file beside `path`, then renames it over `path`, so readers see
-/// the old file or the whole new one, never a part. On any failure (including an exception from
+/// Calls `write` on a temporary file beside `path` (hidden: ".NAME.tmp-PID-RANDOM", mode 0666
+/// less the umask), then renames it over `path`, so readers see the old file or the whole new
+/// one, never a part. On any failure (including an exception from
 /// `write`) the temporary file is removed and std::runtime_error names the file.
 void WriteFileAtomically(const std::string& path, const std::function<void(std::ostream&)>& write);
 

@@ -14,6 +14,7 @@
 #include <array>
 #include <climits>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -56,13 +57,14 @@ std::string Fmt(double x) {
 
 enum class Want {
   kOk,
-  kNull,      // TP_ERR_NULL_POINTER
-  kInvalid,   // TP_ERR_INVALID_ARGUMENT
-  kVersion,   // TP_ERR_VERSION
-  kTooSmall,  // TP_ERR_BUFFER_TOO_SMALL
-  kIo,        // TP_ERR_IO
-  kError,     // any documented error but TP_ERR_INTERNAL
-  kMaybe,     // TP_OK or any documented error but TP_ERR_INTERNAL
+  kNull,       // TP_ERR_NULL_POINTER
+  kInvalid,    // TP_ERR_INVALID_ARGUMENT
+  kVersion,    // TP_ERR_VERSION
+  kTooSmall,   // TP_ERR_BUFFER_TOO_SMALL
+  kIo,         // TP_ERR_IO
+  kCancelled,  // TP_ERR_CANCELLED
+  kError,      // any documented error but TP_ERR_INTERNAL
+  kMaybe,      // TP_OK or any documented error but TP_ERR_INTERNAL
 };
 
 bool Matches(Want want, int status) {
@@ -79,6 +81,8 @@ bool Matches(Want want, int status) {
       return status == TP_ERR_BUFFER_TOO_SMALL;
     case Want::kIo:
       return status == TP_ERR_IO;
+    case Want::kCancelled:
+      return status == TP_ERR_CANCELLED;
     case Want::kError:
       return status < 0;
     case Want::kMaybe:
@@ -88,7 +92,7 @@ bool Matches(Want want, int status) {
 }
 
 bool Documented(int status) {
-  return status == TP_OK || (status <= TP_ERR_NULL_POINTER && status >= TP_ERR_PARSE);
+  return status == TP_OK || (status <= TP_ERR_NULL_POINTER && status >= TP_ERR_CANCELLED);
 }
 
 // The outputs of one call: an arena of sentinel bytes (any write on failure shows), size answers
@@ -334,9 +338,10 @@ void FreeNullIsANoOp() {
   tp_sync_free(nullptr);
   tp_mpc_free(nullptr);
   tp_flight_free(nullptr);
-  g_calls += 6;
+  tp_cancel_free(nullptr);
+  g_calls += 7;
   for (const char* fn : {"tp_scene_free", "tp_path_free", "tp_trajectory_free", "tp_sync_free",
-                         "tp_mpc_free", "tp_flight_free"})
+                         "tp_mpc_free", "tp_flight_free", "tp_cancel_free"})
     g_covered.insert(fn);
 }
 
@@ -678,7 +683,7 @@ void Planning() {
   const tp_scene* scene = fixture_->scene;
   Run("tp_plan_options_init", "opts=NULL", Want::kNull,
       [](Outs&) { return tp_plan_options_init(nullptr, TP_PLAN_OPTIONS_VERSION); });
-  for (unsigned version : {0u, 2u, UINT_MAX}) {
+  for (unsigned version : {0u, 3u, UINT_MAX}) {
     Run("tp_plan_options_init", "version=" + std::to_string(version), Want::kVersion,
         [version](Outs& o) { return tp_plan_options_init(o.As<tp_plan_options>(), version); });
   }
@@ -709,7 +714,7 @@ void Planning() {
     };
     Run(fn, "scene=NULL", Want::kNull, [&](Outs& o) { return call(o, nullptr, &base, true); });
     Run(fn, "out_path=NULL", Want::kNull, [&](Outs& o) { return call(o, scene, &base, false); });
-    for (unsigned version : {0u, 2u}) {
+    for (unsigned version : {0u, 3u}) {
       Run(fn, "opts->version=" + std::to_string(version), Want::kVersion, [&](Outs& o) {
         tp_plan_options p = base;
         p.version = version;
@@ -1156,7 +1161,7 @@ double* FlyField(tp_fly_options* f, const std::string& name) {
 void FlyOptions() {
   Run("tp_fly_options_init", "opts=NULL", Want::kNull,
       [](Outs&) { return tp_fly_options_init(nullptr, TP_FLY_OPTIONS_VERSION); });
-  for (unsigned version : {0u, 2u, UINT_MAX}) {
+  for (unsigned version : {0u, 3u, UINT_MAX}) {
     Run("tp_fly_options_init", "version=" + std::to_string(version), Want::kVersion,
         [version](Outs& o) { return tp_fly_options_init(o.As<tp_fly_options>(), version); });
   }
@@ -1208,7 +1213,7 @@ void Fly() {
   plan.version = 0;
   Run("tp_fly_plan", "plan_opts->version=0", Want::kVersion,
       [&](Outs& o) { return fly_plan(o, scene, &plan, &base, true, true); });
-  for (unsigned version : {0u, 2u}) {
+  for (unsigned version : {0u, 3u}) {
     tp_fly_options f = base;
     f.version = version;
     Run("tp_fly", "opts->version=" + std::to_string(version), Want::kVersion,
@@ -1286,6 +1291,73 @@ void Flight() {
     Run("tp_flight_write_csv", std::string("trajectory_csv=") + file, Want::kIo,
         [&](Outs&) { return tp_flight_write_csv(flight, nullptr, file); });
   }
+}
+
+// A tp_cancel that frees itself.
+struct Token {
+  Token() { tp_cancel_create(&token); }
+  ~Token() { tp_cancel_free(token); }
+  tp_cancel* token = nullptr;
+};
+
+void Cancel() {
+  Run("tp_cancel_create", "out=NULL", Want::kNull, [](Outs&) { return tp_cancel_create(nullptr); });
+  Run("tp_cancel_create", "valid", Want::kOk,
+      [](Outs& o) { return tp_cancel_create(o.Handle<tp_cancel>(0, tp_cancel_free)); });
+  Run("tp_cancel_request", "cancel=NULL", Want::kNull,
+      [](Outs&) { return tp_cancel_request(nullptr); });
+  Run("tp_cancel_reset", "cancel=NULL", Want::kNull,
+      [](Outs&) { return tp_cancel_reset(nullptr); });
+  const Token requested;
+  ASSERT_NE(requested.token, nullptr);
+  Run("tp_cancel_reset", "valid", Want::kOk,
+      [&](Outs&) { return tp_cancel_reset(requested.token); });
+  Run("tp_cancel_request", "valid", Want::kOk,
+      [&](Outs&) { return tp_cancel_request(requested.token); });
+  // A requested token: every call that takes one fails with its outputs NULL.
+  const tp_scene* scene = fixture_->scene;
+  tp_plan_options plan;
+  tp_scene_plan_options(scene, (plan.version = TP_PLAN_OPTIONS_VERSION, &plan));
+  plan.cancel = requested.token;
+  Run("tp_plan", "cancel requested", Want::kCancelled,
+      [&](Outs& o) { return tp_plan(scene, &plan, o.Handle<tp_path>(0, tp_path_free)); });
+  Run("tp_plan_with_budget", "cancel requested", Want::kCancelled, [&](Outs& o) {
+    return tp_plan_with_budget(scene, &plan, 1000000, o.Handle<tp_path>(0, tp_path_free));
+  });
+  tp_fly_options fly = QuickFly();
+  fly.cancel = requested.token;
+  Run("tp_fly", "cancel requested", Want::kCancelled, [&](Outs& o) {
+    return tp_fly(scene, fixture_->solved, &fly, o.Handle<tp_flight>(0, tp_flight_free));
+  });
+  const auto fly_plan = [&](Outs& o, const tp_plan_options* p, const tp_fly_options* f) {
+    return tp_fly_plan(scene, p, f, o.Handle<tp_path>(0, tp_path_free),
+                       o.Handle<tp_flight>(1, tp_flight_free));
+  };
+  Run("tp_fly_plan", "fly_opts->cancel requested", Want::kCancelled,
+      [&](Outs& o) { return fly_plan(o, nullptr, &fly); });
+  Run("tp_fly_plan", "plan_opts->cancel requested", Want::kCancelled,
+      [&](Outs& o) { return fly_plan(o, &plan, nullptr); });
+  const Token other;
+  tp_fly_options fly_other = fly;
+  fly_other.cancel = other.token;
+  Run("tp_fly_plan", "two different tokens", Want::kInvalid,
+      [&](Outs& o) { return fly_plan(o, &plan, &fly_other); });
+  // Version 1 (without `cancel`) is still read, and its init writes none of version 2's field.
+  tp_plan_options plan1 = plan;
+  plan1.version = 1;  // the requested token is then not read
+  Run("tp_plan_with_budget", "version 1 ignores cancel", Want::kOk, [&](Outs& o) {
+    return tp_plan_with_budget(scene, &plan1, 2000, o.Handle<tp_path>(0, tp_path_free));
+  });
+  Run("tp_plan_options_init", "version 1 writes no cancel", Want::kOk, [](Outs& o) {
+    const int status = tp_plan_options_init(o.As<tp_plan_options>(), 1);
+    EXPECT_EQ(*o.As<unsigned char>(offsetof(tp_plan_options, cancel)), 0xA5);
+    return status;
+  });
+  Run("tp_fly_options_init", "version 1 writes no cancel", Want::kOk, [](Outs& o) {
+    const int status = tp_fly_options_init(o.As<tp_fly_options>(), 1);
+    EXPECT_EQ(*o.As<unsigned char>(offsetof(tp_fly_options, cancel)), 0xA5);
+    return status;
+  });
 }
 
 void StructLayout() {
@@ -1388,6 +1460,7 @@ TEST(CapiBadInput, EveryExportedFunction) {
       {"FlyOptions", FlyOptions},
       {"Fly", Fly},
       {"Flight", Flight},
+      {"Cancel", Cancel},
       {"StructLayout", StructLayout},
   };
   for (const auto& [name, group] : groups) {
