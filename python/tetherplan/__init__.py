@@ -6,6 +6,7 @@ formation state is ``[x, y, z, yaw, d, theta]``. Failures raise :class:`Tetherpl
 """
 
 from ._version import __version__
+from .cancel import Cancelled, CancelToken
 from .flight import Flight, Mpc, Sync, Trajectory, plan_and_fly, simulate, trajectory_pair
 from .geometry import (
     body_mesh,
@@ -28,6 +29,8 @@ def version() -> str:
 
 
 __all__ = [
+    "CancelToken",
+    "Cancelled",
     "TetherplanError",
     "__version__",
     "body_mesh",

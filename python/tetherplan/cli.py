@@ -9,7 +9,8 @@ import sys
 import numpy as np
 
 from . import flight_cli
-from ._files import save_figure_atomically
+from ._files import remove_stale_temporaries, save_figure_atomically
+from ._interrupts import Interrupted, Interrupts
 from .lowlevel import TetherplanError
 from .scene import Scene, load_path_json
 
@@ -21,10 +22,10 @@ def _fail(message: str) -> int:
     return EXIT_BAD_INPUT
 
 
-def cmd_plan(args) -> int:
+def cmd_plan(args, interrupts: Interrupts) -> int:
     scene = Scene.load(args.scenario)
-    path = scene.plan(planner=args.planner, time_limit=args.time_limit, seed=args.seed,
-                      simplify=False if args.no_simplify else None)
+    path = interrupts.run(scene.plan, planner=args.planner, time_limit=args.time_limit,
+                          seed=args.seed, simplify=False if args.no_simplify else None)
     stats = path.stats
     summary = f"{scene.name}: {path.status}"
     if path.status in ("invalid_start", "invalid_goal"):
@@ -34,14 +35,16 @@ def cmd_plan(args) -> int:
                 f" {stats.validity_checks} checks, UAV path lengths {stats.uav1_length:.2f} /"
                 f" {stats.uav2_length:.2f} m")
     if args.out:
-        pathlib.Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-        path.save(args.out)
+        out = pathlib.Path(args.out)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        remove_stale_temporaries(out)
+        path.save(out)  # atomic: the old file or the whole new one
         summary += f" -> {args.out}"
     print(summary)
     return EXIT_SOLVED if path.status == "solved" else EXIT_NOT_SOLVED
 
 
-def cmd_view(args) -> int:
+def cmd_view(args, _interrupts: Interrupts) -> int:
     from . import plots  # matplotlib: only when drawing
 
     scene = Scene.load(args.scenario)
@@ -85,18 +88,33 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def main(argv=None) -> int:
+def _run(argv, interrupts: Interrupts) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     import matplotlib
 
     matplotlib.use("Agg")
     try:
-        return args.run(args)
+        return args.run(args, interrupts)
     except TetherplanError as error:
-        return _fail(error.message)
+        return _fail(error.reason)
     except (OSError, ValueError, KeyError) as error:
         return _fail(str(error))
+
+
+def main(argv=None) -> int:
+    """The command line; SIGINT and SIGTERM end it with one line ``interrupted`` and status
+    130 / 143 (see ``_interrupts``)."""
+    interrupts = Interrupts()
+    try:
+        interrupts.install()  # a signal pending since start-up arrives here
+        status = _run(argv, interrupts)
+        interrupts.finish()  # inside the try: a signal just before it still counts
+    except Interrupted as interrupted:
+        interrupts.finish()
+        print("interrupted", file=sys.stderr)
+        return interrupted.exit_status
+    return status
 
 
 if __name__ == "__main__":

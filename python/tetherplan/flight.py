@@ -9,6 +9,7 @@ from typing import Callable, Optional
 import numpy as np
 
 from . import lowlevel as _ll
+from .cancel import CancellableCall, CancelToken, token_address
 
 __all__ = ["Flight", "Mpc", "Sync", "Trajectory", "fly_options", "plan_and_fly", "simulate",
            "trajectory_pair"]
@@ -175,13 +176,15 @@ def _encoded(path) -> Optional[bytes]:
 
 #: The tp_fly_options fields that simulate() takes as keyword options.
 _FLY_FIELDS = {name for name, _ in _ll.TpFlyOptions._fields_} - {
-    "version", "progress", "progress_user"}
+    "version", "progress", "progress_user", "cancel"}
 
 
 def fly_options(scene, disturbance: bool = False,
-                progress: Optional[Callable[[float], None]] = None, **options):
+                progress: Optional[Callable[[float], None]] = None,
+                cancel: Optional[CancelToken] = None, **options):
     """The ``tp_fly_options`` for ``scene`` (its flight limits, the library's defaults) with
-    keyword overrides, and the ctypes callback that must stay alive while they are used."""
+    keyword overrides and ``cancel``, and the ctypes callback that must stay alive while they
+    are used."""
     opts = _ll.TpFlyOptions()
     _ll.tp_fly_options_init(byref(opts), _ll.TP_FLY_OPTIONS_VERSION)
     _ll.tp_scene_fly_options(scene, byref(opts))
@@ -204,34 +207,52 @@ def fly_options(scene, disturbance: bool = False,
             progress(fraction)
         callback = _ll.PROGRESS_FN(call)
         opts.progress = callback
+    opts.cancel = token_address(cancel)
     return opts, callback
 
 
 def simulate(scene, path, disturbance: bool = False,
-             progress: Optional[Callable[[float], None]] = None, **options) -> Flight:
+             progress: Optional[Callable[[float], None]] = None,
+             cancel: Optional[CancelToken] = None, **options) -> Flight:
     """Builds the synchronized trajectories of a solved ``path``, repairs them until the flown
     formation is valid, and flies both UAVs in closed loop (one MPC each, UAV2 synchronized on
     UAV1's published set-points). ``disturbance=True`` applies the documented default wind and
     noise; keyword options are ``tp_fly_options`` fields (v_max, a_max, tracking_margin, wind,
-    position_noise, command_delay, seed, ...). ``progress(fraction)`` is called while flying."""
-    opts, _callback = fly_options(scene, disturbance, progress, **options)
-    handle = c_void_p()
-    _ll.tp_fly(scene, path, byref(opts), byref(handle))
-    return Flight(handle)
+    position_noise, command_delay, seed, ...). ``progress(fraction)`` is called while flying;
+    what it raises (KeyboardInterrupt too) stops the flight and is raised here. A requested
+    ``cancel`` token stops it with :class:`Cancelled`."""
+    call = CancellableCall(cancel)
+    opts, _callback = fly_options(scene, disturbance, call.progress(progress), call.token,
+                                  **options)
+
+    def fly():
+        handle = c_void_p()
+        _ll.tp_fly(scene, path, byref(opts), byref(handle))
+        return Flight(handle)
+
+    return call.run(fly)
 
 
 def plan_and_fly(scene, plan: Optional[dict] = None, disturbance: bool = False,
-                 progress: Optional[Callable[[float], None]] = None, **options):
+                 progress: Optional[Callable[[float], None]] = None,
+                 cancel: Optional[CancelToken] = None, **options):
     """The flight pipeline in one call (``tp_fly_plan``): plans in the scene grown by the
     tracking margin with ``plan`` (keyword arguments of :meth:`Scene.plan_options`: planner,
     seed, time_limit, ...), then, when solved, flies the path as :func:`simulate` does.
-    Returns ``(path, flight)``; ``flight`` is None unless the path was solved."""
+    Returns ``(path, flight)``; ``flight`` is None unless the path was solved. ``progress`` and
+    ``cancel`` as for :func:`simulate`; the token stops the planning too."""
     from .scene import Path
 
     plan_opts = scene.plan_options(**(plan or {}))
-    opts, _callback = fly_options(scene, disturbance, progress, **options)
-    path_handle, flight_handle = c_void_p(), c_void_p()
-    _ll.tp_fly_plan(scene, byref(plan_opts), byref(opts), byref(path_handle),
-                    byref(flight_handle))
-    path = Path(path_handle, scene_name=scene.name, rope_length=scene.rope_length)
-    return path, (Flight(flight_handle) if flight_handle.value else None)
+    call = CancellableCall(cancel)
+    opts, _callback = fly_options(scene, disturbance, call.progress(progress), call.token,
+                                  **options)
+
+    def fly_plan():
+        path_handle, flight_handle = c_void_p(), c_void_p()
+        _ll.tp_fly_plan(scene, byref(plan_opts), byref(opts), byref(path_handle),
+                        byref(flight_handle))
+        path = Path(path_handle, scene_name=scene.name, rope_length=scene.rope_length)
+        return path, (Flight(flight_handle) if flight_handle.value else None)
+
+    return call.run(fly_plan)

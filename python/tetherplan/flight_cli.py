@@ -7,7 +7,7 @@ import sys
 
 import numpy as np
 
-from ._files import save_figure_atomically
+from ._files import OutputDirectory, save_figure_atomically
 from .flight import plan_and_fly, simulate
 from .geometry import rope_points
 from .scene import Path, Scene, load_path_json
@@ -129,11 +129,18 @@ def flight_figures(scene, flight, out_dir: pathlib.Path) -> list:
     return written
 
 
-def cmd_fly(args) -> int:
+def cmd_fly(args, interrupts) -> int:
+    """Writes every output into a temporary directory beside --out and renames it into place
+    once complete (_files.OutputDirectory): an interrupted or failed run leaves the old outputs
+    as they were."""
     wind = _parse_wind(args.wind)
     scene = Scene.load(args.scenario)
-    out_dir = pathlib.Path(args.out)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    with OutputDirectory(args.out) as outputs:
+        return _fly_into(args, interrupts, scene, wind, outputs)
+
+
+def _fly_into(args, interrupts, scene, wind, outputs: OutputDirectory) -> int:
+    out_dir, staging = pathlib.Path(args.out), outputs.path
     options = {"seed": args.seed or 1}
     if args.tracking_margin is not None:
         options["tracking_margin"] = args.tracking_margin
@@ -144,22 +151,28 @@ def cmd_fly(args) -> int:
         if args.planner or args.seed is not None:
             print("tetherplan: --planner/--seed are ignored with --path", file=sys.stderr)
         path = _path_from_json(scene, args.path)
-        flight = simulate(scene, path, disturbance=disturbance, progress=progress, **options)
+        flight = interrupts.run(simulate, scene, path, disturbance=disturbance,
+                                progress=progress, **options)
     else:
         # One call: plan with the body grown by the tracking margin, then fly.
-        path, flight = plan_and_fly(scene, {"planner": args.planner, "seed": args.seed},
-                                    disturbance=disturbance, progress=progress, **options)
+        path, flight = interrupts.run(plan_and_fly, scene,
+                                      {"planner": args.planner, "seed": args.seed},
+                                      disturbance=disturbance, progress=progress, **options)
         if flight is None:
             print(f"tetherplan: planning did not solve the scenario: {path.status}"
                   + (f" ({path.failed_rule})" if path.status.startswith("invalid") else ""),
                   file=sys.stderr)
             return EXIT_FAILED
-    path.save(out_dir / "path.json")
+    path.save(staging / "path.json")
     if not flight.valid:
+        with interrupts.deferred():
+            outputs.commit()
         print(f"tetherplan: no valid trajectory: {flight.problem}", file=sys.stderr)
         return EXIT_FAILED
-    flight.save_csv(out_dir / "sim.csv", out_dir / "trajectory.csv")
-    flight_figures(scene, flight, out_dir)
+    flight.save_csv(staging / "sim.csv", staging / "trajectory.csv")
+    flight_figures(scene, flight, staging)
+    with interrupts.deferred():
+        outputs.commit()
     s = flight.summary
     print(f"{scene.name}: flight {s['flight_time']:.1f} s, tracking error max "
           f"{100 * s['position_error_max_overall']:.1f} cm / RMS "

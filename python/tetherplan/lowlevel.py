@@ -28,6 +28,7 @@ import functools
 import operator
 import os
 import pathlib
+import re
 from ctypes import (
     POINTER,
     Structure,
@@ -50,9 +51,9 @@ from ._version import __version__
 
 # The TP_*_OPTIONS_VERSION of the header these bindings mirror.
 TP_BODY_OPTIONS_VERSION = 1
-TP_PLAN_OPTIONS_VERSION = 1
+TP_PLAN_OPTIONS_VERSION = 2
 TP_MPC_OPTIONS_VERSION = 1
-TP_FLY_OPTIONS_VERSION = 1
+TP_FLY_OPTIONS_VERSION = 2
 
 _PACKAGE_DIR = pathlib.Path(__file__).resolve().parent
 _REPO_DIR = _PACKAGE_DIR.parent.parent
@@ -72,6 +73,7 @@ class Status(enum.IntEnum):
     TP_ERR_VERSION = -5
     TP_ERR_IO = -6
     TP_ERR_PARSE = -7
+    TP_ERR_CANCELLED = -8
     TP_ERR_INTERNAL = -99
 
 
@@ -91,11 +93,16 @@ class LimitRule(enum.IntEnum):
         return self.name[len("TP_LIMIT_"):].lower()
 
 
+#: The "tp_function: " that tp_last_error() messages start with.
+_FUNCTION_PREFIX = re.compile(r"^tp_\w+: ")
+
+
 class TetherplanError(Exception):
     """A failed libtetherplan call.
 
     ``code`` is the :class:`Status` (an ``int``; ``code.name`` is e.g. ``'TP_ERR_TAUT_ROPE'``),
-    ``message`` the library's ``tp_last_error()`` text, which names the function and problem.
+    ``message`` the library's ``tp_last_error()`` text, which names the function and problem;
+    ``reason`` is that text for people, without the function name.
     """
 
     def __init__(self, code: int, message: str):
@@ -106,6 +113,12 @@ class TetherplanError(Exception):
         super().__init__(code, message)
         self.code = code
         self.message = message
+
+    @property
+    def reason(self) -> str:
+        """``message`` without the C function's name that the library puts first
+        ("tp_scene_load: x.yaml does not exist" -> "x.yaml does not exist")."""
+        return _FUNCTION_PREFIX.sub("", self.message, count=1)
 
     @property
     def code_name(self) -> str:
@@ -143,6 +156,10 @@ class ParseError(TetherplanError):
     """TP_ERR_PARSE: a file's content is malformed."""
 
 
+class Cancelled(TetherplanError):
+    """TP_ERR_CANCELLED: the call's cancel token was requested; it returned nothing."""
+
+
 class InternalError(TetherplanError):
     """TP_ERR_INTERNAL: an unexpected failure inside the library (a bug)."""
 
@@ -155,6 +172,7 @@ _ERROR_CLASSES = {
     Status.TP_ERR_VERSION: VersionError,
     Status.TP_ERR_IO: TetherplanIOError,
     Status.TP_ERR_PARSE: ParseError,
+    Status.TP_ERR_CANCELLED: Cancelled,
     Status.TP_ERR_INTERNAL: InternalError,
 }
 
@@ -281,6 +299,7 @@ class TpPlanOptions(Structure):
         ("override_endpoints", c_int),
         ("start", c_double * 6),
         ("goal", c_double * 6),
+        ("cancel", c_void_p),  # tp_cancel* (version 2)
     ]
 
 
@@ -364,6 +383,7 @@ class TpFlyOptions(Structure):
         ("monitor_clearance", c_int),
         ("progress", PROGRESS_FN),
         ("progress_user", c_void_p),
+        ("cancel", c_void_p),  # tp_cancel* (version 2)
     ]
 
 
@@ -540,6 +560,15 @@ class TpFlight(_Handle):
         tp_flight_free(self)
 
 
+class TpCancel(_Handle):
+    """``tp_cancel*``; owned by :class:`tetherplan.CancelToken`."""
+
+    c_type = "tp_cancel"
+
+    def _free(self) -> None:
+        tp_cancel_free(self)
+
+
 # ---- the C functions --------------------------------------------------------------------------
 
 #: restype of a function returning a ``tp_status``: c_int, checked by :func:`_check_status`.
@@ -610,6 +639,12 @@ check_version(tp_version().decode("ascii"))
 tp_version_number = _func("tp_version_number", c_int, [])
 tp_last_error = _func("tp_last_error", c_char_p, [])
 tp_status_string = _func("tp_status_string", c_char_p, [c_int])
+
+# Cancellation.
+tp_cancel_create = _func("tp_cancel_create", _STATUS, [_HANDLE_OUT])
+tp_cancel_request = _func("tp_cancel_request", _STATUS, [TpCancel])
+tp_cancel_reset = _func("tp_cancel_reset", _STATUS, [TpCancel])
+tp_cancel_free = _func("tp_cancel_free", None, [TpCancel])
 
 # Rope, formation state, V body.
 tp_catenary_solve = _func("tp_catenary_solve", _STATUS,

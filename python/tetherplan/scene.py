@@ -13,6 +13,7 @@ from typing import Optional
 import numpy as np
 
 from . import lowlevel as _ll
+from .cancel import token_address
 
 __all__ = ["Path", "PlanStats", "Scene", "PLAN_STATUSES", "STATE_RULES"]
 
@@ -145,12 +146,15 @@ class Scene(_ll.TpScene):
 
     def plan(self, planner: Optional[str] = None, time_limit: Optional[float] = None,
              seed: Optional[int] = None, simplify: Optional[bool] = None,
-             max_checks: Optional[int] = None, **more) -> "Path":
+             max_checks: Optional[int] = None, cancel=None, **more) -> "Path":
         """Plans a formation path; unset options come from the scenario file. ``max_checks``
         bounds the search in collision checks (``timeout`` once spent), as ``time_limit`` bounds
-        it in seconds. Returns a :class:`Path` whatever the outcome: look at ``path.status``."""
+        it in seconds. Returns a :class:`Path` whatever the outcome: look at ``path.status``.
+        ``cancel``, a :class:`CancelToken`, stops the planning once requested (from another
+        thread): :class:`Cancelled` is raised."""
         options = self.plan_options(planner=planner, time_limit=time_limit, seed=seed,
                                     simplify=simplify, **more)
+        options.cancel = token_address(cancel)
         handle = c_void_p()
         if max_checks is None:
             _ll.tp_plan(self, byref(options), byref(handle))
