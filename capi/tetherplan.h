@@ -7,7 +7,8 @@
  *    handle output to NULL and a short buffer still gets its required size reported; buffers
  *    are caller-owned, with a capacity argument and a required-size answer
  *    (TP_ERR_BUFFER_TOO_SMALL when the capacity is short);
- *  - option structs start with a `version` field and are initialised by tp_*_options_init;
+ *  - option structs start with a `version` field and are initialised by tp_*_options_init; a
+ *    newer version only appends fields, and structs of older versions stay accepted;
  *  - units are metres, seconds and radians; arrays of points are row-major [n][3] doubles;
  *  - a formation state is double[6] = {x, y, z, yaw, d, theta}.
  * Thread safety: every function is reentrant; handles may be shared for reading.

@@ -504,8 +504,9 @@ static void test_plan_options(const tp_scene* scene) {
   CHECK(opts.time_limit == 10 && opts.seed == 1 && opts.simplify == 1 &&
         opts.motion_resolution == 0.01 && opts.simplify_time == 1 && opts.override_endpoints == 0);
 
+  CHECK(opts.cancel == NULL);
   CHECK_ERROR(tp_plan_options_init(&opts, TP_PLAN_OPTIONS_VERSION + 1), TP_ERR_VERSION,
-              "tp_plan_options_init", "version 2", NULL);
+              "tp_plan_options_init", "version 3", "expected 1 to 2");
   CHECK_ERROR(tp_plan_options_init(&opts, 0), TP_ERR_VERSION, "tp_plan_options_init", "version 0",
               NULL);
   CHECK_ERROR(tp_plan_options_init(NULL, TP_PLAN_OPTIONS_VERSION), TP_ERR_NULL_POINTER,
@@ -549,8 +550,8 @@ static void test_plan_options(const tp_scene* scene) {
   CHECK_ERROR(tp_plan(scene, &opts, &path), TP_ERR_INVALID_ARGUMENT, "tp_plan", "start[3]",
               "not finite");
   CHECK(tp_plan_options_init(&opts, TP_PLAN_OPTIONS_VERSION) == TP_OK);
-  opts.version = 2;
-  CHECK_ERROR(tp_plan(scene, &opts, &path), TP_ERR_VERSION, "tp_plan", "version 2", NULL);
+  opts.version = 3;
+  CHECK_ERROR(tp_plan(scene, &opts, &path), TP_ERR_VERSION, "tp_plan", "version 3", NULL);
   CHECK_ERROR(tp_plan(NULL, NULL, &path), TP_ERR_NULL_POINTER, "tp_plan", "scene", NULL);
   CHECK_ERROR(tp_plan(scene, NULL, NULL), TP_ERR_NULL_POINTER, "tp_plan", "out_path", NULL);
   CHECK(path == NULL);
@@ -676,9 +677,9 @@ static void test_plan_with_budget(void) {
   CHECK_ERROR(tp_plan_with_budget(scene, &opts, -1, &path), TP_ERR_INVALID_ARGUMENT,
               "tp_plan_with_budget", "max_checks", "-1");
   CHECK(path == NULL);
-  opts.version = 2;
+  opts.version = 3;
   CHECK_ERROR(tp_plan_with_budget(scene, &opts, budget, &path), TP_ERR_VERSION,
-              "tp_plan_with_budget", "version 2", NULL);
+              "tp_plan_with_budget", "version 3", NULL);
   CHECK_ERROR(tp_plan_with_budget(NULL, NULL, budget, &path), TP_ERR_NULL_POINTER,
               "tp_plan_with_budget", "scene", NULL);
   CHECK_ERROR(tp_plan_with_budget(scene, NULL, budget, NULL), TP_ERR_NULL_POINTER,
@@ -1337,12 +1338,12 @@ static void test_fly_options(const tp_scene* scene) {
         opts.log_rate > 0);
   CHECK(opts.position_noise == 0 && opts.wind[0] == 0 && opts.wind[1] == 0 && opts.wind[2] == 0 &&
         opts.wind_gust == 0 && opts.command_delay == 0);
-  CHECK(opts.progress == NULL && opts.progress_user == NULL);
+  CHECK(opts.progress == NULL && opts.progress_user == NULL && opts.cancel == NULL);
   CHECK(tp_scene_fly_options(scene, &opts) == TP_OK && opts.v_max == 1.0 && opts.a_max == 2.0);
   CHECK(tp_fly_options_default_disturbance(&opts) == TP_OK);
   CHECK(opts.wind[0] == 0.3 && opts.wind[1] == 0 && opts.wind[2] == 0 && opts.wind_gust == 0.2 &&
         opts.position_noise == 0.005);
-  CHECK_ERROR(tp_fly_options_init(&opts, 2), TP_ERR_VERSION, "tp_fly_options_init", "version 2",
+  CHECK_ERROR(tp_fly_options_init(&opts, 3), TP_ERR_VERSION, "tp_fly_options_init", "version 3",
               NULL);
   CHECK_ERROR(tp_fly_options_init(NULL, TP_FLY_OPTIONS_VERSION), TP_ERR_NULL_POINTER,
               "tp_fly_options_init", "opts", NULL);
