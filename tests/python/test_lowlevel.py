@@ -31,7 +31,8 @@ from tetherplan.scene import PLAN_STATUSES, STATE_RULES
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 HEADER = ROOT / "capi" / "tetherplan.h"
 TUNNEL = ROOT / "scenarios" / "tunnel" / "scenario.yaml"
-HANDLE_TYPES = (ll.TpScene, ll.TpPath, ll.TpTrajectory, ll.TpSync, ll.TpMpc, ll.TpFlight)
+HANDLE_TYPES = (ll.TpScene, ll.TpPath, ll.TpTrajectory, ll.TpSync, ll.TpMpc, ll.TpFlight,
+                ll.TpCancel)
 
 # ---- the header, parsed ------------------------------------------------------------------------
 
@@ -152,7 +153,7 @@ def handles():
     sync = tp.Sync(first, second)
     mpc = tp.Mpc(horizon_steps=5)
     return {ll.TpScene: scene, ll.TpPath: path, ll.TpTrajectory: first, ll.TpSync: sync,
-            ll.TpMpc: mpc}
+            ll.TpMpc: mpc, ll.TpCancel: tp.CancelToken()}
 
 
 def closed_handle(handle_type, handles):
@@ -166,6 +167,8 @@ def closed_handle(handle_type, handles):
         handle = tp.Trajectory.minimum_snap([[0, 0, 0], [1, 0, 0]], [1.0])
     elif handle_type is ll.TpSync:
         handle = tp.Sync(handles[ll.TpTrajectory], handles[ll.TpTrajectory])
+    elif handle_type is ll.TpCancel:
+        handle = tp.CancelToken()
     else:
         handle = tp.Mpc(horizon_steps=5)
     handle.close()
