@@ -14,7 +14,9 @@ void Fly(const Scene& scene, const std::vector<FormationState>& formation_path,
   result->flight_plan =
       PlanFlight(*result->grown_scene, formation_path, options.limits, options.flight_plan);
   if (result->flight_plan.valid) {
-    result->sim = Simulate(scene, result->flight_plan.trajectories, options.sim, progress);
+    SimOptions sim = options.sim;
+    sim.certified_margin_m = options.tracking_margin_m;  // the body the rope is checked against
+    result->sim = Simulate(scene, result->flight_plan.trajectories, sim, progress);
   }
 }
 

@@ -20,7 +20,7 @@ namespace tetherplan {
 /// Settings of FlyPath and PlanAndFly.
 struct FlyOptions {
   /// Beyond a metre of tracking error the flight has failed anyway.
-  static constexpr double kMaxTrackingMargin_m = 1.0;
+  static constexpr double kMaxTrackingMargin_m = SimOptions::kMaxCertifiedMargin_m;
 
   /// Every margin of the V body is grown by this (m, in [0, kMaxTrackingMargin_m]) to
   /// plan the path and check the trajectories, while the flight and its monitor use the nominal

@@ -53,11 +53,12 @@ void SetPeriodSteps(const SimOptions& o, Schedule* s) {
 }
 
 // The schedule of valid options `o` for a flight of flight_time_s.
-Schedule ScheduleOf(const SimOptions& o, double flight_time_s) {
+// The plant adds plant_delay_s to the command delay.
+Schedule ScheduleOf(const SimOptions& o, double flight_time_s, double plant_delay_s) {
   Schedule s;
   s.dt_s = 1.0 / o.physics_rate_hz;
   SetPeriodSteps(o, &s);
-  s.delay_steps = std::lround(o.command_delay_s / s.dt_s);
+  s.delay_steps = std::lround((o.command_delay_s + plant_delay_s) / s.dt_s);
   s.flight_time_s = flight_time_s;
   const double end_time = flight_time_s + o.hover_after_s;
   s.total_steps = static_cast<long>(std::ceil(end_time / s.dt_s - 1e-9));
@@ -130,11 +131,21 @@ MpcOptions SimMpcOptions(const Scene& scene, const SimOptions& options) {
   return mpc;
 }
 
+// The UAV that options.plant_model selects in `scenario`.
+Plant SimPlant(const SimOptions& options, const Scenario& scenario) {
+  return Plant(
+      options.model,
+      options.plant_model == PlantModel::kScenario ? scenario.plant : PlantParams::Nominal(),
+      scenario.uav_mass_kg);
+}
+
 // What every step of a UAV's control loop reads besides that UAV's own state.
 struct LoopContext {
-  LoopContext(const SimOptions& sim_options, const MpcOptions& mpc_options, Schedule loop_schedule)
+  LoopContext(const SimOptions& sim_options, const MpcOptions& mpc_options, Plant sim_plant,
+              Schedule loop_schedule)
       : options(sim_options),
         model(sim_options.model),
+        plant(std::move(sim_plant)),
         mpc(mpc_options),
         schedule(loop_schedule),
         attitude_decay(Rk4Decay(loop_schedule.dt_s, model.tau_roll_s),
@@ -146,8 +157,9 @@ struct LoopContext {
                   std::sqrt(std::max(0.0, 1.0 - gust_decay * gust_decay))) {}
 
   const SimOptions& options;
-  const QuadrotorModel& model;
-  const MpcOptions& mpc;  // with the separation band in use
+  const QuadrotorModel& model;  // the MPC's and the observer's
+  Plant plant;                  // the flown UAV
+  const MpcOptions& mpc;        // with the separation band in use
   Schedule schedule;
   Eigen::Vector2d attitude_decay;  // per physics step, roll and pitch
   Eigen::Vector2d attitude_gain;   // K_φ, K_θ
@@ -175,16 +187,17 @@ struct UavLoop {
         input(mpc_input),
         reference(mpc_options.horizon_steps + 1),
         other_reference(mpc_options.horizon_steps + 1) {
-    x.head<3>() = own.Evaluate(0);
-    predictor = x;
+    state.x.head<3>() = own.Evaluate(0);
+    state.thrust_mps2 = model.g_mps2;
+    predictor = state.x;
   }
 
   const PiecewisePolynomial& own;    // this UAV's trajectory
   const PiecewisePolynomial& other;  // the other UAV's (the separation term's references)
   Mpc mpc;
-  Vector8d x = Vector8d::Zero();  // true state: at rest, level, on the trajectory's start
-  Eigen::Vector3d mpc_input;      // the MPC's latest applied input
-  Eigen::Vector3d input;          // what reaches the motors (compensated)
+  PlantState state;           // true state: at rest, level, on the trajectory's start, hover thrust
+  Eigen::Vector3d mpc_input;  // the MPC's latest applied input
+  Eigen::Vector3d input;      // what reaches the motors (compensated)
   // Disturbance observer: estimate, model predictor since the last solve, and the attitude
   // share of the compensation (roll, pitch) that the MPC must not see.
   Eigen::Vector3d w_hat = Eigen::Vector3d::Zero();
@@ -207,7 +220,7 @@ Mpc::Solution SolveMpc(const LoopContext& c, long n, double t_ref_s, Noise* nois
         ReferenceState(uav->own, t_ref_s + k * h, c.model, c.options.attitude_feedforward);
     uav->other_reference[k] = uav->other.Evaluate(t_ref_s + k * h);
   }
-  Vector8d measured = uav->x;
+  Vector8d measured = uav->state.x;
   if (c.options.position_noise_m > 0) {
     for (int j = 0; j < 3; ++j) measured[j] += c.options.position_noise_m * noise->Draw();
   }
@@ -238,15 +251,17 @@ void ApplyDueInputs(const LoopContext& c, long n, UavLoop* uav) {
                    : uav->mpc_input;
 }
 
-// One physics step: RK4 with the held input and this step's disturbance, and the observer's
-// predictor and attitude share alongside.
-void StepPhysics(const LoopContext& c, Noise* noise, UavLoop* uav) {
+// One physics step of the plant: RK4 with the held input, this step's disturbance and the rope's
+// force rope_n (N, world), and the observer's predictor and attitude share alongside.
+void StepPhysics(const LoopContext& c, Noise* noise, const Eigen::Vector3d& rope_n, UavLoop* uav) {
   const double dt = c.schedule.dt_s;
   if (c.options.wind_gust_mps2 > 0) {
     for (int j = 0; j < 3; ++j)
       uav->gust[j] = c.gust_decay * uav->gust[j] + c.gust_kick * noise->Draw();
   }
-  uav->x = c.model.Rk4Step(uav->x, uav->input, dt, c.options.wind_mps2 + uav->gust);
+  Eigen::Vector3d w = c.options.wind_mps2 + uav->gust;
+  if (!rope_n.isZero(0.0)) w += rope_n / c.plant.mass_kg();  // keeps a static run bit-identical
+  c.plant.Step(uav->input, dt, w, &uav->state);
   if (c.options.disturbance_observer) {
     uav->predictor = c.model.Rk4Step(uav->predictor, uav->input, dt, uav->w_hat);
     const Eigen::Vector2d shift =
@@ -331,6 +346,7 @@ void SummaryAccumulator::AddRow(const SimRow& row) {
   if (monitor_clearance_ && !std::isnan(row.clearance_m)) {
     sum_.min_clearance_m = std::min(sum_.min_clearance_m, row.clearance_m);
   }
+  if (!row.rope_nodes_world.empty()) sum_.rope.Add(row.rope);
 }
 
 SimSummary SummaryAccumulator::Finish(const Schedule& schedule, size_t rows,
@@ -423,6 +439,13 @@ void Publish(double t_s, const PiecewisePolynomial& tr1, FollowerClock* clock,
   summary->AddLookup(r ? &*r : nullptr, std::min(t_s, tr1.duration_s()), lookup_s);
 }
 
+// The rope monitor's columns of `row` (positions and plan filled in) for the flown rope.
+void SampleRope(const FlownRope& rope, RopeMonitor* monitor, SimRow* row) {
+  row->rope_nodes_world = rope.Nodes(row->p1, row->p2);
+  row->rope = monitor->Sample(row->rope_nodes_world, Compose(row->r1, row->r2));
+  for (int e = 0; e < 2; ++e) row->rope.tension_n[e] = rope.MountForce(e).norm();
+}
+
 void RequireTwoSeparateStarts(const SynchronizedTrajectories& trajectories) {
   if (trajectories.uav.size() != 2) {
     throw std::invalid_argument("Simulate: expected 2 trajectories (UAV1, UAV2), got " +
@@ -434,6 +457,10 @@ void RequireTwoSeparateStarts(const SynchronizedTrajectories& trajectories) {
 }
 
 }  // namespace
+
+const char* ToString(PlantModel model) {
+  return model == PlantModel::kScenario ? "scenario" : "nominal";
+}
 
 MpcOptions DefaultSimMpcOptions() {
   MpcOptions mpc;
@@ -480,6 +507,8 @@ void ValidateSimOptions(const SimOptions& o) {
             o.observer_gain);
   positive_up_to(o.observer_limit_mps2, SimOptions::kMaxAcceleration_mps2, "observer_limit_mps2");
   v.InRange(o.separation_margin_m, 0.0, SimOptions::kMaxSeparationMargin_m, "separation_margin_m");
+  ValidateRopeOptions(o.rope, Validation("SimOptions::rope."));
+  v.InRange(o.certified_margin_m, 0.0, SimOptions::kMaxCertifiedMargin_m, "certified_margin_m");
   o.model.Validate();
   o.mpc.Validate();
   v.Require(!(std::abs(o.control_rate_hz * o.mpc.step_s - 1.0) > 1e-9), "control_rate_hz",
@@ -495,13 +524,20 @@ SimResult Simulate(const Scene& scene, const SynchronizedTrajectories& trajector
   const PiecewisePolynomial& tr1 = trajectories.uav[0];
   const PiecewisePolynomial& tr2 = trajectories.uav[1];
   const MpcOptions mpc_options = SimMpcOptions(scene, options);
-  const LoopContext c(options, mpc_options,
-                      ScheduleOf(options, std::max(tr1.duration_s(), tr2.duration_s())));
+  Plant plant = SimPlant(options, scene.scenario());
+  const double plant_delay_s = plant.params().command_delay_s;
+  const LoopContext c(
+      options, mpc_options, std::move(plant),
+      ScheduleOf(options, std::max(tr1.duration_s(), tr2.duration_s()), plant_delay_s));
   const Schedule& schedule = c.schedule;
   std::array<UavLoop, 2> uavs{{UavLoop(tr1, tr2, options.model, mpc_options),
                                UavLoop(tr2, tr1, options.model, mpc_options)}};
   FollowerClock clock(tr1, tr2);
   ExecutionMonitor monitor(scene, tr1, tr2, options.monitor_clearance);
+  FlownRope rope(options.rope_model, options.rope, scene.scenario().rope_length_m,
+                 scene.scenario().rope_mass_kg_per_m, options.model.g_mps2, tr1.Evaluate(0),
+                 tr2.Evaluate(0));
+  RopeMonitor rope_monitor(scene, options.certified_margin_m, options.rope.radius_m);
   Noise noise(options.seed);
   SummaryAccumulator summary(options.monitor_clearance, schedule);
 
@@ -519,7 +555,8 @@ SimResult Simulate(const Scene& scene, const SynchronizedTrajectories& trajector
     }
     for (UavLoop& uav : uavs) ApplyDueInputs(c, n, &uav);
     if (n % schedule.log_steps == 0) {
-      SimRow row = monitor.Sample(t, uavs[0].x.head<3>(), uavs[1].x.head<3>());
+      SimRow row = monitor.Sample(t, uavs[0].state.x.head<3>(), uavs[1].state.x.head<3>());
+      if (options.monitor_rope) SampleRope(rope, &rope_monitor, &row);
       row.sync_error_s = std::min(clock.Now(t), tr1.duration_s()) - std::min(t, tr1.duration_s());
       row.mpc_ms1 = uavs[0].mpc_ms;
       row.mpc_ms2 = uavs[1].mpc_ms;
@@ -527,7 +564,8 @@ SimResult Simulate(const Scene& scene, const SynchronizedTrajectories& trajector
       result.rows.push_back(row);
     }
     if (n == total_steps) break;
-    for (UavLoop& uav : uavs) StepPhysics(c, &noise, &uav);
+    for (int i = 0; i < 2; ++i) StepPhysics(c, &noise, rope.MountForce(i), &uavs[i]);
+    rope.Step(uavs[0].state.x.head<3>(), uavs[1].state.x.head<3>(), schedule.dt_s);
     if (progress && n % progress_every == 0) progress(static_cast<double>(n) / total_steps);
   }
   if (progress) progress(1.0);

@@ -2,8 +2,12 @@
 // Closed-loop simulation of the two tethered UAVs: one MPC per UAV on the quadrotor model,
 // leader/follower synchronisation, disturbances, and an execution monitor on the real states.
 
+#include "core/execution/flown_rope.h"
 #include "core/execution/mpc.h"
+#include "core/execution/plant.h"
 #include "core/execution/quadrotor.h"
+#include "core/execution/rope_dynamics.h"
+#include "core/execution/rope_monitor.h"
 #include "core/execution/trajectory.h"
 #include "core/geometry/formation.h"
 #include "core/util/ranges.h"
@@ -26,6 +30,15 @@ namespace tetherplan {
 /// SimOptions::separation_from_scene).
 MpcOptions DefaultSimMpcOptions();
 
+/// Which UAV Simulate flies.
+enum class PlantModel {
+  kNominal,   ///< the MPC's own `model` (RK4 of the same equations, same parameters)
+  kScenario,  ///< the scene's Scenario::plant (its defaults: PlantParams{}), a different UAV
+};
+
+/// "nominal" / "scenario".
+const char* ToString(PlantModel model);
+
 /// Settings of Simulate. Rates must be integer fractions of physics_rate_hz.
 struct SimOptions {
   /// Upper bounds of the fields below: past them a run would not end in useful time (rates,
@@ -35,6 +48,7 @@ struct SimOptions {
   static constexpr double kMaxPositionNoise_m = 10.0;
   static constexpr double kMaxAcceleration_mps2 = 1e3;
   static constexpr double kMaxSeparationMargin_m = 10.0;
+  static constexpr double kMaxCertifiedMargin_m = 1.0;
 
   /// RK4 integration rate of both UAVs (Hz), in (0, kMaxRate_hz].
   double physics_rate_hz = 500;
@@ -87,6 +101,21 @@ struct SimOptions {
   bool monitor_clearance = true;
   MpcOptions mpc = DefaultSimMpcOptions();
   QuadrotorModel model;
+  /// The rope and the UAV that are flown. The defaults (static rope, nominal plant) reproduce
+  /// the flights recorded before the dynamic rope existed, bit for bit; kDynamic rope pulls on
+  /// each UAV with RopeDynamics' mount force / Scenario::uav_mass_kg, and the MPC (which keeps
+  /// `model`) sees it as a disturbance that the observer compensates.
+  RopeModel rope_model = RopeModel::kStatic;
+  RopeOptions rope;  ///< nodes, radius, drag and solver of the rope (both models' monitor)
+  PlantModel plant_model = PlantModel::kNominal;
+  /// When true (default) every logged sample also gets the RopeMonitor: rope and UAV clearance
+  /// (FCL capsules and spheres), deviation from the static catenary, and distance outside the
+  /// certified body.
+  bool monitor_rope = true;
+  /// The margin (m, in [0, kMaxCertifiedMargin_m]) by which the trajectories' body was grown
+  /// when they were certified: the rope monitor measures against that body. FlyPath and
+  /// PlanAndFly set it to their tracking margin.
+  double certified_margin_m = 0;
 };
 
 /// The documented default disturbance: wind (0.3, 0, 0) m/s² plus 0.2 m/s² gusts (1 s time
@@ -109,6 +138,10 @@ struct SimRow {
   StateRule rule = StateRule::kValid;  ///< Scene::Check of the actual formation
   bool taut = false;                   ///< |p1 − p2| >= rope length
   double rope_low_z = 0;               ///< height of the rope's lowest point (NaN when taut)
+  /// The rope monitor's sample (zeros unless SimOptions::monitor_rope) and the rope's nodes
+  /// (world, m; node 0 at UAV1, the last at UAV2; empty unless monitor_rope).
+  RopeSample rope;
+  std::vector<Eigen::Vector3d> rope_nodes_world;
 };
 
 struct SimSummary {
@@ -138,6 +171,8 @@ struct SimSummary {
   double sync_lookup_us_mean = 0;  ///< wall-clock cost of one lookup (µs)
   double wall_time_s = 0;
   double real_time_factor = 0;  ///< simulated_time_s / wall_time_s
+  /// The rope monitor's worst values (defaults unless SimOptions::monitor_rope).
+  RopeSummary rope;
 };
 
 struct SimResult {

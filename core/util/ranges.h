@@ -18,5 +18,9 @@ inline constexpr double kMinSpeedMps = 1e-3;
 inline constexpr double kMaxSpeedMps = 1e3;
 inline constexpr double kMinAccelerationMps2 = 1e-3;
 inline constexpr double kMaxAccelerationMps2 = 1e4;
+/// Masses (kg) of a UAV and linear densities (kg/m) of a rope.
+inline constexpr double kMinMassKg = 1e-4;
+inline constexpr double kMaxMassKg = 1e3;
+inline constexpr double kMaxLinearDensityKgPerM = 1e2;
 
 }  // namespace tetherplan::range

@@ -298,6 +298,22 @@ void ReadPlanner(const Reader& in, const YAML::Node& planner, PlannerSettings* s
       in.Number(planner, "simplify_time_s", "planner.simplify_time_s", settings->simplify_time_s);
 }
 
+// The `plant:` section (PlantParams), each key optional.
+void ReadPlant(const Reader& in, const YAML::Node& plant, PlantParams* p) {
+  in.RequireMap(plant, "plant",
+                {"drag_scale", "attitude_time_constant_scale", "attitude_gain_scale",
+                 "thrust_lag_s", "command_delay_s"});
+  p->drag_scale = in.Number(plant, "drag_scale", "plant.drag_scale", p->drag_scale);
+  p->attitude_time_constant_scale =
+      in.Number(plant, "attitude_time_constant_scale", "plant.attitude_time_constant_scale",
+                p->attitude_time_constant_scale);
+  p->attitude_gain_scale =
+      in.Number(plant, "attitude_gain_scale", "plant.attitude_gain_scale", p->attitude_gain_scale);
+  p->thrust_lag_s = in.Number(plant, "thrust_lag_s", "plant.thrust_lag_s", p->thrust_lag_s);
+  p->command_delay_s =
+      in.Number(plant, "command_delay_s", "plant.command_delay_s", p->command_delay_s);
+}
+
 // Every key of the document, unvalidated but for types and YAML structure.
 Scenario ReadScenario(const Reader& in, const YAML::Node& root, const LoadLimits& limits) {
   namespace fs = std::filesystem;
@@ -305,9 +321,10 @@ Scenario ReadScenario(const Reader& in, const YAML::Node& root, const LoadLimits
   if (!root.IsMap()) {
     throw ScenarioError(ScenarioError::Kind::kParse, "scenario '" + path + "': must be a mapping");
   }
-  in.RequireMap(root, "",
-                {"name", "rope_length", "uav_radius", "body", "bounds", "distance", "theta_deg",
-                 "obstacles", "start", "goal", "planner", "limits"});
+  in.RequireMap(
+      root, "",
+      {"name", "rope_length", "uav_radius", "body", "bounds", "distance", "theta_deg", "obstacles",
+       "start", "goal", "planner", "limits", "uav_mass_kg", "rope_mass_kg_per_m", "plant"});
   Scenario s;
   s.source_path = path;
   const fs::path directory = fs::absolute(fs::path(path)).parent_path();
@@ -342,6 +359,10 @@ Scenario ReadScenario(const Reader& in, const YAML::Node& root, const LoadLimits
     s.flight.v_max_mps = in.Number(flight, "v_max", "limits.v_max", s.flight.v_max_mps);
     s.flight.a_max_mps2 = in.Number(flight, "a_max", "limits.a_max", s.flight.a_max_mps2);
   }
+  s.uav_mass_kg = in.Number(root, "uav_mass_kg", "uav_mass_kg", s.uav_mass_kg);
+  s.rope_mass_kg_per_m =
+      in.Number(root, "rope_mass_kg_per_m", "rope_mass_kg_per_m", s.rope_mass_kg_per_m);
+  if (const YAML::Node plant = root["plant"]) ReadPlant(in, plant, &s.plant);
   return s;
 }
 
@@ -454,6 +475,15 @@ void ValidateScenario(const Scenario& s, const LoadLimits& limits) {
   v.InRange(s.planner.simplify_time_s, 0, r::kMaxTimeS, "planner.simplify_time_s");
   v.InRange(s.flight.v_max_mps, r::kMinSpeedMps, r::kMaxSpeedMps, "limits.v_max");
   v.InRange(s.flight.a_max_mps2, r::kMinAccelerationMps2, r::kMaxAccelerationMps2, "limits.a_max");
+  v.InRange(s.uav_mass_kg, r::kMinMassKg, r::kMaxMassKg, "uav_mass_kg");
+  v.InRange(s.rope_mass_kg_per_m, r::kMinLinearDensityKgPerM, r::kMaxLinearDensityKgPerM,
+            "rope_mass_kg_per_m");
+  ValidatePlantParams(
+      s.plant, v.Renamed({{"drag_scale", "plant.drag_scale"},
+                          {"attitude_time_constant_scale", "plant.attitude_time_constant_scale"},
+                          {"attitude_gain_scale", "plant.attitude_gain_scale"},
+                          {"thrust_lag_s", "plant.thrust_lag_s"},
+                          {"command_delay_s", "plant.command_delay_s"}}));
 }
 
 Scenario WithTrackingMargin(Scenario scenario, double margin_m) {

@@ -5,6 +5,7 @@
 #include "core/geometry/formation.h"
 #include "core/util/ranges.h"
 #include "core/util/validation.h"
+#include "core/world/plant_params.h"
 
 #include <Eigen/Core>
 
@@ -53,6 +54,11 @@ inline constexpr double kMinSpeedMps = range::kMinSpeedMps;
 inline constexpr double kMaxSpeedMps = range::kMaxSpeedMps;
 inline constexpr double kMinAccelerationMps2 = range::kMinAccelerationMps2;
 inline constexpr double kMaxAccelerationMps2 = range::kMaxAccelerationMps2;
+/// uav_mass_kg (kg) and rope_mass_kg_per_m (kg/m, > 0: the dynamic rope's nodes need a mass).
+inline constexpr double kMinMassKg = range::kMinMassKg;
+inline constexpr double kMaxMassKg = range::kMaxMassKg;
+inline constexpr double kMinLinearDensityKgPerM = 1e-6;
+inline constexpr double kMaxLinearDensityKgPerM = range::kMaxLinearDensityKgPerM;
 }  // namespace scenario_range
 
 /// Resource caps of loading a scenario and its scene, so that a hostile file is rejected quickly
@@ -113,6 +119,14 @@ struct Scenario {
   FormationState goal = FormationState::Zero();
   PlannerSettings planner;
   FlightLimits flight;
+  /// Mass of each UAV (kg); the rope's pull acts on it as force / mass. Default 0.03 kg: a
+  /// Crazyflie 2.1 (27 g with its battery, Bitcraze's datasheet) plus a few grams of rope mount.
+  double uav_mass_kg = 0.030;
+  /// Linear density of the rope (kg/m). Default 0.003 kg/m: a light braided string of about
+  /// 2–3 mm (1.2 m of it weighs 3.6 g, within the Crazyflie's ~15 g payload).
+  double rope_mass_kg_per_m = 0.003;
+  /// The simulated UAV's departure from the MPC's model (`plant:`, defaults PlantParams{}).
+  PlantParams plant;
 };
 
 /// Reads and validates a scenario YAML file (degrees in the file, radians in the result; mesh

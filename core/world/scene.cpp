@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <initializer_list>
 #include <limits>
 #include <map>
 #include <string>
@@ -352,6 +353,71 @@ double Scene::Clearance(const FormationState& state, CollisionScratch* scratch) 
     if (closed.Contains(state.head<3>())) return -distance;
   }
   return distance;
+}
+
+}  // namespace tetherplan
+
+// ---- The flown rope (execution monitor): capsules and spheres against the obstacle BVH ----
+namespace tetherplan {
+namespace {
+
+// fcl::distance of `shape` at `pose` against the obstacles, folded into *result: reusing the
+// result lets FCL prune every BV farther than the best distance so far.
+void AccumulateDistance(const fcl::CollisionObject<double>& obstacles,
+                        const std::shared_ptr<fcl::CollisionGeometry<double>>& shape,
+                        const fcl::Transform3<double>& pose, fcl::DistanceResult<double>* result) {
+  const fcl::CollisionObject<double> object(shape, pose);
+  fcl::distance(&obstacles, &object, fcl::DistanceRequest<double>(), *result);
+}
+
+}  // namespace
+
+Scene::RopeClearanceResult Scene::RopeClearance(const std::vector<Eigen::Vector3d>& nodes_world,
+                                                double rope_radius_m) const {
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  for (const Eigen::Vector3d& p : nodes_world) {
+    if (!p.allFinite()) return {kNaN, kNaN};
+  }
+  if (nodes_world.size() < 2 || !(rope_radius_m >= 0)) return {kNaN, kNaN};
+  if (!collision_->object) return {kInf, kInf};
+  const fcl::CollisionObject<double>& obstacles = *collision_->object;
+  // A result's min_distance starts at the largest double; below 0 FCL reports a touch.
+  // Not touching, a connected rope (or a UAV sphere) lies inside a closed obstacle when one of
+  // its points does.
+  const auto signed_clearance = [&](const fcl::DistanceResult<double>& r,
+                                    std::initializer_list<Eigen::Vector3d> points) {
+    const double distance = r.min_distance;
+    if (!(distance > 0)) return std::min(0.0, distance);
+    for (const PointInMesh& closed : collision_->closed_obstacles) {
+      for (const Eigen::Vector3d& p : points) {
+        if (closed.Contains(p)) return -distance;
+      }
+    }
+    return distance;
+  };
+  fcl::DistanceResult<double> rope;
+  for (size_t k = 0; k + 1 < nodes_world.size(); ++k) {
+    const Eigen::Vector3d a = nodes_world[k], b = nodes_world[k + 1];
+    const double length = (b - a).norm();
+    fcl::Transform3<double> pose = fcl::Transform3<double>::Identity();
+    pose.translation() = 0.5 * (a + b);
+    if (length > 0) {
+      pose.linear() =
+          Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), b - a).toRotationMatrix();
+    }
+    AccumulateDistance(obstacles, std::make_shared<fcl::Capsule<double>>(rope_radius_m, length),
+                       pose, &rope);
+  }
+  fcl::DistanceResult<double> uavs;
+  const auto sphere = std::make_shared<fcl::Sphere<double>>(scenario_.body.uav_radius_m);
+  for (const Eigen::Vector3d& p : {nodes_world.front(), nodes_world.back()}) {
+    fcl::Transform3<double> pose = fcl::Transform3<double>::Identity();
+    pose.translation() = p;
+    AccumulateDistance(obstacles, sphere, pose, &uavs);
+  }
+  return {signed_clearance(rope, {nodes_world.front()}),
+          signed_clearance(uavs, {nodes_world.front(), nodes_world.back()})};
 }
 
 }  // namespace tetherplan

@@ -87,6 +87,19 @@ class Scene {
   /// state, taut rope). Never throws; thread-safe given one scratch per thread.
   double Clearance(const FormationState& state, CollisionScratch* scratch) const;
 
+  // ---- The flown rope (execution monitor) ----
+  /// Clearances of a rope and its two UAVs against the obstacles.
+  struct RopeClearanceResult {
+    double rope_m;  ///< min fcl::distance of the links as capsules of the rope radius
+    double uavs_m;  ///< min fcl::distance of spheres of uav_radius at the first and last node
+  };
+  /// Clearances (m) of the rope through `nodes_world` (>= 2 points, the first and last at the
+  /// UAVs), each link a capsule of rope_radius_m >= 0, and of the UAV spheres: as Clearance, 0 or
+  /// negative when touching, minus the distance when lying wholly inside a closed obstacle, +inf
+  /// without obstacles, NaN for a non-finite node. Never throws for finite input; thread-safe.
+  RopeClearanceResult RopeClearance(const std::vector<Eigen::Vector3d>& nodes_world,
+                                    double rope_radius_m) const;
+
   /// Opaque FCL data of the obstacles, shared by the scenes WithMargin makes.
   struct Collision;
 

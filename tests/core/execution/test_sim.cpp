@@ -246,6 +246,50 @@ TEST_P(ShippedScenario, NoCollisionUnderDefaultDisturbance) {
   EXPECT_GT(s.min_clearance_m, 0);
 }
 
+void PrintRope(const std::string& name, const char* what, const SimSummary& s) {
+  const RopeSummary& r = s.rope;
+  std::cout << "[ rope     ] " << name << " (" << what << "): rope clearance "
+            << 1e3 * r.clearance_min_m << " mm, UAV clearance " << 1e3 * r.uav_clearance_min_m
+            << " mm, collisions rope/UAV " << r.rope_collisions << "/" << r.uav_collisions
+            << ", deviation from catenary " << 1e3 * r.deviation_max_m << " mm, outside body "
+            << 1e3 * r.outside_body_max_m << " mm (" << r.outside_body_samples
+            << " samples), tension max " << r.tension_max_n[0] << "/" << r.tension_max_n[1]
+            << " N\n";
+}
+
+// The real rope and the real UAV: a lumped-mass rope that swings and pulls on a plant that is
+// not the MPC's model (PlantParams defaults), compensated by the disturbance observer.
+TEST_P(ShippedScenario, DynamicRopeAndDefaultPlantTrack) {
+  SimSummary s;
+  CsvFigures csv;
+  SimOptions real;
+  real.rope_model = RopeModel::kDynamic;
+  real.plant_model = PlantModel::kScenario;
+  real.certified_margin_m = FlyOptions{}.tracking_margin_m;
+  Fly(&real, &s, &csv);
+  if (HasFatalFailure()) return;
+  Print(GetParam(), "dynamic rope, default plant", s);
+  PrintRope(GetParam(), "dynamic rope, default plant", s);
+  EXPECT_EQ(csv.collisions, 0);
+  EXPECT_EQ(csv.taut, 0);
+  EXPECT_EQ(s.rope.rope_collisions, 0);
+  EXPECT_EQ(s.rope.uav_collisions, 0);
+  EXPECT_LE(s.position_error_rms_overall_m, 0.03);
+  EXPECT_LE(s.position_error_max_overall_m, 0.10);
+  EXPECT_GT(s.rope.tension_max_n[0], 0.5 * 1.2 * 0.003 * 9.81);  // at least half its weight
+  EXPECT_GT(s.rope.deviation_max_m, 0);
+}
+
+// The static rope is today's: nothing pulls, nothing deviates from the catenary.
+TEST_P(ShippedScenario, StaticRopeMonitorSeesTheCatenary) {
+  const SimSummary& s = FlightFor(GetParam()).fly.sim.summary;
+  PrintRope(GetParam(), "static rope, nominal plant", s);
+  EXPECT_EQ(s.rope.tension_max_n[0], 0);
+  EXPECT_LT(s.rope.deviation_max_m, 1e-6);
+  EXPECT_EQ(s.rope.rope_collisions, 0);
+  EXPECT_FALSE(s.rope.left_body());
+}
+
 INSTANTIATE_TEST_SUITE_P(Scenarios, ShippedScenario, ::testing::ValuesIn(ShippedScenarios()),
                          [](const auto& param_info) { return param_info.param; });
 

@@ -64,7 +64,11 @@ std::string BaseYaml() {
          "  simplify_time_s: 1\n"
          "limits:\n"
          "  v_max: 1\n"
-         "  a_max: 2\n";
+         "  a_max: 2\n"
+         "uav_mass_kg: 0.03\n"
+         "rope_mass_kg_per_m: 0.003\n"
+         "plant: {drag_scale: 1.15, attitude_time_constant_scale: 1.3, attitude_gain_scale: 0.95,"
+         " thrust_lag_s: 0.02, command_delay_s: 0.01}\n";
 }
 
 void ExpectNames(const std::string& message, const std::vector<std::string>& parts) {
@@ -117,6 +121,22 @@ TEST_F(ScenarioTest, PlausibleScenarioLoads) {
   EXPECT_EQ(scene->scenario().name, "hostile");
   EXPECT_EQ(scene->obstacle_meshes().size(), 1u);
   EXPECT_EQ(scene->Check(scene->scenario().start), StateRule::kValid);
+  EXPECT_EQ(scene->scenario().uav_mass_kg, 0.03);
+  EXPECT_EQ(scene->scenario().rope_mass_kg_per_m, 0.003);
+  EXPECT_EQ(scene->scenario().plant.attitude_gain_scale, 0.95);
+}
+
+TEST_F(ScenarioTest, PlantAndMassesDefaultWhenAbsent) {
+  std::string text = Replace(BaseYaml(), "uav_mass_kg: 0.03\n", "");
+  text = Replace(text, "rope_mass_kg_per_m: 0.003\n", "");
+  text = text.substr(0, text.find("plant:"));
+  const Scenario s = LoadScenario(Write(text, "no_plant.yaml"));
+  EXPECT_EQ(s.uav_mass_kg, Scenario{}.uav_mass_kg);
+  EXPECT_EQ(s.rope_mass_kg_per_m, Scenario{}.rope_mass_kg_per_m);
+  EXPECT_EQ(s.plant.drag_scale, PlantParams{}.drag_scale);
+  EXPECT_EQ(s.plant.thrust_lag_s, PlantParams{}.thrust_lag_s);
+  const std::string message = LoadError(Replace(BaseYaml(), "drag_scale", "drag"), "bad_key.yaml");
+  ExpectNames(message, {"'plant.drag'", "unknown key"});
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -154,6 +174,16 @@ TEST_F(ScenarioTest, EveryNumberHasItsRange) {
       {"simplify_time_s: 1", "simplify_time_s: 1e300", "'planner.simplify_time_s'", "1e+05"},
       {"v_max: 1", "v_max: 1e300", "'limits.v_max'", "1000"},
       {"a_max: 2", "a_max: 1e300", "'limits.a_max'", "10000"},
+      {"uav_mass_kg: 0.03", "uav_mass_kg: 0", "'uav_mass_kg'", "1e-04"},
+      {"uav_mass_kg: 0.03", "uav_mass_kg: 1e300", "'uav_mass_kg'", "1000"},
+      {"rope_mass_kg_per_m: 0.003", "rope_mass_kg_per_m: 0", "'rope_mass_kg_per_m'", "1e-06"},
+      {"drag_scale: 1.15", "drag_scale: 1e300", "'plant.drag_scale'", "10"},
+      {"attitude_time_constant_scale: 1.3", "attitude_time_constant_scale: 0",
+       "'plant.attitude_time_constant_scale'", "0.1"},
+      {"attitude_gain_scale: 0.95", "attitude_gain_scale: 1e3", "'plant.attitude_gain_scale'",
+       "10"},
+      {"thrust_lag_s: 0.02", "thrust_lag_s: -1", "'plant.thrust_lag_s'", "1"},
+      {"command_delay_s: 0.01", "command_delay_s: 2", "'plant.command_delay_s'", "1"},
   };
   for (size_t i = 0; i < cases.size(); ++i) {
     const OutOfRange& c = cases[i];
@@ -258,7 +288,7 @@ TEST_F(ScenarioTest, NonStringKeysAreParseErrors) {
     Kind kind = Kind::kIo;
     const std::string message = LoadError(BaseYaml() + std::string(key), "complex_key.yaml", &kind);
     EXPECT_EQ(kind, Kind::kParse) << message;
-    ExpectNames(message, {"complex_key.yaml", "not a string", "line 28"});
+    ExpectNames(message, {"complex_key.yaml", "not a string", "line 31"});
   }
   Kind kind = Kind::kIo;
   const std::string message = LoadError(

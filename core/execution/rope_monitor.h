@@ -1,0 +1,70 @@
+#pragma once
+// The execution monitor's view of the flown rope: its clearance, how far it swung from the
+// static catenary the planner assumes, and whether it left the V body the plan was certified
+// with.
+
+#include "core/geometry/body.h"
+#include "core/geometry/formation.h"
+#include "core/world/scene.h"
+
+#include <Eigen/Core>
+
+#include <array>
+#include <limits>
+#include <vector>
+
+namespace tetherplan {
+
+/// One monitored sample of the rope (m; NaN where it cannot be computed, e.g. a taut rope).
+struct RopeSample {
+  double clearance_m = 0;      ///< Scene::RopeClearance of the links as capsules
+  double uav_clearance_m = 0;  ///< Scene::RopeClearance of the UAV spheres
+  /// Largest distance of a node from the static catenary between the same mounts.
+  double deviation_m = 0;
+  /// Largest distance of a node outside the certified body of the planned formation (0 inside).
+  double outside_body_m = 0;
+  /// |force| (N) of the rope on UAV1 and UAV2 (0 for the static rope, which exerts none).
+  std::array<double, 2> tension_n{{0, 0}};
+};
+
+/// The worst of the samples of a run (NaN samples are skipped).
+struct RopeSummary {
+  double clearance_min_m = std::numeric_limits<double>::infinity();
+  double uav_clearance_min_m = std::numeric_limits<double>::infinity();
+  int rope_collisions = 0;  ///< samples with clearance_m <= 0
+  int uav_collisions = 0;   ///< samples with uav_clearance_m <= 0
+  double deviation_max_m = 0;
+  double outside_body_max_m = 0;
+  int outside_body_samples = 0;  ///< samples with a node outside the certified body
+  std::array<double, 2> tension_max_n{{0, 0}};
+
+  bool left_body() const { return outside_body_samples > 0; }
+  void Add(const RopeSample& sample);
+};
+
+/// N points of the static catenary between p1 and p2 (length_m), equally spaced in arc length;
+/// the straight segment when the rope cannot hang (taut). n >= 2.
+std::vector<Eigen::Vector3d> StaticRopeNodes(const Eigen::Vector3d& p1_world,
+                                             const Eigen::Vector3d& p2_world, double length_m,
+                                             int n);
+
+/// Checks rope samples in `scene` against the body of `scene` grown by certified_margin_m (the
+/// tracking margin the trajectories were certified with). Keeps a reference to `scene`.
+/// Thread-compatible (one per thread).
+class RopeMonitor {
+ public:
+  /// @throws std::invalid_argument unless certified_margin_m >= 0 and rope_radius_m >= 0.
+  RopeMonitor(const Scene& scene, double certified_margin_m, double rope_radius_m);
+
+  /// The sample of the rope through `nodes_world` (first and last at the UAVs) while the plan
+  /// is at formation `planned`.
+  RopeSample Sample(const std::vector<Eigen::Vector3d>& nodes_world, const FormationState& planned);
+
+ private:
+  const Scene& scene_;
+  BodyBuilder certified_body_;
+  double rope_radius_m_;
+  std::vector<Eigen::Vector3d> catenary_;  // scratch: the static rope, finely sampled
+};
+
+}  // namespace tetherplan
