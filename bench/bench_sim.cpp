@@ -4,16 +4,20 @@
 
 #include "core/execution/flight_plan.h"
 #include "core/execution/fly.h"
+#include "core/execution/rope_dynamics.h"
+#include "core/execution/rope_monitor.h"
 #include "core/execution/sim.h"
 #include "core/planning/formation_planner.h"
 #include "core/world/scene.h"
 
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace tetherplan {
 namespace {
@@ -64,6 +68,9 @@ void Report(benchmark::State& state, const SimSummary& s) {
   state.counters["min_clear_mm"] = 1e3 * s.min_clearance_m;
   state.counters["collisions"] = s.collisions;
   state.counters["sync_lookup_us"] = s.sync_lookup_us_mean;
+  state.counters["rope_dev_mm"] = 1e3 * s.rope.deviation_max_m;
+  state.counters["rope_clear_mm"] = 1e3 * s.rope.clearance_min_m;
+  state.counters["rope_out_mm"] = 1e3 * s.rope.outside_body_max_m;
 }
 
 void RunSim(benchmark::State& state, const SimOptions& options) {
@@ -93,6 +100,86 @@ void BM_SimulateTunnelNoClearance(benchmark::State& state) {
   RunSim(state, options);
 }
 BENCHMARK(BM_SimulateTunnelNoClearance)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_SimulateTunnelNoRopeMonitor(benchmark::State& state) {
+  SimOptions options;
+  options.monitor_rope = false;  // the simulator as it was before the rope monitor
+  RunSim(state, options);
+}
+BENCHMARK(BM_SimulateTunnelNoRopeMonitor)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The real rope and UAV: dynamic rope (N = 20), the scenario's plant, the rope monitor against
+// the body certified with the default tracking margin.
+SimOptions RealRope(bool monitor_rope) {
+  SimOptions options;
+  options.rope_model = RopeModel::kDynamic;
+  options.plant_model = PlantModel::kScenario;
+  options.monitor_rope = monitor_rope;
+  options.certified_margin_m = FlyOptions{}.tracking_margin_m;
+  return options;
+}
+
+void BM_SimulateTunnelDynamicRope(benchmark::State& state) { RunSim(state, RealRope(true)); }
+BENCHMARK(BM_SimulateTunnelDynamicRope)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_SimulateTunnelDynamicRopeNoRopeMonitor(benchmark::State& state) {
+  RunSim(state, RealRope(false));
+}
+BENCHMARK(BM_SimulateTunnelDynamicRopeNoRopeMonitor)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// One physics step (2 ms, 2 substeps) of the N-node rope between mounts swinging sideways.
+void BM_RopeStep(benchmark::State& state) {
+  RopeOptions options;
+  options.nodes = static_cast<int>(state.range(0));
+  const Eigen::Vector3d p1(0.35, 0, 1.5), p2(-0.35, 0, 1.5);
+  RopeDynamics rope(p1, p2, 1.2, 0.003, 9.81, options);
+  int n = 0;
+  for (auto _ : state) {
+    const Eigen::Vector3d shift(0, 0.1 * std::sin(0.01 * n++), 0);
+    rope.Step(p1 + shift, p2 + shift, 0.002);
+    benchmark::DoNotOptimize(rope.mount_force_n(0));
+  }
+}
+BENCHMARK(BM_RopeStep)
+    ->Arg(10)
+    ->Arg(20)
+    ->Arg(40)
+    ->ArgNames({"nodes"})
+    ->Unit(benchmark::kMicrosecond);
+
+// One rope-monitor sample on the flown tunnel: capsule + sphere clearance, deviation from the
+// catenary, distance outside the certified body.
+void BM_RopeMonitorSample(benchmark::State& state) {
+  const Tunnel& t = GetTunnel();
+  RopeMonitor monitor(*t.scene, t.options.tracking_margin_m, RopeOptions{}.radius_m);
+  const PiecewisePolynomial& tr1 = t.fly.flight_plan.trajectories.uav[0];
+  const PiecewisePolynomial& tr2 = t.fly.flight_plan.trajectories.uav[1];
+  int i = 0;
+  for (auto _ : state) {
+    const double time = (i++ % 1000) * 1e-3 * tr1.duration_s();
+    const Eigen::Vector3d p1 = tr1.Evaluate(time), p2 = tr2.Evaluate(time);
+    const std::vector<Eigen::Vector3d> nodes =
+        StaticRopeNodes(p1, p2, t.scene->scenario().rope_length_m, RopeOptions{}.nodes);
+    benchmark::DoNotOptimize(monitor.Sample(nodes, Compose(p1, p2)));
+  }
+}
+BENCHMARK(BM_RopeMonitorSample)->Unit(benchmark::kMicrosecond);
+
+// Its FCL part alone: Scene::RopeClearance of the 19 capsules and 2 UAV spheres.
+void BM_RopeClearance(benchmark::State& state) {
+  const Tunnel& t = GetTunnel();
+  const PiecewisePolynomial& tr1 = t.fly.flight_plan.trajectories.uav[0];
+  const PiecewisePolynomial& tr2 = t.fly.flight_plan.trajectories.uav[1];
+  int i = 0;
+  for (auto _ : state) {
+    const double time = (i++ % 1000) * 1e-3 * tr1.duration_s();
+    const Eigen::Vector3d p1 = tr1.Evaluate(time), p2 = tr2.Evaluate(time);
+    const std::vector<Eigen::Vector3d> nodes =
+        StaticRopeNodes(p1, p2, t.scene->scenario().rope_length_m, RopeOptions{}.nodes);
+    benchmark::DoNotOptimize(t.scene->RopeClearance(nodes, RopeOptions{}.radius_m));
+  }
+}
+BENCHMARK(BM_RopeClearance)->Unit(benchmark::kMicrosecond);
 
 void BM_PlanFlightTunnel(benchmark::State& state) {
   const Tunnel& t = GetTunnel();

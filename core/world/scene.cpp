@@ -357,17 +357,19 @@ double Scene::Clearance(const FormationState& state, CollisionScratch* scratch) 
 
 }  // namespace tetherplan
 
-// ---- The flown rope (execution monitor): capsules and spheres against the obstacle BVH ----
+// ---- The flown rope (execution monitor): the rope's links and the UAV spheres against the
+// obstacle BVH ----
 namespace tetherplan {
 namespace {
 
-// fcl::distance of `shape` at `pose` against the obstacles, folded into *result: reusing the
-// result lets FCL prune every BV farther than the best distance so far.
-void AccumulateDistance(const fcl::CollisionObject<double>& obstacles,
-                        const std::shared_ptr<fcl::CollisionGeometry<double>>& shape,
-                        const fcl::Transform3<double>& pose, fcl::DistanceResult<double>* result) {
+// fcl::distance of `shape` at `pose` against the obstacles.
+double ShapeDistance(const fcl::CollisionObject<double>& obstacles,
+                     const std::shared_ptr<fcl::CollisionGeometry<double>>& shape,
+                     const fcl::Transform3<double>& pose) {
   const fcl::CollisionObject<double> object(shape, pose);
-  fcl::distance(&obstacles, &object, fcl::DistanceRequest<double>(), *result);
+  fcl::DistanceResult<double> result;
+  fcl::distance(&obstacles, &object, fcl::DistanceRequest<double>(), result);
+  return result.min_distance;
 }
 
 }  // namespace
@@ -382,12 +384,10 @@ Scene::RopeClearanceResult Scene::RopeClearance(const std::vector<Eigen::Vector3
   if (nodes_world.size() < 2 || !(rope_radius_m >= 0)) return {kNaN, kNaN};
   if (!collision_->object) return {kInf, kInf};
   const fcl::CollisionObject<double>& obstacles = *collision_->object;
-  // A result's min_distance starts at the largest double; below 0 FCL reports a touch.
   // Not touching, a connected rope (or a UAV sphere) lies inside a closed obstacle when one of
   // its points does.
-  const auto signed_clearance = [&](const fcl::DistanceResult<double>& r,
+  const auto signed_clearance = [&](double distance,
                                     std::initializer_list<Eigen::Vector3d> points) {
-    const double distance = r.min_distance;
     if (!(distance > 0)) return std::min(0.0, distance);
     for (const PointInMesh& closed : collision_->closed_obstacles) {
       for (const Eigen::Vector3d& p : points) {
@@ -396,28 +396,26 @@ Scene::RopeClearanceResult Scene::RopeClearance(const std::vector<Eigen::Vector3
     }
     return distance;
   };
-  fcl::DistanceResult<double> rope;
-  for (size_t k = 0; k + 1 < nodes_world.size(); ++k) {
-    const Eigen::Vector3d a = nodes_world[k], b = nodes_world[k + 1];
-    const double length = (b - a).norm();
-    fcl::Transform3<double> pose = fcl::Transform3<double>::Identity();
-    pose.translation() = 0.5 * (a + b);
-    if (length > 0) {
-      pose.linear() =
-          Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), b - a).toRotationMatrix();
+  // The links as one BVH of degenerate triangles (a, b, b), the UAV centres as another of
+  // points (p, p, p): each is one mesh-versus-mesh query with FCL's analytic triangle distances
+  // and RSS bounds, far cheaper than GJK queries per capsule or sphere. A capsule's clearance
+  // is its segment's minus the radius, a sphere's its centre's minus uav_radius.
+  const auto distance_of = [&](const std::vector<Eigen::Vector3d>& points, bool as_segments) {
+    const int count = static_cast<int>(points.size()) - (as_segments ? 1 : 0);
+    auto model = std::make_shared<fcl::BVHModel<fcl::OBBRSS<double>>>();
+    model->beginModel(count, 2 * count);
+    for (int k = 0; k < count; ++k) {
+      const Eigen::Vector3d& b = points[as_segments ? k + 1 : k];
+      model->addTriangle(points[k], b, b);
     }
-    AccumulateDistance(obstacles, std::make_shared<fcl::Capsule<double>>(rope_radius_m, length),
-                       pose, &rope);
-  }
-  fcl::DistanceResult<double> uavs;
-  const auto sphere = std::make_shared<fcl::Sphere<double>>(scenario_.body.uav_radius_m);
-  for (const Eigen::Vector3d& p : {nodes_world.front(), nodes_world.back()}) {
-    fcl::Transform3<double> pose = fcl::Transform3<double>::Identity();
-    pose.translation() = p;
-    AccumulateDistance(obstacles, sphere, pose, &uavs);
-  }
-  return {signed_clearance(rope, {nodes_world.front()}),
-          signed_clearance(uavs, {nodes_world.front(), nodes_world.back()})};
+    model->endModel();
+    return ShapeDistance(obstacles, model, fcl::Transform3<double>::Identity());
+  };
+  const double links_m = distance_of(nodes_world, true) - rope_radius_m;
+  const double uavs_m =
+      distance_of({nodes_world.front(), nodes_world.back()}, false) - scenario_.body.uav_radius_m;
+  return {signed_clearance(links_m, {nodes_world.front()}),
+          signed_clearance(uavs_m, {nodes_world.front(), nodes_world.back()})};
 }
 
 }  // namespace tetherplan

@@ -26,6 +26,7 @@ namespace tetherplan {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+constexpr double kNaN() { return std::numeric_limits<double>::quiet_NaN(); }
 
 using testing::ScenarioDir;
 using testing::ScenarioFile;
@@ -505,6 +506,52 @@ TEST(Clearance, MatchesTheGapToABox) {
   EXPECT_LT(scene.Clearance(inside, &scratch), 0.0);
   FormationState taut = StateRad(1, -1, 1.5, 0, 1.3, 0);
   EXPECT_TRUE(std::isnan(scene.Clearance(taut, &scratch)));
+}
+
+TEST(RopeClearance, MatchesTheGapsToABoxAndTheBodyDistance) {
+  const std::string stl = ::testing::TempDir() + "/tetherplan_rope_clearance_box.stl";
+  WriteBoxStl(stl, {0, 0, 0}, {2, 2, 3});
+  Scenario s = FreeScenario();
+  ObstacleSpec box;
+  box.mesh_path = stl;
+  s.obstacles.push_back(box);
+  const Scene scene(s);
+  const double r = 0.005, uav = s.body.uav_radius_m;
+  // A rope along x at y = −gap − r, its UAVs 0.3 m further out (y = −0.3 − gap − uav).
+  for (double gap : {0.01, 0.05, 0.2}) {
+    const double y = -gap - r;
+    const std::vector<Eigen::Vector3d> nodes = {
+        {0.5, -0.3 - gap - uav, 1.5}, {0.5, y, 1.5}, {1.5, y, 1.5}, {1.5, -0.3 - gap - uav, 1.5}};
+    const Scene::RopeClearanceResult c = scene.RopeClearance(nodes, r);
+    EXPECT_NEAR(c.rope_m, gap, 1e-9) << gap;
+    EXPECT_NEAR(c.uavs_m, 0.3 + gap, 1e-9) << gap;
+  }
+  // Through the box's face, and wholly inside it.
+  EXPECT_LE(scene.RopeClearance({{1, -0.5, 1.5}, {1, 0.5, 1.5}}, r).rope_m, 0.0);
+  EXPECT_LT(scene.RopeClearance({{0.5, 1, 1.5}, {1.5, 1, 1.5}}, r).rope_m, 0.0);
+  EXPECT_TRUE(std::isnan(scene.RopeClearance({{0, 0, kNaN()}, {1, 0, 0}}, r).rope_m));
+  EXPECT_TRUE(std::isinf(Scene(FreeScenario()).RopeClearance({{0, 0, 1}, {1, 0, 1}}, r).rope_m));
+}
+
+TEST(RopeMonitor, MeasuresDistanceOutsideTheCertifiedBody) {
+  const Scene scene(FreeScenario());
+  const FormationState planned = StateRad(0, 0, 1.5, 0, 0.6, 0);
+  const UavPositions p = Decompose(planned);
+  std::vector<Eigen::Vector3d> nodes =
+      StaticRopeNodes(p.p1_world, p.p2_world, scene.scenario().rope_length_m, 20);
+  RopeMonitor plain(scene, 0.0, 0.005);
+  const RopeSample inside = plain.Sample(nodes, planned);
+  EXPECT_EQ(inside.outside_body_m, 0);
+  EXPECT_LT(inside.deviation_m, 1e-9);
+  // Pushed sideways by 0.2 m: outside the ±max(thickness, 2·uav_radius)/2 = ±0.08 m extrusion
+  // by 0.12 m, and by 0.10 m of the body grown by a 2 cm margin; 0.2 m from the catenary.
+  for (Eigen::Vector3d& q : nodes) q.y() += 0.2;
+  nodes.front().y() -= 0.2;
+  nodes.back().y() -= 0.2;
+  const RopeSample swung = plain.Sample(nodes, planned);
+  EXPECT_NEAR(swung.outside_body_m, 0.12, 1e-9);
+  EXPECT_NEAR(RopeMonitor(scene, 0.02, 0.005).Sample(nodes, planned).outside_body_m, 0.10, 1e-9);
+  EXPECT_NEAR(swung.deviation_m, 0.2, 1e-3);
 }
 
 TEST(Clearance, InfiniteWithoutObstacles) {
