@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <initializer_list>
 #include <limits>
 #include <map>
 #include <string>
@@ -352,6 +353,69 @@ double Scene::Clearance(const FormationState& state, CollisionScratch* scratch) 
     if (closed.Contains(state.head<3>())) return -distance;
   }
   return distance;
+}
+
+}  // namespace tetherplan
+
+// ---- The flown rope (execution monitor): the rope's links and the UAV spheres against the
+// obstacle BVH ----
+namespace tetherplan {
+namespace {
+
+// fcl::distance of `shape` at `pose` against the obstacles.
+double ShapeDistance(const fcl::CollisionObject<double>& obstacles,
+                     const std::shared_ptr<fcl::CollisionGeometry<double>>& shape,
+                     const fcl::Transform3<double>& pose) {
+  const fcl::CollisionObject<double> object(shape, pose);
+  fcl::DistanceResult<double> result;
+  fcl::distance(&obstacles, &object, fcl::DistanceRequest<double>(), result);
+  return result.min_distance;
+}
+
+}  // namespace
+
+Scene::RopeClearanceResult Scene::RopeClearance(const std::vector<Eigen::Vector3d>& nodes_world,
+                                                double rope_radius_m) const {
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  for (const Eigen::Vector3d& p : nodes_world) {
+    if (!p.allFinite()) return {kNaN, kNaN};
+  }
+  if (nodes_world.size() < 2 || !(rope_radius_m >= 0)) return {kNaN, kNaN};
+  if (!collision_->object) return {kInf, kInf};
+  const fcl::CollisionObject<double>& obstacles = *collision_->object;
+  // Not touching, a connected rope (or a UAV sphere) lies inside a closed obstacle when one of
+  // its points does.
+  const auto signed_clearance = [&](double distance,
+                                    std::initializer_list<Eigen::Vector3d> points) {
+    if (!(distance > 0)) return std::min(0.0, distance);
+    for (const PointInMesh& closed : collision_->closed_obstacles) {
+      for (const Eigen::Vector3d& p : points) {
+        if (closed.Contains(p)) return -distance;
+      }
+    }
+    return distance;
+  };
+  // The links as one BVH of degenerate triangles (a, b, b), the UAV centres as another of
+  // points (p, p, p): each is one mesh-versus-mesh query with FCL's analytic triangle distances
+  // and RSS bounds, far cheaper than GJK queries per capsule or sphere. A capsule's clearance
+  // is its segment's minus the radius, a sphere's its centre's minus uav_radius.
+  const auto distance_of = [&](const std::vector<Eigen::Vector3d>& points, bool as_segments) {
+    const int count = static_cast<int>(points.size()) - (as_segments ? 1 : 0);
+    auto model = std::make_shared<fcl::BVHModel<fcl::OBBRSS<double>>>();
+    model->beginModel(count, 2 * count);
+    for (int k = 0; k < count; ++k) {
+      const Eigen::Vector3d& b = points[as_segments ? k + 1 : k];
+      model->addTriangle(points[k], b, b);
+    }
+    model->endModel();
+    return ShapeDistance(obstacles, model, fcl::Transform3<double>::Identity());
+  };
+  const double links_m = distance_of(nodes_world, true) - rope_radius_m;
+  const double uavs_m =
+      distance_of({nodes_world.front(), nodes_world.back()}, false) - scenario_.body.uav_radius_m;
+  return {signed_clearance(links_m, {nodes_world.front()}),
+          signed_clearance(uavs_m, {nodes_world.front(), nodes_world.back()})};
 }
 
 }  // namespace tetherplan

@@ -26,6 +26,7 @@ namespace tetherplan {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+constexpr double kNaN() { return std::numeric_limits<double>::quiet_NaN(); }
 
 using testing::ScenarioDir;
 using testing::ScenarioFile;
@@ -244,6 +245,50 @@ TEST_P(ShippedScenario, NoCollisionUnderDefaultDisturbance) {
   EXPECT_EQ(csv.collisions, 0);
   EXPECT_EQ(csv.taut, 0);
   EXPECT_GT(s.min_clearance_m, 0);
+}
+
+void PrintRope(const std::string& name, const char* what, const SimSummary& s) {
+  const RopeSummary& r = s.rope;
+  std::cout << "[ rope     ] " << name << " (" << what << "): rope clearance "
+            << 1e3 * r.clearance_min_m << " mm, UAV clearance " << 1e3 * r.uav_clearance_min_m
+            << " mm, collisions rope/UAV " << r.rope_collisions << "/" << r.uav_collisions
+            << ", deviation from catenary " << 1e3 * r.deviation_max_m << " mm, outside body "
+            << 1e3 * r.outside_body_max_m << " mm (" << r.outside_body_samples
+            << " samples), tension max " << r.tension_max_n[0] << "/" << r.tension_max_n[1]
+            << " N\n";
+}
+
+// The real rope and the real UAV: a lumped-mass rope that swings and pulls on a plant that is
+// not the MPC's model (PlantParams defaults), compensated by the disturbance observer.
+TEST_P(ShippedScenario, DynamicRopeAndDefaultPlantTrack) {
+  SimSummary s;
+  CsvFigures csv;
+  SimOptions real;
+  real.rope_model = RopeModel::kDynamic;
+  real.plant_model = PlantModel::kScenario;
+  real.certified_margin_m = FlyOptions{}.tracking_margin_m;
+  Fly(&real, &s, &csv);
+  if (HasFatalFailure()) return;
+  Print(GetParam(), "dynamic rope, default plant", s);
+  PrintRope(GetParam(), "dynamic rope, default plant", s);
+  EXPECT_EQ(csv.collisions, 0);
+  EXPECT_EQ(csv.taut, 0);
+  EXPECT_EQ(s.rope.rope_collisions, 0);
+  EXPECT_EQ(s.rope.uav_collisions, 0);
+  EXPECT_LE(s.position_error_rms_overall_m, 0.03);
+  EXPECT_LE(s.position_error_max_overall_m, 0.10);
+  EXPECT_GT(s.rope.tension_max_n[0], 0.5 * 1.2 * 0.003 * 9.81);  // at least half its weight
+  EXPECT_GT(s.rope.deviation_max_m, 0);
+}
+
+// The static rope is today's: nothing pulls, nothing deviates from the catenary.
+TEST_P(ShippedScenario, StaticRopeMonitorSeesTheCatenary) {
+  const SimSummary& s = FlightFor(GetParam()).fly.sim.summary;
+  PrintRope(GetParam(), "static rope, nominal plant", s);
+  EXPECT_EQ(s.rope.tension_max_n[0], 0);
+  EXPECT_LT(s.rope.deviation_max_m, 1e-6);
+  EXPECT_EQ(s.rope.rope_collisions, 0);
+  EXPECT_FALSE(s.rope.left_body());
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenarios, ShippedScenario, ::testing::ValuesIn(ShippedScenarios()),
@@ -489,6 +534,52 @@ TEST(Clearance, MatchesTheGapToABox) {
   EXPECT_LT(scene.Clearance(inside, &scratch), 0.0);
   FormationState taut = StateRad(1, -1, 1.5, 0, 1.3, 0);
   EXPECT_TRUE(std::isnan(scene.Clearance(taut, &scratch)));
+}
+
+TEST(RopeClearance, MatchesTheGapsToABoxAndTheBodyDistance) {
+  const std::string stl = ::testing::TempDir() + "/tetherplan_rope_clearance_box.stl";
+  WriteBoxStl(stl, {0, 0, 0}, {2, 2, 3});
+  Scenario s = FreeScenario();
+  ObstacleSpec box;
+  box.mesh_path = stl;
+  s.obstacles.push_back(box);
+  const Scene scene(s);
+  const double r = 0.005, uav = s.body.uav_radius_m;
+  // A rope along x at y = −gap − r, its UAVs 0.3 m further out (y = −0.3 − gap − uav).
+  for (double gap : {0.01, 0.05, 0.2}) {
+    const double y = -gap - r;
+    const std::vector<Eigen::Vector3d> nodes = {
+        {0.5, -0.3 - gap - uav, 1.5}, {0.5, y, 1.5}, {1.5, y, 1.5}, {1.5, -0.3 - gap - uav, 1.5}};
+    const Scene::RopeClearanceResult c = scene.RopeClearance(nodes, r);
+    EXPECT_NEAR(c.rope_m, gap, 1e-9) << gap;
+    EXPECT_NEAR(c.uavs_m, 0.3 + gap, 1e-9) << gap;
+  }
+  // Through the box's face, and wholly inside it.
+  EXPECT_LE(scene.RopeClearance({{1, -0.5, 1.5}, {1, 0.5, 1.5}}, r).rope_m, 0.0);
+  EXPECT_LT(scene.RopeClearance({{0.5, 1, 1.5}, {1.5, 1, 1.5}}, r).rope_m, 0.0);
+  EXPECT_TRUE(std::isnan(scene.RopeClearance({{0, 0, kNaN()}, {1, 0, 0}}, r).rope_m));
+  EXPECT_TRUE(std::isinf(Scene(FreeScenario()).RopeClearance({{0, 0, 1}, {1, 0, 1}}, r).rope_m));
+}
+
+TEST(RopeMonitor, MeasuresDistanceOutsideTheCertifiedBody) {
+  const Scene scene(FreeScenario());
+  const FormationState planned = StateRad(0, 0, 1.5, 0, 0.6, 0);
+  const UavPositions p = Decompose(planned);
+  std::vector<Eigen::Vector3d> nodes =
+      StaticRopeNodes(p.p1_world, p.p2_world, scene.scenario().rope_length_m, 20);
+  RopeMonitor plain(scene, 0.0, 0.005);
+  const RopeSample inside = plain.Sample(nodes, planned);
+  EXPECT_EQ(inside.outside_body_m, 0);
+  EXPECT_LT(inside.deviation_m, 1e-9);
+  // Pushed sideways by 0.2 m: outside the ±max(thickness, 2·uav_radius)/2 = ±0.08 m extrusion
+  // by 0.12 m, and by 0.10 m of the body grown by a 2 cm margin; 0.2 m from the catenary.
+  for (Eigen::Vector3d& q : nodes) q.y() += 0.2;
+  nodes.front().y() -= 0.2;
+  nodes.back().y() -= 0.2;
+  const RopeSample swung = plain.Sample(nodes, planned);
+  EXPECT_NEAR(swung.outside_body_m, 0.12, 1e-9);
+  EXPECT_NEAR(RopeMonitor(scene, 0.02, 0.005).Sample(nodes, planned).outside_body_m, 0.10, 1e-9);
+  EXPECT_NEAR(swung.deviation_m, 0.2, 1e-3);
 }
 
 TEST(Clearance, InfiniteWithoutObstacles) {
