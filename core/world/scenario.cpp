@@ -19,6 +19,13 @@ namespace {
 
 constexpr double kDegToRad = M_PI / 180;
 
+// "a, b, c", for messages.
+std::string JoinNames(const std::vector<std::string>& names) {
+  std::string list;
+  for (const std::string& name : names) list += (list.empty() ? "" : ", ") + name;
+  return list;
+}
+
 [[noreturn]] void ThrowInvalidScenario(const std::string& message) {
   throw ScenarioError(ScenarioError::Kind::kInvalid, message);
 }
@@ -298,6 +305,18 @@ void ReadPlanner(const Reader& in, const YAML::Node& planner, PlannerSettings* s
       in.Number(planner, "simplify_time_s", "planner.simplify_time_s", settings->simplify_time_s);
 }
 
+// The checker a name selects; its set of names is the rule, so it is checked here.
+Checker ReadChecker(const Reader& in, const YAML::Node& node) {
+  const std::string name = in.String(node, "checker", "a checker name");
+  const std::vector<std::string>& names = CheckerNames();
+  const auto found = std::find(names.begin(), names.end(), name);
+  if (found == names.end()) {
+    in.Fail(node, "checker",
+            "names an unknown checker '" + name + "' (known: " + JoinNames(CheckerNames()) + ")");
+  }
+  return static_cast<Checker>(found - names.begin());
+}
+
 // Every key of the document, unvalidated but for types and YAML structure.
 Scenario ReadScenario(const Reader& in, const YAML::Node& root, const LoadLimits& limits) {
   namespace fs = std::filesystem;
@@ -307,7 +326,7 @@ Scenario ReadScenario(const Reader& in, const YAML::Node& root, const LoadLimits
   }
   in.RequireMap(root, "",
                 {"name", "rope_length", "uav_radius", "body", "bounds", "distance", "theta_deg",
-                 "obstacles", "start", "goal", "planner", "limits"});
+                 "obstacles", "start", "goal", "planner", "limits", "checker"});
   Scenario s;
   s.source_path = path;
   const fs::path directory = fs::absolute(fs::path(path)).parent_path();
@@ -342,6 +361,7 @@ Scenario ReadScenario(const Reader& in, const YAML::Node& root, const LoadLimits
     s.flight.v_max_mps = in.Number(flight, "v_max", "limits.v_max", s.flight.v_max_mps);
     s.flight.a_max_mps2 = in.Number(flight, "a_max", "limits.a_max", s.flight.a_max_mps2);
   }
+  if (const YAML::Node checker = root["checker"]) s.checker = ReadChecker(in, checker);
   return s;
 }
 
@@ -381,11 +401,12 @@ const std::vector<std::string>& PlannerNames() {
   return names;
 }
 
-std::string PlannerNameList() {
-  std::string list;
-  for (const std::string& name : PlannerNames()) list += (list.empty() ? "" : ", ") + name;
-  return list;
+const std::vector<std::string>& CheckerNames() {
+  static const std::vector<std::string> names = {"sat", "fcl"};
+  return names;
 }
+
+std::string PlannerNameList() { return JoinNames(PlannerNames()); }
 
 Scenario LoadScenario(const std::string& path) { return LoadScenario(path, LoadLimits{}); }
 
@@ -452,6 +473,10 @@ void ValidateScenario(const Scenario& s, const LoadLimits& limits) {
   v.InRange(s.planner.motion_resolution_m, r::kMinMotionResolutionM, r::kMaxMotionResolutionM,
             "planner.motion_resolution_m");
   v.InRange(s.planner.simplify_time_s, 0, r::kMaxTimeS, "planner.simplify_time_s");
+  // An in-code scenario can hold any value of the enum's type.
+  const int checker = static_cast<int>(s.checker);
+  v.Require(checker >= 0 && checker < static_cast<int>(CheckerNames().size()), "checker",
+            "one of " + JoinNames(CheckerNames()), checker);
   v.InRange(s.flight.v_max_mps, r::kMinSpeedMps, r::kMaxSpeedMps, "limits.v_max");
   v.InRange(s.flight.a_max_mps2, r::kMinAccelerationMps2, r::kMaxAccelerationMps2, "limits.a_max");
 }

@@ -82,6 +82,16 @@ const std::vector<std::string>& PlannerNames();
 /// PlannerNames() as one comma-separated list, for messages.
 std::string PlannerNameList();
 
+/// The narrowphase of the validity check: how Scene decides whether the V body touches an
+/// obstacle triangle that FCL's bounding-volume traversal found near it.
+enum class Checker {
+  kSat,  ///< BodyTriangleSat: exact separating axes, bounded work per triangle (the default)
+  kFcl,  ///< FCL's GJK/MPR through libccd: the reference; it can spin on a degenerate triangle
+};
+/// The scenario file's names of the checkers ("sat", "fcl"), indexed by Checker; the first is
+/// the default.
+const std::vector<std::string>& CheckerNames();
+
 /// Planner settings with their defaults.
 struct PlannerSettings {
   std::string algorithm = "rrt";
@@ -113,6 +123,7 @@ struct Scenario {
   FormationState goal = FormationState::Zero();
   PlannerSettings planner;
   FlightLimits flight;
+  Checker checker = Checker::kSat;  ///< key `checker`
 };
 
 /// Reads and validates a scenario YAML file (degrees in the file, radians in the result; mesh

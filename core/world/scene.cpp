@@ -1,5 +1,6 @@
 #include "core/world/scene.h"
 
+#include "core/geometry/body_triangle_sat.h"
 #include "core/geometry/point_in_mesh.h"
 
 #include <fcl/fcl.h>
@@ -30,20 +31,62 @@ struct Scene::Collision {
 // its vertex buffer is rewritten in place for each state; this keeps FCL's cached neighbour
 // graph (topology only, which never changes) and interior point (the origin, which is always
 // strictly inside the body because it lies between the two UAV spheres) valid.
+namespace {
+
+// The narrowphase FCL's mesh–shape traversal calls for each obstacle triangle whose bounding
+// volume overlaps the body's (Checker::kSat): BodyTriangleSat, which the caller has given the
+// state's body, in place of GJK. The traversal needs only shapeTriangleIntersect. Contacts are
+// not computed (Scene's request asks for none): asked for, they read as zero.
+struct SatSolver {
+  explicit SatSolver(const BodyBuilder& body) : test(body) {}
+
+  // The triangle in the world frame (the traversal's generic leaf test; the OBBRSS node calls
+  // the form below).
+  template <typename Shape>
+  bool shapeTriangleIntersect(const Shape& body, const fcl::Transform3<double>& body_pose,
+                              const fcl::Vector3<double>& p1, const fcl::Vector3<double>& p2,
+                              const fcl::Vector3<double>& p3, fcl::Vector3<double>* contact_points,
+                              double* penetration_depth, fcl::Vector3<double>* normal) const {
+    return shapeTriangleIntersect(body, body_pose, p1, p2, p3, fcl::Transform3<double>::Identity(),
+                                  contact_points, penetration_depth, normal);
+  }
+
+  // The triangle (p1, p2, p3) placed by mesh_pose, the body by body_pose.
+  template <typename Shape>
+  bool shapeTriangleIntersect(const Shape& /*body*/, const fcl::Transform3<double>& body_pose,
+                              const fcl::Vector3<double>& p1, const fcl::Vector3<double>& p2,
+                              const fcl::Vector3<double>& p3,
+                              const fcl::Transform3<double>& mesh_pose,
+                              fcl::Vector3<double>* contact_points, double* penetration_depth,
+                              fcl::Vector3<double>* normal) const {
+    if (contact_points) contact_points->setZero();
+    if (penetration_depth) *penetration_depth = 0;
+    if (normal) normal->setZero();
+    const Eigen::Matrix3d to_body = body_pose.linear().transpose();
+    auto in_body = [&](const fcl::Vector3<double>& p) {
+      return Eigen::Vector3d(to_body * (mesh_pose * p - body_pose.translation()));
+    };
+    return test.Intersects(in_body(p1), in_body(p2), in_body(p3));
+  }
+
+  BodyTriangleSat test;  // holds the body of the state being checked
+};
+
+}  // namespace
+
 struct CollisionScratch::Impl {
+  explicit Impl(const BodyBuilder& body) : sat(body) {}
+
   std::shared_ptr<std::vector<fcl::Vector3<double>>> vertices;
   std::shared_ptr<fcl::Convex<double>> convex;
   std::unique_ptr<fcl::CollisionObject<double>> object;
   fcl::CollisionRequest<double> request;
   fcl::CollisionResult<double> result;
-  fcl::detail::GJKSolver_libccd<double> solver;
+  fcl::detail::GJKSolver_libccd<double> libccd;  // Checker::kFcl
+  SatSolver sat;                                 // Checker::kSat
 };
 
 namespace {
-
-using BodyTraversal =
-    fcl::detail::MeshShapeCollisionTraversalNodeOBBRSS<fcl::Convex<double>,
-                                                       fcl::detail::GJKSolver_libccd<double>>;
 
 // The body's OBB and RSS from its box in the body frame (x along the heading, y across the
 // formation plane, z up), placed by `pose`. FCL would fit them numerically (a covariance
@@ -75,6 +118,35 @@ void BodyBoundingVolume(const std::vector<fcl::Vector3<double>>& vertices_body,
   bv->rss.r = 0.5 * size.y();
 }
 
+// Whether the body (`convex`, its `vertices` in the body frame, placed by `pose`) touches an
+// obstacle triangle: what fcl::collide(body, obstacles) runs for a Convex against a
+// BVHModel<OBBRSS>, with the body's bounding volume supplied instead of fitted and `solver` as
+// the narrowphase.
+template <typename Solver>
+bool TouchesObstacles(const fcl::BVHModel<fcl::OBBRSS<double>>& obstacles,
+                      const fcl::Transform3<double>& obstacles_pose,
+                      const fcl::Convex<double>& convex,
+                      const std::vector<fcl::Vector3<double>>& vertices,
+                      const fcl::Transform3<double>& pose, const Solver& solver,
+                      const fcl::CollisionRequest<double>& request,
+                      fcl::CollisionResult<double>* result) {
+  fcl::detail::MeshShapeCollisionTraversalNodeOBBRSS<fcl::Convex<double>, Solver> node;
+  node.model1 = &obstacles;
+  node.tf1 = obstacles_pose;
+  node.model2 = &convex;
+  node.tf2 = pose;
+  node.nsolver = &solver;
+  BodyBoundingVolume(vertices, pose, &node.model2_bv);
+  node.vertices = obstacles.vertices;
+  node.tri_indices = obstacles.tri_indices;
+  node.request = request;
+  result->clear();
+  node.result = result;
+  node.cost_density = obstacles.cost_density * convex.cost_density;
+  fcl::detail::collide(&node);
+  return result->isCollision();
+}
+
 // Where the body frame (centre, x along the heading) sits in the world.
 fcl::Transform3<double> BodyPose(const FormationState& state) {
   fcl::Transform3<double> pose = fcl::Transform3<double>::Identity();
@@ -85,7 +157,8 @@ fcl::Transform3<double> BodyPose(const FormationState& state) {
 
 }  // namespace
 
-CollisionScratch::CollisionScratch(const Scene& scene) : impl_(std::make_unique<Impl>()) {
+CollisionScratch::CollisionScratch(const Scene& scene)
+    : impl_(std::make_unique<Impl>(scene.body())) {
   const BodyBuilder& body = scene.body();
   impl_->vertices = std::make_shared<std::vector<fcl::Vector3<double>>>(body.vertex_count());
   // FCL takes the mean of the construction-time vertices as the interior point: build from a
@@ -103,7 +176,7 @@ CollisionScratch::CollisionScratch(const Scene& scene) : impl_(std::make_unique<
   impl_->object = std::make_unique<fcl::CollisionObject<double>>(impl_->convex);
   impl_->request.num_max_contacts = 1;
   impl_->request.enable_contact = false;
-  impl_->solver.collision_tolerance = impl_->request.gjk_tolerance;
+  impl_->libccd.collision_tolerance = impl_->request.gjk_tolerance;
 }
 
 CollisionScratch::~CollisionScratch() = default;
@@ -289,24 +362,18 @@ StateRule Scene::CheckWithMargin(const FormationState& state, double margin_m,
   if (error == CatenaryError::kTaut) return StateRule::kTautRope;
   if (error != CatenaryError::kOk) return StateRule::kNonFinite;
   const fcl::Transform3<double> pose = BodyPose(state);
-  // What fcl::collide(body, obstacles) runs for a Convex against a BVHModel<OBBRSS>, with the
-  // body's bounding volume supplied instead of fitted.
-  const fcl::BVHModel<fcl::OBBRSS<double>>& obstacles = *collision_->obstacles;
-  BodyTraversal node;
-  node.model1 = &obstacles;
-  node.tf1 = collision_->object->getTransform();
-  node.model2 = s.convex.get();
-  node.tf2 = pose;
-  node.nsolver = &s.solver;
-  BodyBoundingVolume(*s.vertices, pose, &node.model2_bv);
-  node.vertices = obstacles.vertices;
-  node.tri_indices = obstacles.tri_indices;
-  node.request = s.request;
-  s.result.clear();
-  node.result = &s.result;
-  node.cost_density = obstacles.cost_density * s.convex->cost_density;
-  fcl::detail::collide(&node);
-  if (s.result.isCollision()) return StateRule::kCollision;
+  auto touches = [&](const auto& solver) {
+    return TouchesObstacles(*collision_->obstacles, collision_->object->getTransform(), *s.convex,
+                            *s.vertices, pose, solver, s.request, &s.result);
+  };
+  bool touching;
+  if (scenario_.checker == Checker::kSat) {
+    s.sat.test.SetBody(s.vertices->data(), state[kTheta]);
+    touching = touches(s.sat);
+  } else {
+    touching = touches(s.libccd);
+  }
+  if (touching) return StateRule::kCollision;
   // No surface contact: the body is wholly inside or wholly outside each closed obstacle, and
   // its centre (strictly inside the body) tells which.
   for (const PointInMesh& closed : collision_->closed_obstacles) {

@@ -58,8 +58,10 @@ class Scene {
   /// Whether obstacle i is closed (and so also tested for the body lying inside it).
   bool obstacle_is_closed(int i) const;
 
-  /// Decides a state: bounds, limits, rope, then one FCL collide of the V body against all
-  /// obstacles, then (for closed obstacles) whether the body lies inside one.
+  /// Decides a state: bounds, limits, rope, then one collide of the V body against all
+  /// obstacles (FCL's BVH traversal, with the scenario's `checker` deciding each triangle near
+  /// the body: BodyTriangleSat, exact and bounded in time, or FCL's libccd; touching is a
+  /// collision), then (for closed obstacles) whether the body lies inside one.
   StateRule Check(const FormationState& state, CollisionScratch* scratch) const;
   /// Convenience form that allocates its own scratch (slower).
   StateRule Check(const FormationState& state) const;
@@ -76,7 +78,8 @@ class Scene {
   StateRule CheckRules(const FormationState& state) const;
   /// Check() of the V body grown by `margin_m` ≥ 0 (BodyBuilder::Vertices): kValid certifies
   /// that nothing within margin_m (m) of the state's body touches or lies inside an obstacle,
-  /// so any body wholly within that distance is collision-free too. Costs one FCL collide.
+  /// so any body wholly within that distance is collision-free too. Costs one collide, with the
+  /// same checker as Check().
   StateRule CheckWithMargin(const FormationState& state, double margin_m,
                             CollisionScratch* scratch) const;
 
