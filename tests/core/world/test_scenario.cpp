@@ -119,6 +119,36 @@ TEST_F(ScenarioTest, PlausibleScenarioLoads) {
   EXPECT_EQ(scene->Check(scene->scenario().start), StateRule::kValid);
 }
 
+// The narrowphase: sat by default, fcl on request, anything else named with the choices. Both
+// decide the plausible scenario's start alike.
+TEST_F(ScenarioTest, CheckerKeySelectsTheNarrowphase) {
+  EXPECT_EQ(CheckerNames(), (std::vector<std::string>{"sat", "fcl"}));
+  EXPECT_EQ(LoadScenario(Write(BaseYaml(), "checker_default.yaml")).checker, Checker::kSat);
+  for (const auto& [name, checker] :
+       {std::pair<std::string, Checker>{"sat", Checker::kSat}, {"fcl", Checker::kFcl}}) {
+    const auto scene =
+        Scene::Load(Write(BaseYaml() + "checker: " + name + "\n", "checker_" + name + ".yaml"));
+    EXPECT_EQ(scene->scenario().checker, checker);
+    EXPECT_EQ(scene->Check(scene->scenario().start), StateRule::kValid);
+    // The grown scene keeps the checker.
+    EXPECT_EQ(scene->WithMargin(0.01)->scenario().checker, checker);
+  }
+  Kind kind = Kind::kIo;
+  ExpectNames(LoadError(BaseYaml() + "checker: gjk\n", "checker_unknown.yaml", &kind),
+              {"checker_unknown.yaml", "'checker'", "'gjk'", "sat, fcl"});
+  EXPECT_EQ(kind, Kind::kInvalid);
+  ExpectNames(LoadError(BaseYaml() + "checker: [sat]\n", "checker_list.yaml"), {"'checker'"});
+  Scenario s = LoadScenario(Write(BaseYaml(), "checker_in_code.yaml"));
+  s.source_path.clear();
+  s.checker = static_cast<Checker>(7);
+  try {
+    Scene scene(s);
+    ADD_FAILURE() << "accepted checker 7";
+  } catch (const ScenarioError& e) {
+    ExpectNames(e.what(), {"<in memory>", "'checker'", "sat, fcl", "7"});
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // 1. Ranges: a huge value (which once made every state valid) or a tiny one is rejected with
 // its key and the bound.

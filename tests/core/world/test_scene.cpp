@@ -12,6 +12,7 @@
 #include "core/world/scenario.h"
 #include "tests/core/test_support.h"
 
+#include <fcl/fcl.h>
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -20,10 +21,13 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <map>
+#include <memory>
 #include <random>
 #include <string>
 #include <utility>
@@ -44,6 +48,7 @@ using testing::WriteBinaryStl;
 
 constexpr char kStlHeader[] = "tetherplan scene test";
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // States whose exact separation or penetration is below this are "touching" and not compared.
 constexpr double kTouchTol = 1e-9;
@@ -487,6 +492,195 @@ TEST_F(SceneTest, FractionalDirectionsAreRejected) {
   const std::string message = LoadError(
       Replace(BaseYaml(), "  directions: 24\n", "  directions: 24.5\n"), "fractional.yaml");
   ExpectNames(message, {"fractional.yaml", "body.directions", "integer", "24.5"});
+}
+
+// ---------------------------------------------------------------------------------------------
+// The two checkers (scenario key `checker`): BodyTriangleSat against FCL's libccd, the
+// reference, on the shipped scenarios.
+
+// States compared in all (TETHERPLAN_CHECKER_AGREEMENT_STATES overrides: the sanitized preset
+// lowers it; the Release run keeps the default).
+long AgreementBudget() {
+  if (const char* text = std::getenv("TETHERPLAN_CHECKER_AGREEMENT_STATES")) {
+    return std::max(1L, std::atol(text));
+  }
+  return 1'000'000;
+}
+
+// Where the checkers may differ: within this (m) of contact, as fcl::distance (or, in contact,
+// the exact oracle's depth) measures it. libccd's MPR stops at CollisionRequest::gjk_tolerance
+// (1e-6 m); the SAT is exact to rounding. Over the 1M states of the Release run the largest
+// such gap is 7.6e-7 m.
+constexpr double kCheckerTol = 2e-6;
+
+// fcl::distance between the obstacles and the V body of `state` grown by `margin_m`, both in
+// the world frame: the gap where the checkers disagree.
+class GapMeter {
+ public:
+  explicit GapMeter(const Scene& scene) : body_(scene.body()), meshes_(&scene.obstacle_meshes()) {
+    std::vector<fcl::Vector3<double>> vertices;
+    std::vector<fcl::Triangle> triangles;
+    for (const TriangleMesh& mesh : scene.obstacle_meshes()) {
+      const int base = static_cast<int>(vertices.size());
+      for (const Vec3& v : mesh.vertices) vertices.push_back(v);
+      for (const Eigen::Vector3i& t : mesh.triangles)
+        triangles.emplace_back(base + t[0], base + t[1], base + t[2]);
+    }
+    obstacles_ = std::make_shared<fcl::BVHModel<fcl::OBBRSS<double>>>();
+    obstacles_->beginModel(triangles.size(), vertices.size());
+    obstacles_->addSubModel(vertices, triangles);
+    obstacles_->endModel();
+    faces_ = std::make_shared<std::vector<int>>();
+    for (const Eigen::Vector3i& t : body_.triangles())
+      faces_->insert(faces_->end(), {3, t[0], t[1], t[2]});
+  }
+
+  double Gap(const FormationState& state, double margin_m) const {
+    auto vertices = std::make_shared<std::vector<fcl::Vector3<double>>>(body_.vertex_count());
+    EXPECT_EQ(body_.Vertices(state, vertices->data(), margin_m), CatenaryError::kOk);
+    auto convex = std::make_shared<fcl::Convex<double>>(vertices, body_.triangle_count(), faces_);
+    fcl::CollisionObject<double> body(convex), obstacles(obstacles_);
+    fcl::DistanceRequest<double> request;
+    fcl::DistanceResult<double> result;
+    fcl::distance(&obstacles, &body, request, result);
+    if (result.min_distance >= 0) return result.min_distance;
+    // fcl::distance says -1 on contact: the depth of the deepest triangle, by the exact
+    // separating-axis oracle on the body mesh.
+    BodyMesh mesh;
+    mesh.vertices_world.assign(vertices->begin(), vertices->end());
+    mesh.triangles = body_.triangles();
+    const ConvexBody convex_body = MakeBody(mesh);
+    double deepest = 0;
+    for (const TriangleMesh& obstacle : *meshes_) {
+      for (const Eigen::Vector3i& t : obstacle.triangles) {
+        const Vec3 &a = obstacle.vertices[t[0]], &b = obstacle.vertices[t[1]],
+                   &c = obstacle.vertices[t[2]];
+        const Vec3 lo = a.cwiseMin(b).cwiseMin(c), hi = a.cwiseMax(b).cwiseMax(c);
+        if ((lo.array() > convex_body.hi.array()).any() ||
+            (hi.array() < convex_body.lo.array()).any()) {
+          continue;
+        }
+        deepest = std::min(deepest, Separation(convex_body, a, b, c));
+      }
+    }
+    return deepest;
+  }
+
+ private:
+  const BodyBuilder& body_;
+  const std::vector<TriangleMesh>* meshes_;
+  std::shared_ptr<fcl::BVHModel<fcl::OBBRSS<double>>> obstacles_;
+  std::shared_ptr<std::vector<int>> faces_;
+};
+
+struct AgreementStats {
+  long states = 0, near_contact = 0, disagreements = 0, sat_free_fcl_collision = 0;
+  double largest_disagreement_gap = 0;
+  // The signed gaps (m) where the SAT says free and FCL collision, and the other way round.
+  double sat_free_lo = kInf, sat_free_hi = -kInf, sat_hit_lo = kInf, sat_hit_hi = -kInf;
+};
+
+// Compares the checkers at `state` (grown by margin_m); returns the FCL verdict.
+StateRule Compare(const Scene& sat, const Scene& fcl_scene, const GapMeter& meter,
+                  const FormationState& state, double margin_m, CollisionScratch* sat_scratch,
+                  CollisionScratch* fcl_scratch, AgreementStats* stats) {
+  const StateRule want = fcl_scene.CheckWithMargin(state, margin_m, fcl_scratch);
+  const StateRule got = sat.CheckWithMargin(state, margin_m, sat_scratch);
+  ++stats->states;
+  if (got == want) return want;
+  ++stats->disagreements;
+  const double gap = meter.Gap(state, margin_m);
+  stats->largest_disagreement_gap = std::max(stats->largest_disagreement_gap, std::abs(gap));
+  if (want == StateRule::kCollision) {
+    ++stats->sat_free_fcl_collision;
+    stats->sat_free_lo = std::min(stats->sat_free_lo, gap);
+    stats->sat_free_hi = std::max(stats->sat_free_hi, gap);
+  } else {
+    stats->sat_hit_lo = std::min(stats->sat_hit_lo, gap);
+    stats->sat_hit_hi = std::max(stats->sat_hit_hi, gap);
+  }
+  EXPECT_LE(std::abs(gap), kCheckerTol)
+      << "state [" << state.transpose() << "] margin " << margin_m << ": SAT says " << ToString(got)
+      << ", FCL " << ToString(want) << ", gap " << gap;
+  return want;
+}
+
+// Uniform states over the scenario's bounds and limits, then states near contact: bisections
+// (by FCL's verdict) of segments from a free to a colliding state, each midpoint compared,
+// down to 2^-40 of the segment. Half the segments are checked with a grown body.
+TEST(SceneCheckerTest, SatAgreesWithFclLibccdOnTheShippedScenarios) {
+  const long budget = AgreementBudget() / static_cast<long>(testing::ShippedScenarios().size());
+  std::mt19937_64 rng(424242);
+  std::uniform_real_distribution<double> unit(0, 1);
+  auto uniform = [&](double lo, double hi) { return lo + (hi - lo) * unit(rng); };
+  AgreementStats total;
+  long measured_near = 0;
+  for (const std::string& name : testing::ShippedScenarios()) {
+    Scenario scenario = LoadScenario(testing::ScenarioFile(name));
+    ASSERT_EQ(scenario.checker, Checker::kSat);  // the default
+    const Scene sat(scenario);
+    scenario.checker = Checker::kFcl;
+    const Scene fcl_scene(scenario);
+    const GapMeter meter(fcl_scene);
+    CollisionScratch sat_scratch(sat), fcl_scratch(fcl_scene);
+    const FormationLimits& limits = scenario.limits;
+    auto random_state = [&] {
+      FormationState s;
+      for (int k = 0; k < 3; ++k)
+        s[k] = uniform(scenario.bounds_min_m[k], scenario.bounds_max_m[k]);
+      s[kYaw] = uniform(-M_PI, M_PI);
+      s[kDistance] = uniform(limits.distance_min_m, limits.distance_max_m);
+      s[kTheta] = uniform(limits.theta_min_rad, limits.theta_max_rad);
+      return s;
+    };
+    AgreementStats stats;
+    std::vector<FormationState> free_states, colliding;
+    while (stats.states < budget) {
+      // A third of the budget in uniform states, which also stock the segment ends.
+      const bool uniform_turn =
+          stats.states < budget / 3 || free_states.empty() || colliding.empty();
+      if (uniform_turn) {
+        const FormationState s = random_state();
+        const StateRule rule =
+            Compare(sat, fcl_scene, meter, s, 0, &sat_scratch, &fcl_scratch, &stats);
+        if (rule == StateRule::kValid && free_states.size() < 4096) free_states.push_back(s);
+        if (rule == StateRule::kCollision && colliding.size() < 4096) colliding.push_back(s);
+        continue;
+      }
+      FormationState free_end = free_states[rng() % free_states.size()];
+      FormationState hit_end = colliding[rng() % colliding.size()];
+      const double margin = unit(rng) < 0.5 ? 0 : std::pow(10.0, uniform(-3, -1.3));
+      if (margin > 0 &&
+          fcl_scene.CheckWithMargin(free_end, margin, &fcl_scratch) != StateRule::kValid) {
+        continue;  // the grown body needs a free end too
+      }
+      for (int depth = 0; depth < 40 && stats.states < budget; ++depth) {
+        const FormationState mid = 0.5 * (free_end + hit_end);
+        const StateRule rule =
+            Compare(sat, fcl_scene, meter, mid, margin, &sat_scratch, &fcl_scratch, &stats);
+        ++stats.near_contact;
+        (rule == StateRule::kCollision ? hit_end : free_end) = mid;
+        // Now and then, how near contact the bisection has come (fcl::distance).
+        if (depth >= 8 && rng() % 64 == 0) {
+          const double gap = std::abs(meter.Gap(mid, margin));
+          measured_near += gap >= 1e-6 && gap <= 1e-3;
+        }
+      }
+    }
+    std::printf(
+        "%s: %ld states (%ld near contact), %ld disagreements: SAT collision where FCL "
+        "free at gaps [%.3g, %.3g] m, SAT free where FCL collision (%ld) at [%.3g, %.3g] m\n",
+        name.c_str(), stats.states, stats.near_contact, stats.disagreements, stats.sat_hit_lo,
+        stats.sat_hit_hi, stats.sat_free_fcl_collision, stats.sat_free_lo, stats.sat_free_hi);
+    total.states += stats.states;
+    total.near_contact += stats.near_contact;
+    total.disagreements += stats.disagreements;
+  }
+  EXPECT_GE(total.states, AgreementBudget() - 5);
+  EXPECT_GE(total.near_contact, total.states / 2);
+  // The bisections reach states within 1e-6..1e-3 m of contact, many of them.
+  std::printf("sampled near-contact states within 1e-6..1e-3 m of contact: %ld\n", measured_near);
+  EXPECT_GE(measured_near, total.near_contact / 64 / 10);
 }
 
 }  // namespace
