@@ -3,7 +3,9 @@
 // random poses. Target: Check <= 1.5x the bare collide.
 //
 // Scenes: 0 = synthetic (256 random boxes in one closed mesh, 3072 triangles, written to a
-// temporary directory), 1 = scenarios/tunnel/scenario.yaml when it exists (skipped otherwise).
+// temporary directory), 1 = scenarios/tunnel, 2 = scenarios/inclined_hole (skipped when the
+// scenarios are not there). Check uses each scenario's checker (sat, the default);
+// BM_SatVsLibccd prices it against checker: fcl (libccd) on the same states.
 // BM_CheckVsCollide interleaves both in batches, so machine noise hits them alike, and reports
 // check_ns, collide_ns and their ratio. BM_SceneClearance prices fcl::distance on the same
 // states: why MotionChecker certifies margins with grown collides instead of distances.
@@ -76,17 +78,18 @@ std::shared_ptr<const Scene> SyntheticScene() {
   return scene;
 }
 
-// The repository's tunnel scenario, found from this source file's location.
-std::shared_ptr<const Scene> TunnelScene() {
+// A scenario of the repository (scenarios/<name>), found from this source file's location.
+std::shared_ptr<const Scene> ShippedScene(const std::string& name) {
   const fs::path path =
-      fs::path(__FILE__).parent_path().parent_path() / "scenarios" / "tunnel" / "scenario.yaml";
+      fs::path(__FILE__).parent_path().parent_path() / "scenarios" / name / "scenario.yaml";
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) return nullptr;
   return Scene::Load(path.string());
 }
 
 struct Workload {
-  std::shared_ptr<const Scene> scene;
+  std::shared_ptr<const Scene> scene;      // its scenario's checker: sat, the default
+  std::shared_ptr<const Scene> fcl_scene;  // the same with checker: fcl (shipped scenes only)
   std::vector<FormationState> states;
   // The bare-collide side: a fixed Convex with the body's vertex/face counts, the same BVH.
   std::shared_ptr<fcl::BVHModel<fcl::OBBRSS<double>>> obstacles;
@@ -97,12 +100,19 @@ struct Workload {
 };
 
 Workload* GetWorkload(int which) {
-  static std::unique_ptr<Workload> cache[2];
+  static std::unique_ptr<Workload> cache[3];
   if (cache[which]) return cache[which].get();
   auto w = std::make_unique<Workload>();
-  w->scene = which == 0 ? SyntheticScene() : TunnelScene();
+  w->scene = which == 0   ? SyntheticScene()
+             : which == 1 ? ShippedScene("tunnel")
+                          : ShippedScene("inclined_hole");
   if (!w->scene) return nullptr;
   const Scenario& sc = w->scene->scenario();
+  if (which != 0) {  // the synthetic scene's mesh file is gone already
+    Scenario with_fcl = sc;
+    with_fcl.checker = Checker::kFcl;
+    w->fcl_scene = std::make_shared<const Scene>(with_fcl);
+  }
 
   std::mt19937_64 rng(12345);
   std::uniform_real_distribution<double> unit(0, 1);
@@ -171,7 +181,7 @@ fcl::CollisionRequest<double> Request() {
 // The workload of state.range(0), or nullptr after marking the benchmark skipped.
 Workload* WorkloadOrSkip(benchmark::State& state) {
   Workload* w = GetWorkload(static_cast<int>(state.range(0)));
-  if (!w) state.SkipWithError("scenarios/tunnel/scenario.yaml not found");
+  if (!w) state.SkipWithError("scenarios/ not found");
   return w;
 }
 
@@ -247,6 +257,44 @@ void BM_CheckVsCollide(benchmark::State& state) {
   Label(state, *w);
 }
 
+// Scene::Check with checker: sat and checker: fcl (libccd) on the same states, in interleaved
+// batches: sat_ns, libccd_ns and their ratio (below 1: the SAT is faster).
+void BM_SatVsLibccd(benchmark::State& state) {
+  Workload* w = WorkloadOrSkip(state);
+  if (!w) return;
+  CollisionScratch sat_scratch(*w->scene), fcl_scratch(*w->fcl_scene);
+  double sat_s = 0, libccd_s = 0;
+  long count = 0, disagreements = 0;
+  size_t offset = 0;
+  for (auto _ : state) {
+    const double t0 = ThreadCpuSeconds();
+    for (int k = 0; k < kBatch; ++k) {
+      benchmark::DoNotOptimize(
+          w->scene->Check(w->states[(offset + k) % w->states.size()], &sat_scratch));
+    }
+    const double t1 = ThreadCpuSeconds();
+    for (int k = 0; k < kBatch; ++k) {
+      benchmark::DoNotOptimize(
+          w->fcl_scene->Check(w->states[(offset + k) % w->states.size()], &fcl_scratch));
+    }
+    const double t2 = ThreadCpuSeconds();
+    sat_s += t1 - t0;
+    libccd_s += t2 - t1;
+    count += kBatch;
+    offset = (offset + kBatch) % w->states.size();
+  }
+  // Outside the timed batches: both decide the sample alike (random states are rarely within
+  // 1e-6 m of contact).
+  for (const FormationState& s : w->states) {
+    disagreements += w->scene->Check(s, &sat_scratch) != w->fcl_scene->Check(s, &fcl_scratch);
+  }
+  state.counters["sat_ns"] = 1e9 * sat_s / double(count);
+  state.counters["libccd_ns"] = 1e9 * libccd_s / double(count);
+  state.counters["ratio"] = sat_s / libccd_s;
+  state.counters["disagreements"] = double(disagreements);
+  Label(state, *w);
+}
+
 // Scene::Clearance (fcl::distance) on the same states: the price of a certified free radius.
 void BM_SceneClearance(benchmark::State& state) {
   Workload* w = WorkloadOrSkip(state);
@@ -264,6 +312,7 @@ BENCHMARK(BM_SceneCheck)->Arg(0)->Arg(1);
 BENCHMARK(BM_SceneClearance)->Arg(0)->Arg(1);
 BENCHMARK(BM_BareCollide)->Arg(0)->Arg(1);
 BENCHMARK(BM_CheckVsCollide)->Arg(0)->Arg(1);
+BENCHMARK(BM_SatVsLibccd)->Arg(1)->Arg(2);
 
 }  // namespace
 }  // namespace tetherplan
