@@ -19,6 +19,13 @@ namespace {
 
 constexpr double kDegToRad = M_PI / 180;
 
+// "a, b, c", for messages.
+std::string JoinNames(const std::vector<std::string>& names) {
+  std::string list;
+  for (const std::string& name : names) list += (list.empty() ? "" : ", ") + name;
+  return list;
+}
+
 [[noreturn]] void ThrowInvalidScenario(const std::string& message) {
   throw ScenarioError(ScenarioError::Kind::kInvalid, message);
 }
@@ -312,6 +319,16 @@ void ReadPlant(const Reader& in, const YAML::Node& plant, PlantParams* p) {
   p->thrust_lag_s = in.Number(plant, "thrust_lag_s", "plant.thrust_lag_s", p->thrust_lag_s);
   p->command_delay_s =
       in.Number(plant, "command_delay_s", "plant.command_delay_s", p->command_delay_s);
+// The checker a name selects; its set of names is the rule, so it is checked here.
+Checker ReadChecker(const Reader& in, const YAML::Node& node) {
+  const std::string name = in.String(node, "checker", "a checker name");
+  const std::vector<std::string>& names = CheckerNames();
+  const auto found = std::find(names.begin(), names.end(), name);
+  if (found == names.end()) {
+    in.Fail(node, "checker",
+            "names an unknown checker '" + name + "' (known: " + JoinNames(CheckerNames()) + ")");
+  }
+  return static_cast<Checker>(found - names.begin());
 }
 
 // Every key of the document, unvalidated but for types and YAML structure.
@@ -321,10 +338,10 @@ Scenario ReadScenario(const Reader& in, const YAML::Node& root, const LoadLimits
   if (!root.IsMap()) {
     throw ScenarioError(ScenarioError::Kind::kParse, "scenario '" + path + "': must be a mapping");
   }
-  in.RequireMap(
-      root, "",
-      {"name", "rope_length", "uav_radius", "body", "bounds", "distance", "theta_deg", "obstacles",
-       "start", "goal", "planner", "limits", "uav_mass_kg", "rope_mass_kg_per_m", "plant"});
+  in.RequireMap(root, "",
+                {"name", "rope_length", "uav_radius", "body", "bounds", "distance", "theta_deg",
+                 "obstacles", "start", "goal", "planner", "limits", "uav_mass_kg",
+                 "rope_mass_kg_per_m", "plant", "checker"});
   Scenario s;
   s.source_path = path;
   const fs::path directory = fs::absolute(fs::path(path)).parent_path();
@@ -363,6 +380,7 @@ Scenario ReadScenario(const Reader& in, const YAML::Node& root, const LoadLimits
   s.rope_mass_kg_per_m =
       in.Number(root, "rope_mass_kg_per_m", "rope_mass_kg_per_m", s.rope_mass_kg_per_m);
   if (const YAML::Node plant = root["plant"]) ReadPlant(in, plant, &s.plant);
+  if (const YAML::Node checker = root["checker"]) s.checker = ReadChecker(in, checker);
   return s;
 }
 
@@ -402,11 +420,12 @@ const std::vector<std::string>& PlannerNames() {
   return names;
 }
 
-std::string PlannerNameList() {
-  std::string list;
-  for (const std::string& name : PlannerNames()) list += (list.empty() ? "" : ", ") + name;
-  return list;
+const std::vector<std::string>& CheckerNames() {
+  static const std::vector<std::string> names = {"sat", "fcl"};
+  return names;
 }
+
+std::string PlannerNameList() { return JoinNames(PlannerNames()); }
 
 Scenario LoadScenario(const std::string& path) { return LoadScenario(path, LoadLimits{}); }
 
@@ -473,6 +492,10 @@ void ValidateScenario(const Scenario& s, const LoadLimits& limits) {
   v.InRange(s.planner.motion_resolution_m, r::kMinMotionResolutionM, r::kMaxMotionResolutionM,
             "planner.motion_resolution_m");
   v.InRange(s.planner.simplify_time_s, 0, r::kMaxTimeS, "planner.simplify_time_s");
+  // An in-code scenario can hold any value of the enum's type.
+  const int checker = static_cast<int>(s.checker);
+  v.Require(checker >= 0 && checker < static_cast<int>(CheckerNames().size()), "checker",
+            "one of " + JoinNames(CheckerNames()), checker);
   v.InRange(s.flight.v_max_mps, r::kMinSpeedMps, r::kMaxSpeedMps, "limits.v_max");
   v.InRange(s.flight.a_max_mps2, r::kMinAccelerationMps2, r::kMaxAccelerationMps2, "limits.a_max");
   v.InRange(s.uav_mass_kg, r::kMinMassKg, r::kMaxMassKg, "uav_mass_kg");
