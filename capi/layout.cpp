@@ -62,6 +62,13 @@ constexpr FieldLayout kSceneInfo[] = {
     TP_FIELD(tp_scene_info, v_max),       TP_FIELD(tp_scene_info, a_max),
 };
 
+constexpr FieldLayout kObstacleReport[] = {
+    TP_FIELD(tp_obstacle_report, triangles),       TP_FIELD(tp_obstacle_report, vertices),
+    TP_FIELD(tp_obstacle_report, triangles_read),  TP_FIELD(tp_obstacle_report, triangles_dropped),
+    TP_FIELD(tp_obstacle_report, vertices_welded), TP_FIELD(tp_obstacle_report, closed),
+    TP_FIELD(tp_obstacle_report, bounds_min),      TP_FIELD(tp_obstacle_report, bounds_max),
+};
+
 constexpr FieldLayout kPlanOptions[] = {
     TP_FIELD(tp_plan_options, version),       TP_FIELD(tp_plan_options, algorithm),
     TP_FIELD(tp_plan_options, time_limit),    TP_FIELD(tp_plan_options, seed),
@@ -165,11 +172,17 @@ constexpr FieldLayout kFlightSummary[] = {
 };
 
 constexpr StructLayout kStructs[] = {
-    TP_STRUCT(tp_catenary, kCatenary),        TP_STRUCT(tp_formation_limits, kFormationLimits),
-    TP_STRUCT(tp_body_options, kBodyOptions), TP_STRUCT(tp_scene_info, kSceneInfo),
-    TP_STRUCT(tp_plan_options, kPlanOptions), TP_STRUCT(tp_plan_stats, kPlanStats),
-    TP_STRUCT(tp_mpc_options, kMpcOptions),   TP_STRUCT(tp_mpc_solution, kMpcSolution),
-    TP_STRUCT(tp_fly_options, kFlyOptions),   TP_STRUCT(tp_flight_summary, kFlightSummary),
+    TP_STRUCT(tp_catenary, kCatenary),
+    TP_STRUCT(tp_formation_limits, kFormationLimits),
+    TP_STRUCT(tp_body_options, kBodyOptions),
+    TP_STRUCT(tp_scene_info, kSceneInfo),
+    TP_STRUCT(tp_obstacle_report, kObstacleReport),
+    TP_STRUCT(tp_plan_options, kPlanOptions),
+    TP_STRUCT(tp_plan_stats, kPlanStats),
+    TP_STRUCT(tp_mpc_options, kMpcOptions),
+    TP_STRUCT(tp_mpc_solution, kMpcSolution),
+    TP_STRUCT(tp_fly_options, kFlyOptions),
+    TP_STRUCT(tp_flight_summary, kFlightSummary),
 };
 
 #undef TP_STRUCT

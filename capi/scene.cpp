@@ -31,6 +31,14 @@ int StatusOf(tetherplan::ScenarioError::Kind kind) {
   return TP_ERR_INTERNAL;
 }
 
+void RequireObstacle(const tetherplan::Scene& scene, size_t index) {
+  if (index >= scene.obstacle_meshes().size()) {
+    throw Error(TP_ERR_INVALID_ARGUMENT, "obstacle index " + std::to_string(index) +
+                                             " out of range (the scene has " +
+                                             std::to_string(scene.obstacle_meshes().size()) + ")");
+  }
+}
+
 }  // namespace
 
 extern "C" {
@@ -132,11 +140,7 @@ TP_API int tp_scene_obstacle_mesh(const tp_scene* scene, size_t index, double* v
                                   size_t triangle_capacity, size_t* triangle_count) {
   return Guard(__func__, [&] {
     const tetherplan::Scene& s = SceneOf(scene);
-    if (index >= s.obstacle_meshes().size()) {
-      throw Error(TP_ERR_INVALID_ARGUMENT, "obstacle index " + std::to_string(index) +
-                                               " out of range (the scene has " +
-                                               std::to_string(s.obstacle_meshes().size()) + ")");
-    }
+    RequireObstacle(s, index);
     const tetherplan::TriangleMesh& mesh = s.obstacle_meshes()[index];
     if (vertex_count != nullptr) *vertex_count = mesh.vertices.size();
     RequireCapacity(mesh.triangles.size(), triangle_capacity, triangle_count, "triangles");
@@ -149,6 +153,34 @@ TP_API int tp_scene_obstacle_mesh(const tp_scene* scene, size_t index, double* v
     for (size_t t = 0; t < mesh.triangles.size(); ++t) {
       for (int j = 0; j < 3; ++j) triangles[3 * t + j] = mesh.triangles[t][j];
     }
+    return TP_OK;
+  });
+}
+
+TP_API int tp_scene_obstacle_report(const tp_scene* scene, size_t index, tp_obstacle_report* out) {
+  return Guard(__func__, [&] {
+    const tetherplan::Scene& s = SceneOf(scene);
+    RequireObstacle(s, index);
+    RequireNonNull(out, "out");
+    const tetherplan::TriangleMesh& mesh = s.obstacle_meshes()[index];
+    const tetherplan::ObstacleReport& loaded = s.obstacle_report(static_cast<int>(index));
+    tp_obstacle_report report;
+    report.triangles = mesh.triangles.size();
+    report.vertices = mesh.vertices.size();
+    report.triangles_read = loaded.triangles_read;
+    report.triangles_dropped = loaded.triangles_dropped;
+    report.vertices_welded = loaded.vertices_welded;
+    report.closed = s.obstacle_is_closed(static_cast<int>(index)) ? 1 : 0;
+    Eigen::Vector3d lo = mesh.vertices.front(), hi = mesh.vertices.front();
+    for (const Eigen::Vector3d& v : mesh.vertices) {
+      lo = lo.cwiseMin(v);
+      hi = hi.cwiseMax(v);
+    }
+    for (int i = 0; i < 3; ++i) {
+      report.bounds_min[i] = lo[i];
+      report.bounds_max[i] = hi[i];
+    }
+    *out = report;
     return TP_OK;
   });
 }

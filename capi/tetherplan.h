@@ -194,6 +194,23 @@ TP_API int tp_scene_obstacle_mesh(const tp_scene* scene, size_t index, double* v
                                   size_t vertex_capacity, size_t* vertex_count, int32_t* triangles,
                                   size_t triangle_capacity, size_t* triangle_count);
 
+/** What loading did to one obstacle's mesh (tp_scene_obstacle_report). Meshes are sanitised at
+ *  load: vertices at the same position are welded, and triangles degenerate once placed (twice
+ *  the area at most 1e-10 × the longest edge squared) are dropped. */
+typedef struct tp_obstacle_report {
+  size_t triangles;         /**< in the scene (tp_scene_obstacle_mesh), after sanitising */
+  size_t vertices;          /**< in the scene, after welding */
+  size_t triangles_read;    /**< in the mesh file (polygons triangulated) */
+  size_t triangles_dropped; /**< degenerate once placed, removed: triangles_read − triangles */
+  size_t vertices_welded;   /**< file vertices merged into an earlier one at the same position */
+  int closed;               /**< non-zero: a closed surface, so bodies inside it are rejected too */
+  double bounds_min[3], bounds_max[3]; /**< the loaded mesh's box, world frame, m */
+} tp_obstacle_report;
+
+/** What loading obstacle `index` (scenario order) read, welded and dropped, and its bounds.
+ *  TP_ERR_INVALID_ARGUMENT when index is out of range. */
+TP_API int tp_scene_obstacle_report(const tp_scene* scene, size_t index, tp_obstacle_report* out);
+
 /* ---- planning ------------------------------------------------------------------------------- */
 
 #define TP_PLAN_OPTIONS_VERSION 1

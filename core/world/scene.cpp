@@ -1,6 +1,7 @@
 #include "core/world/scene.h"
 
 #include "core/geometry/point_in_mesh.h"
+#include "core/world/obstacle_bvh.h"
 
 #include <fcl/fcl.h>
 #include <fcl/narrowphase/detail/gjk_solver_libccd.h>
@@ -20,6 +21,7 @@ namespace tetherplan {
 struct Scene::Collision {
   std::vector<TriangleMesh> meshes;  // world frame, scenario order
   std::vector<bool> closed;
+  std::vector<ObstacleReport> reports;
   std::shared_ptr<fcl::BVHModel<fcl::OBBRSS<double>>> obstacles;
   std::unique_ptr<fcl::CollisionObject<double>> object;
   std::vector<PointInMesh> closed_obstacles;
@@ -118,10 +120,16 @@ namespace {
           problem);
 }
 
-// The mesh file of obstacle i in its own frame, read once per scene: `files` keeps every file
-// read so far by its resolved path.
-const TriangleMesh& MeshFile(const Scenario& scenario, size_t i, const LoadLimits& limits,
-                             std::map<std::string, TriangleMesh>* files) {
+// A mesh file as loaded (in its own frame, welded) and what loading did.
+struct MeshFileEntry {
+  TriangleMesh mesh;
+  MeshLoadReport report;
+};
+
+// The mesh file of obstacle i, read once per scene: `files` keeps every file read so far by its
+// resolved path.
+const MeshFileEntry& MeshFile(const Scenario& scenario, size_t i, const LoadLimits& limits,
+                              std::map<std::string, MeshFileEntry>* files) {
   const std::string& path = scenario.obstacles[i].mesh_path;
   std::error_code error;
   std::string resolved = std::filesystem::weakly_canonical(path, error).string();
@@ -136,7 +144,9 @@ const TriangleMesh& MeshFile(const Scenario& scenario, size_t i, const LoadLimit
                      " bytes (LoadLimits::max_mesh_file_bytes)");
   }
   try {
-    return files->emplace(resolved, LoadTriangleMesh(path)).first->second;
+    MeshFileEntry entry;
+    entry.mesh = LoadTriangleMesh(path, &entry.report);
+    return files->emplace(resolved, std::move(entry)).first->second;
   } catch (const std::runtime_error& e) {
     FailObstacle(scenario, i, e.what());
   }
@@ -167,38 +177,54 @@ TriangleMesh PlacedMesh(const Scenario& scenario, size_t i, const TriangleMesh& 
   return mesh;
 }
 
+// Places obstacle i into `collision`, sanitised: its degenerate triangles (IsDegenerate) are
+// dropped once placed, since a scale can flatten what the file drew well. Whether it is closed
+// is decided before, and its inside test keeps them: a zero-area sliver between two triangles
+// still closes the surface, and it never crosses the inside test's ray.
+void AddObstacle(const Scenario& scenario, size_t i, const MeshFileEntry& file,
+                 Scene::Collision* collision) {
+  TriangleMesh mesh = PlacedMesh(scenario, i, file.mesh);
+  const bool closed = IsClosed(mesh);
+  if (closed) collision->closed_obstacles.emplace_back(mesh);
+  ObstacleReport report;
+  report.triangles_read = file.report.triangles_read;
+  report.vertices_welded = file.report.vertices_welded;
+  report.triangles_dropped = DropDegenerateTriangles(&mesh);
+  if (mesh.triangles.empty()) {
+    FailObstacle(scenario, i,
+                 "mesh '" + scenario.obstacles[i].mesh_path + "': all its " +
+                     std::to_string(report.triangles_dropped) +
+                     " triangles are degenerate once placed by its scale, rpy_deg and position "
+                     "(thinner than " +
+                     FormatValue(kDegenerateTriangleRatio) + " of their longest edge)");
+  }
+  collision->closed.push_back(closed);
+  collision->reports.push_back(report);
+  collision->meshes.push_back(std::move(mesh));
+}
+
 // Every obstacle mesh of `scenario` in the world frame, in one BVH.
 std::shared_ptr<const Scene::Collision> LoadObstacles(const Scenario& scenario,
                                                       const LoadLimits& limits) {
   auto collision = std::make_shared<Scene::Collision>();
-  std::map<std::string, TriangleMesh> files;
-  std::vector<fcl::Vector3<double>> all_vertices;
-  std::vector<fcl::Triangle> all_triangles;
-  for (size_t i = 0; i < scenario.obstacles.size(); ++i) {
-    const TriangleMesh& file = MeshFile(scenario, i, limits, &files);
-    if (all_triangles.size() + file.triangles.size() > limits.max_scene_triangles) {
-      FailObstacle(scenario, i,
-                   "mesh '" + scenario.obstacles[i].mesh_path + "' brings the scene to " +
-                       std::to_string(all_triangles.size() + file.triangles.size()) +
-                       " triangles, more than " + std::to_string(limits.max_scene_triangles) +
-                       " (LoadLimits::max_scene_triangles)");
+  {
+    std::map<std::string, MeshFileEntry> files;  // freed before the BVH is built
+    std::size_t triangles = 0;
+    for (size_t i = 0; i < scenario.obstacles.size(); ++i) {
+      const MeshFileEntry& file = MeshFile(scenario, i, limits, &files);
+      triangles += file.mesh.triangles.size();
+      if (triangles > limits.max_scene_triangles) {
+        FailObstacle(scenario, i,
+                     "mesh '" + scenario.obstacles[i].mesh_path + "' brings the scene to " +
+                         std::to_string(triangles) + " triangles, more than " +
+                         std::to_string(limits.max_scene_triangles) +
+                         " (LoadLimits::max_scene_triangles)");
+      }
+      AddObstacle(scenario, i, file, collision.get());
     }
-    TriangleMesh mesh = PlacedMesh(scenario, i, file);
-    const int base = static_cast<int>(all_vertices.size());
-    for (const Eigen::Vector3d& v : mesh.vertices) all_vertices.push_back(v);
-    for (const Eigen::Vector3i& t : mesh.triangles) {
-      all_triangles.emplace_back(base + t[0], base + t[1], base + t[2]);
-    }
-    const bool closed = IsClosed(mesh);
-    collision->closed.push_back(closed);
-    if (closed) collision->closed_obstacles.emplace_back(mesh);
-    collision->meshes.push_back(std::move(mesh));
   }
-  if (!all_triangles.empty()) {
-    collision->obstacles = std::make_shared<fcl::BVHModel<fcl::OBBRSS<double>>>();
-    collision->obstacles->beginModel(all_triangles.size(), all_vertices.size());
-    collision->obstacles->addSubModel(all_vertices, all_triangles);
-    collision->obstacles->endModel();
+  if (!collision->meshes.empty()) {
+    collision->obstacles = BuildObstacleBvh(collision->meshes);
     collision->object = std::make_unique<fcl::CollisionObject<double>>(collision->obstacles);
   }
   return collision;
@@ -246,6 +272,8 @@ std::shared_ptr<const Scene> Scene::WithMargin(double margin_m) const {
 const std::vector<TriangleMesh>& Scene::obstacle_meshes() const { return collision_->meshes; }
 
 bool Scene::obstacle_is_closed(int i) const { return collision_->closed[i]; }
+
+const ObstacleReport& Scene::obstacle_report(int i) const { return collision_->reports[i]; }
 
 StateRule Scene::Check(const FormationState& state, CollisionScratch* scratch) const {
   return CheckWithMargin(state, 0.0, scratch);

@@ -7,6 +7,7 @@
 #include "core/world/scenario.h"
 #include "core/world/state_rule.h"
 
+#include <cstddef>
 #include <memory>
 #include <string>
 #include <vector>
@@ -14,6 +15,13 @@
 namespace tetherplan {
 
 class Scene;
+
+/// What loading did to one obstacle's mesh (Scene::obstacle_report).
+struct ObstacleReport {
+  std::size_t triangles_read = 0;     ///< triangles in its mesh file
+  std::size_t triangles_dropped = 0;  ///< degenerate once placed (IsDegenerate), so removed
+  std::size_t vertices_welded = 0;    ///< file vertices merged into one at the same position
+};
 
 /// Per-thread working memory for Scene::Check: the body's collision geometry, refitted in place
 /// for every state so that a check allocates nothing. Not thread-safe; use one per thread.
@@ -57,6 +65,8 @@ class Scene {
   const std::vector<TriangleMesh>& obstacle_meshes() const;
   /// Whether obstacle i is closed (and so also tested for the body lying inside it).
   bool obstacle_is_closed(int i) const;
+  /// What loading obstacle i read, welded and dropped; obstacle_meshes()[i] holds the rest.
+  const ObstacleReport& obstacle_report(int i) const;
 
   /// Decides a state: bounds, limits, rope, then one FCL collide of the V body against all
   /// obstacles, then (for closed obstacles) whether the body lies inside one.

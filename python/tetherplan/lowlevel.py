@@ -267,6 +267,21 @@ class TpSceneInfo(Structure):
     ]
 
 
+class TpObstacleReport(Structure):
+    """``tp_obstacle_report``: what loading did to one obstacle's mesh (bounds in m)."""
+
+    _fields_ = [
+        ("triangles", c_size_t),
+        ("vertices", c_size_t),
+        ("triangles_read", c_size_t),
+        ("triangles_dropped", c_size_t),
+        ("vertices_welded", c_size_t),
+        ("closed", c_int),
+        ("bounds_min", c_double * 3),
+        ("bounds_max", c_double * 3),
+    ]
+
+
 class TpPlanOptions(Structure):
     """``tp_plan_options``; create with :func:`plan_options`."""
 
@@ -637,6 +652,8 @@ tp_scene_name = _func("tp_scene_name", _STATUS, [TpScene, c_char_p, c_size_t, _S
 tp_scene_obstacle_mesh = _func("tp_scene_obstacle_mesh", _STATUS,
                                [TpScene, c_size_t, _F64_OUT, c_size_t, _SIZE_P,
                                 _I32_OUT, c_size_t, _SIZE_P])
+tp_scene_obstacle_report = _func("tp_scene_obstacle_report", _STATUS,
+                                 [TpScene, c_size_t, POINTER(TpObstacleReport)])
 
 # Planning.
 tp_plan_options_init = _func("tp_plan_options_init", _STATUS, [POINTER(TpPlanOptions), c_uint])

@@ -86,6 +86,22 @@ class Scene(_ll.TpScene):
                               functools.partial(_ll.tp_scene_obstacle_mesh, self, index))
                 for index in range(self.info.obstacle_count)]
 
+    def obstacle_report(self, index: int) -> dict:
+        """What loading obstacle ``index`` did: ``triangles`` and ``vertices`` in the scene,
+        ``triangles_read`` from the file, ``triangles_dropped`` (degenerate once placed),
+        ``vertices_welded``, ``closed`` and the world-frame ``bounds_min`` / ``bounds_max`` (m)."""
+        report = _ll.TpObstacleReport()
+        _ll.tp_scene_obstacle_report(self, index, byref(report))
+        values = {name: getattr(report, name) for name, _ in report._fields_}
+        values["closed"] = bool(values["closed"])
+        values["bounds_min"] = np.array(values["bounds_min"][:])
+        values["bounds_max"] = np.array(values["bounds_max"][:])
+        return values
+
+    def obstacle_reports(self) -> list:
+        """:meth:`obstacle_report` of every obstacle, in scenario order."""
+        return [self.obstacle_report(index) for index in range(self.info.obstacle_count)]
+
     def check(self, states) -> np.ndarray:
         """The rule each state breaks, as indices into STATE_RULES (0 = valid).
         ``states`` is (6,) or (N, 6)."""

@@ -649,6 +649,19 @@ void SceneQueries() {
     return tp_scene_obstacle_mesh(scene, 0, o.Doubles(), 1000, o.Size(0), nullptr, 1000, o.Size(1));
   });
 
+  const std::string report = "tp_scene_obstacle_report";
+  Run(report, "scene=NULL", Want::kNull,
+      [](Outs& o) { return tp_scene_obstacle_report(nullptr, 0, o.As<tp_obstacle_report>()); });
+  Run(report, "out=NULL", Want::kNull,
+      [&](Outs&) { return tp_scene_obstacle_report(scene, 0, nullptr); });
+  for (size_t index : {size_t{2}, size_t{99}, SIZE_MAX}) {
+    Run(report, "index=" + std::to_string(index), Want::kInvalid, [&](Outs& o) {
+      return tp_scene_obstacle_report(scene, index, o.As<tp_obstacle_report>());
+    });
+  }
+  Run(report, "index=1", Want::kOk,
+      [&](Outs& o) { return tp_scene_obstacle_report(scene, 1, o.As<tp_obstacle_report>()); });
+
   const std::string margin = "tp_scene_with_margin";
   Run(margin, "scene=NULL", Want::kNull, [](Outs& o) {
     return tp_scene_with_margin(nullptr, 0.01, o.Handle<tp_scene>(0, tp_scene_free));

@@ -97,7 +97,7 @@ def handle_parameters(function) -> list:
 
 
 def test_the_header_parses():
-    assert len(header_structs()) == 10 and header_structs()["tp_catenary"][:3] == ["a", "b", "c"]
+    assert len(header_structs()) == 11 and header_structs()["tp_catenary"][:3] == ["a", "b", "c"]
     assert header_structs()["tp_scene_info"][2:4] == ["bounds_min", "bounds_max"]
     functions = header_functions()
     assert functions["tp_version"] == ("const char*", [])

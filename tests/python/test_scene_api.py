@@ -160,6 +160,26 @@ def test_scene_properties(tunnel):
 # ---- closed handles -----------------------------------------------------------------------------
 
 
+@pytest.mark.parametrize("name", NAMES)
+def test_obstacle_reports_of_the_shipped_scenes_drop_nothing(name):
+    scene = tp.Scene.load(SCENARIOS / name / "scenario.yaml")
+    reports = scene.obstacle_reports()
+    assert len(reports) == scene.info.obstacle_count
+    for report, (vertices, triangles) in zip(reports, scene.obstacle_meshes()):
+        assert report["triangles_dropped"] == 0
+        assert report["triangles"] == report["triangles_read"] == len(triangles)
+        assert report["vertices"] == len(vertices)
+        assert report["vertices_welded"] == 3 * len(triangles) - len(vertices)  # STL corners
+        assert report["closed"] is True
+        np.testing.assert_array_equal(report["bounds_min"], vertices.min(axis=0))
+        np.testing.assert_array_equal(report["bounds_max"], vertices.max(axis=0))
+
+
+def test_obstacle_report_index_out_of_range(tunnel):
+    with pytest.raises(ll.InvalidArgumentError, match="obstacle index 2 out of range"):
+        tunnel.obstacle_report(2)
+
+
 def test_closed_scene_refuses_use():
     scene = tp.Scene.load(TUNNEL)
     start = scene.start

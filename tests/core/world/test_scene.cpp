@@ -153,6 +153,28 @@ TEST_F(SceneTest, LoadsTheObstaclesAndTheirClosedness) {
   EXPECT_EQ(scene_->scenario().start, State(-1, 1, 1.5, 0, 0.6, 0));
 }
 
+TEST_F(SceneTest, ReportsWhatLoadingWelded) {
+  const ObstacleReport& wall = scene_->obstacle_report(0);
+  EXPECT_EQ(wall.triangles_read, 12u);
+  EXPECT_EQ(wall.triangles_dropped, 0u);
+  EXPECT_EQ(wall.vertices_welded, 36u - 8u);
+  EXPECT_EQ(scene_->obstacle_report(2).vertices_welded, 6u - 4u);  // the sheet
+}
+
+// The shipped meshes are clean: sanitising changes none of them.
+TEST(ShippedScenes, LoseNothingToSanitising) {
+  for (const std::string& name : testing::ShippedScenarios()) {
+    SCOPED_TRACE(name);
+    const auto scene = Scene::Load(testing::ScenarioFile(name));
+    for (size_t i = 0; i < scene->obstacle_meshes().size(); ++i) {
+      const ObstacleReport& report = scene->obstacle_report(static_cast<int>(i));
+      EXPECT_EQ(report.triangles_dropped, 0u);
+      EXPECT_EQ(report.triangles_read, scene->obstacle_meshes()[i].triangles.size());
+      EXPECT_TRUE(scene->obstacle_is_closed(static_cast<int>(i)));
+    }
+  }
+}
+
 TEST_F(SceneTest, EachRule) {
   CollisionScratch scratch(*scene_);
   auto check = [&](const FormationState& s) { return scene_->Check(s, &scratch); };
@@ -393,6 +415,38 @@ TEST_F(SceneTest, MissingMeshFile) {
                 "missing_mesh.yaml", &kind);
   EXPECT_EQ(kind, ScenarioError::Kind::kInvalid);
   ExpectNames(message, {"missing_mesh.yaml", "obstacles[1].mesh", "no_such_room.stl"});
+}
+
+// A sheet at z = 0 and a thin upright triangle 1e-5 m high over a 1 m edge: well drawn, but
+// squashed by a z scale of 1e-6 it is 1e-11 of its edge high, and is dropped once placed.
+TEST_F(SceneTest, DropsTrianglesDegenerateOncePlaced) {
+  std::vector<Facet> facets;
+  facets.push_back({Vec3(-1.5, 0.25, 0), Vec3(0, 0.25, 0), Vec3(0, 1.75, 0)});
+  facets.push_back({Vec3(-1.5, 0.25, 0), Vec3(0, 1.75, 0), Vec3(-1.5, 1.75, 0)});
+  facets.push_back({Vec3(-1, 0, 0), Vec3(0, 0, 0), Vec3(-0.5, 0, 1e-5)});
+  WriteBinaryStl(dir_->path() / "thin.stl", facets, kStlHeader);
+  facets.erase(facets.begin(), facets.begin() + 2);
+  WriteBinaryStl(dir_->path() / "thin_only.stl", facets, kStlHeader);
+  const std::string placed = "  - mesh: sheet.stl\n";
+  WriteText(dir_->path() / "thin.yaml",
+            Replace(BaseYaml(), placed, "  - {mesh: thin.stl, scale: [1, 1, 1e-6]}\n"));
+  const auto squashed = Scene::Load((dir_->path() / "thin.yaml").string());
+  EXPECT_EQ(squashed->obstacle_report(2).triangles_read, 3u);
+  EXPECT_EQ(squashed->obstacle_report(2).triangles_dropped, 1u);
+  EXPECT_EQ(squashed->obstacle_meshes()[2].triangles.size(), 2u);
+  EXPECT_EQ(squashed->obstacle_meshes()[2].vertices.size(), 4u);  // the thin one's apex is gone
+  WriteText(dir_->path() / "thin_unscaled.yaml",
+            Replace(BaseYaml(), placed, "  - mesh: thin.stl\n"));
+  const auto unscaled = Scene::Load((dir_->path() / "thin_unscaled.yaml").string());
+  EXPECT_EQ(unscaled->obstacle_report(2).triangles_dropped, 0u);
+  EXPECT_EQ(unscaled->obstacle_meshes()[2].triangles.size(), 3u);
+
+  // An obstacle left with no triangle is an error naming it.
+  const std::string message =
+      LoadError(Replace(BaseYaml(), placed, "  - {mesh: thin_only.stl, scale: [1, 1, 1e-6]}\n"),
+                "thin_only.yaml");
+  ExpectNames(message, {"thin_only.yaml", "obstacles[2].mesh", "thin_only.stl",
+                        "all its 1 triangles are degenerate once placed"});
 }
 
 TEST_F(SceneTest, EmptyMesh) {

@@ -1,0 +1,167 @@
+// Where the time of loading a big mesh goes (issue 9: a 2-million-triangle binary STL loads,
+// file to scene ready to check, in <= 5 s and <= 1 GB). Each stage of Scene::Load on a finely
+// tessellated closed wall (bench/mesh_load_bench.py's geometry; --triangles there, Arg here in
+// thousands of triangles), one iteration each: the assimp read and weld (LoadTriangleMesh),
+// placing, the closedness check, the inside-test grid, dropping degenerate triangles, the BVH as
+// FCL builds it and as BuildObstacleBvh does, and the whole Scene::Load. Peak memory: run
+// bench/mesh_load_bench.py (a fresh process under /usr/bin/time -v).
+//
+//   build/bench_mesh_load --benchmark_filter='/2000'
+
+#include <benchmark/benchmark.h>
+
+#include <fcl/fcl.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/geometry/point_in_mesh.h"
+#include "core/geometry/triangle_mesh.h"
+#include "core/world/obstacle_bvh.h"
+#include "core/world/scene.h"
+#include "tests/core/test_support.h"
+
+namespace tetherplan {
+namespace {
+
+using Vec3 = Eigen::Vector3d;
+using testing::Facet;
+
+// The box [lo, hi] with each face an n x n grid of quads, outward: 12 n² triangles.
+std::vector<Facet> GridBox(const Vec3& lo, const Vec3& hi, int n) {
+  std::vector<Facet> facets;
+  facets.reserve(12 * static_cast<size_t>(n) * n);
+  for (int axis = 0; axis < 3; ++axis) {
+    const int a = (axis + 1) % 3, b = (axis + 2) % 3;  // (a, b, axis) right-handed
+    for (const bool high : {true, false}) {
+      auto point = [&](int i, int j) {
+        Vec3 p;
+        p[axis] = high ? hi[axis] : lo[axis];
+        p[a] = lo[a] + (hi[a] - lo[a]) * i / n;
+        p[b] = lo[b] + (hi[b] - lo[b]) * j / n;
+        return p;
+      };
+      for (int i = 0; i < n; ++i) {
+        for (int j = 0; j < n; ++j) {
+          Facet f1{point(i, j), point(i + 1, j), point(i + 1, j + 1)};
+          Facet f2{point(i, j), point(i + 1, j + 1), point(i, j + 1)};
+          if (!high) {
+            std::swap(f1[1], f1[2]);
+            std::swap(f2[1], f2[2]);
+          }
+          facets.push_back(f1);
+          facets.push_back(f2);
+        }
+      }
+    }
+  }
+  return facets;
+}
+
+// The wall STL and a scenario naming it, written once per size.
+struct Files {
+  std::string stl, yaml;
+};
+
+const Files& FilesFor(int thousand_triangles) {
+  static testing::TempDir dir("tetherplan_bench_mesh_");
+  static std::map<int, Files> files;
+  auto found = files.find(thousand_triangles);
+  if (found != files.end()) return found->second;
+  const int n = static_cast<int>(std::ceil(std::sqrt(thousand_triangles * 1000.0 / 12)));
+  Files f{(dir.path() / ("wall" + std::to_string(n) + ".stl")).string(),
+          (dir.path() / ("wall" + std::to_string(n) + ".yaml")).string()};
+  testing::WriteBinaryStl(f.stl, GridBox(Vec3(0.9, -3, 0), Vec3(1.1, 3, 3), n));
+  std::ofstream(f.yaml) << "name: bench\nrope_length: 1.2\nuav_radius: 0.08\n"
+                           "bounds: {min: [-1.5, -3.0, 0.0], max: [3.5, 3.0, 3.0]}\n"
+                           "distance: [0.3, 1.1]\nobstacles:\n  - mesh: "
+                        << f.stl
+                        << "\nstart: [-1.0, 1.2, 1.9, 90, 0.7, 0]\n"
+                           "goal: [3.0, -1.2, 0.8, 90, 0.7, 0]\n";
+  return files.emplace(thousand_triangles, f).first->second;
+}
+
+void Once(benchmark::State& state, const TriangleMesh& mesh) {
+  state.counters["triangles"] = static_cast<double>(mesh.triangles.size());
+  state.counters["vertices"] = static_cast<double>(mesh.vertices.size());
+}
+
+void BM_LoadTriangleMesh(benchmark::State& state) {
+  const Files& f = FilesFor(static_cast<int>(state.range(0)));
+  TriangleMesh mesh;
+  for (auto _ : state) mesh = LoadTriangleMesh(f.stl);
+  Once(state, mesh);
+}
+
+void BM_Place(benchmark::State& state) {
+  const TriangleMesh file = LoadTriangleMesh(FilesFor(static_cast<int>(state.range(0))).stl);
+  const Eigen::Matrix3d rotation = RotationFromRollPitchYaw(0, 0, 0);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(TransformMesh(file, Vec3::Ones(), rotation, Vec3::Zero()));
+  }
+}
+
+void BM_IsClosed(benchmark::State& state) {
+  const TriangleMesh mesh = LoadTriangleMesh(FilesFor(static_cast<int>(state.range(0))).stl);
+  for (auto _ : state) benchmark::DoNotOptimize(IsClosed(mesh));
+}
+
+void BM_PointInMesh(benchmark::State& state) {
+  const TriangleMesh mesh = LoadTriangleMesh(FilesFor(static_cast<int>(state.range(0))).stl);
+  for (auto _ : state) PointInMesh inside(mesh);
+}
+
+void BM_DropDegenerate(benchmark::State& state) {
+  const TriangleMesh mesh = LoadTriangleMesh(FilesFor(static_cast<int>(state.range(0))).stl);
+  for (auto _ : state) {
+    state.PauseTiming();
+    TriangleMesh copy = mesh;
+    state.ResumeTiming();
+    benchmark::DoNotOptimize(DropDegenerateTriangles(&copy));
+  }
+}
+
+void BM_BvhFcl(benchmark::State& state) {
+  const TriangleMesh mesh = LoadTriangleMesh(FilesFor(static_cast<int>(state.range(0))).stl);
+  std::vector<fcl::Triangle> triangles;
+  for (const Eigen::Vector3i& t : mesh.triangles) triangles.emplace_back(t[0], t[1], t[2]);
+  for (auto _ : state) {
+    fcl::BVHModel<fcl::OBBRSS<double>> model;
+    model.beginModel(static_cast<int>(triangles.size()), static_cast<int>(mesh.vertices.size()));
+    model.addSubModel(mesh.vertices, triangles);
+    model.endModel();
+  }
+}
+
+void BM_BvhOurs(benchmark::State& state) {
+  const std::vector<TriangleMesh> meshes = {
+      LoadTriangleMesh(FilesFor(static_cast<int>(state.range(0))).stl)};
+  for (auto _ : state) benchmark::DoNotOptimize(BuildObstacleBvh(meshes));
+}
+
+void BM_SceneLoad(benchmark::State& state) {
+  const Files& f = FilesFor(static_cast<int>(state.range(0)));
+  for (auto _ : state) benchmark::DoNotOptimize(Scene::Load(f.yaml));
+}
+
+#define MESH_BENCH(name) \
+  BENCHMARK(name)->Arg(200)->Arg(2000)->Iterations(1)->Unit(benchmark::kMillisecond)
+MESH_BENCH(BM_LoadTriangleMesh);
+MESH_BENCH(BM_Place);
+MESH_BENCH(BM_IsClosed);
+MESH_BENCH(BM_PointInMesh);
+MESH_BENCH(BM_DropDegenerate);
+MESH_BENCH(BM_BvhFcl);
+MESH_BENCH(BM_BvhOurs);
+MESH_BENCH(BM_SceneLoad);
+#undef MESH_BENCH
+
+}  // namespace
+}  // namespace tetherplan
+
+BENCHMARK_MAIN();
