@@ -3,8 +3,9 @@
 Writes a binary STL of a finely tessellated closed box -- the tunnel scenario's bulkhead, a wall
 0.2 m thick across the bounds -- with about ``--triangles`` triangles (default 2,000,000), a
 scenario naming it, and loads that scenario with ``tetherplan.Scene.load`` in a fresh Python
-process under ``/usr/bin/time -v``, ``--runs`` times. Prints the median wall time of the load
-(measured inside the process, so the interpreter's start is not counted), the process's peak
+process under ``/usr/bin/time -v``, ``--runs`` times. Prints the median wall and CPU time of the
+load (measured inside the process, so the interpreter's start is not counted; the load is
+single-threaded, so on a busy machine its CPU time is what an idle one would take), the peak
 RSS, and the peak RSS of the same process loading a one-box scene (the interpreter and the
 library), so the difference is what the mesh costs. Also checks that the scene answers a query
 and, with ``--report``, prints the obstacle report (triangles loaded, dropped, welded).
@@ -40,11 +41,11 @@ goal: [3.0, -1.2, 0.8, 90, 0.7, 0]
 CHILD = """
 import sys, time
 import tetherplan as tp
-t0 = time.perf_counter()
+t0, c0 = time.perf_counter(), time.process_time()
 scene = tp.Scene.load(sys.argv[1])
-t1 = time.perf_counter()
+t1, c1 = time.perf_counter(), time.process_time()
 assert scene.rule(scene.start) == "valid", scene.rule(scene.start)
-print(f"load_s {t1 - t0:.4f}")
+print(f"load_s {t1 - t0:.4f} cpu_s {c1 - c0:.4f}")
 if len(sys.argv) > 2:
     print("report", scene.obstacle_reports())
 """
@@ -95,10 +96,10 @@ def run_child(scenario, report):
     done = subprocess.run(command, env=env, capture_output=True, text=True)
     if done.returncode != 0:
         sys.exit(f"load failed:\n{done.stdout}\n{done.stderr}")
-    load_s = float(re.search(r"load_s (\S+)", done.stdout).group(1))
+    load_s, cpu_s = map(float, re.search(r"load_s (\S+) cpu_s (\S+)", done.stdout).groups())
     rss_kib = int(re.search(r"Maximum resident set size \(kbytes\): (\d+)", done.stderr).group(1))
     reported = re.search(r"report (.*)", done.stdout)
-    return load_s, rss_kib / 1024, reported.group(1) if reported else None
+    return load_s, cpu_s, rss_kib / 1024, reported.group(1) if reported else None
 
 
 def main():
@@ -117,15 +118,18 @@ def main():
         (tmp / "small.yaml").write_text(SCENARIO.format(mesh="small.stl"))
         size_mb = (tmp / "wall.stl").stat().st_size / 1e6
         print(f"wall: {len(wall):,} triangles, binary STL {size_mb:.0f} MB")
-        _, base_mb, _ = run_child(tmp / "small.yaml", False)
-        times, peaks = [], []
+        _, _, base_mb, _ = run_child(tmp / "small.yaml", False)
+        times, cpus, peaks = [], [], []
         for run in range(args.runs):
-            load_s, peak_mb, reported = run_child(tmp / "big.yaml", args.report and run == 0)
+            load_s, cpu_s, peak_mb, reported = run_child(tmp / "big.yaml",
+                                                         args.report and run == 0)
             times.append(load_s)
+            cpus.append(cpu_s)
             peaks.append(peak_mb)
-            print(f"run {run + 1}: load {load_s:.2f} s, peak RSS {peak_mb:.0f} MiB"
-                  + (f", report {reported}" if reported else ""))
-        print(f"median load {statistics.median(times):.2f} s (target <= 5 s), peak RSS "
+            print(f"run {run + 1}: load {load_s:.2f} s wall, {cpu_s:.2f} s CPU, peak RSS "
+                  f"{peak_mb:.0f} MiB" + (f", report {reported}" if reported else ""))
+        print(f"median load {statistics.median(times):.2f} s wall, {statistics.median(cpus):.2f} s "
+              f"CPU (target <= 5 s; the CPU time is the wall time of an idle machine), peak RSS "
               f"{max(peaks):.0f} MiB (target <= 1024 MiB; {base_mb:.0f} MiB with a 12-triangle "
               f"mesh)")
 

@@ -8,6 +8,7 @@
 #include <assimp/Importer.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <cstring>
 #include <stdexcept>
@@ -20,28 +21,36 @@ namespace {
 // assimp's JoinIdenticalVertices is not used: it compares every vertex attribute, so an OBJ
 // stays unwelded along its texture seams and an STL's facet normals had to be removed first;
 // it says nothing of what it joined; and it took most of the time of loading a big STL. An open
-// addressing table of vertex indices, at most half full, so a probe is short and nothing is
-// rehashed.
+// addressing table of vertex indices, at most half full, so a probe is short.
 class VertexWelder {
  public:
-  // `corners`: how many triangle corners will be added at most.
+  // `corners`: how many triangle corners will be added at most. Meshes share each vertex
+  // between about six triangles, so the table starts at that many slots and doubles when half
+  // full: a small table misses the cache less.
   VertexWelder(std::size_t corners, std::vector<Eigen::Vector3d>* vertices) : vertices_(vertices) {
     std::size_t capacity = 16;
-    while (capacity < 2 * corners) capacity *= 2;
+    while (capacity < corners / 2) capacity *= 2;
     slots_.assign(capacity, -1);
+    recent_.fill(-1);
   }
 
   // The index of the vertex at `p` (finite), added if it is new.
   int Add(const Eigen::Vector3d& p) {
+    const std::size_t hash = Hash(p);
+    // Neighbouring triangles of a file share corners: a small table of recent vertices, which
+    // stays in the cache, answers most repeats without probing the big one.
+    int& recent = recent_[hash % recent_.size()];
+    if (recent >= 0 && (*vertices_)[recent] == p) return recent;
+    if (2 * vertices_->size() >= slots_.size()) Grow();
     const std::size_t mask = slots_.size() - 1;
-    for (std::size_t slot = Hash(p) & mask;; slot = (slot + 1) & mask) {
+    for (std::size_t slot = hash & mask;; slot = (slot + 1) & mask) {
       int& index = slots_[slot];
       if (index < 0) {
         index = static_cast<int>(vertices_->size());
         vertices_->push_back(p);
-        return index;
+        return recent = index;
       }
-      if ((*vertices_)[index] == p) return index;
+      if ((*vertices_)[index] == p) return recent = index;
     }
   }
 
@@ -58,8 +67,19 @@ class VertexWelder {
     return static_cast<std::size_t>(h);
   }
 
+  void Grow() {
+    slots_.assign(2 * slots_.size(), -1);
+    const std::size_t mask = slots_.size() - 1;
+    for (int index = 0; index < static_cast<int>(vertices_->size()); ++index) {
+      std::size_t slot = Hash((*vertices_)[index]) & mask;
+      while (slots_[slot] >= 0) slot = (slot + 1) & mask;
+      slots_[slot] = index;
+    }
+  }
+
   std::vector<Eigen::Vector3d>* vertices_;
   std::vector<int> slots_;
+  std::array<int, 4096> recent_;
 };
 
 struct Appender {
@@ -206,24 +226,35 @@ TriangleMesh TransformMesh(TriangleMesh mesh, const Eigen::Vector3d& scale,
 }
 
 bool IsClosed(const TriangleMesh& mesh) {
-  // Each undirected edge once per side: its two indices, then the bit "traversed downwards".
-  // Sorted, a closed surface's keys come in pairs of the same edge, upwards then downwards.
-  std::vector<std::uint64_t> keys;
-  keys.reserve(3 * mesh.triangles.size());
+  // Each undirected edge once per side, bucketed by its lower vertex: (higher vertex << 1) |
+  // "traversed downwards". In a closed surface each bucket holds every higher vertex exactly
+  // twice, once each way. Buckets are small (a vertex's neighbours), so sorting them is cheap.
+  auto proper = [](const Eigen::Vector3i& t) {
+    return t[0] != t[1] && t[1] != t[2] && t[2] != t[0];
+  };
+  std::vector<std::uint32_t> start(mesh.vertices.size() + 1, 0);
   for (const Eigen::Vector3i& t : mesh.triangles) {
-    if (t[0] == t[1] || t[1] == t[2] || t[2] == t[0]) continue;
+    if (!proper(t)) continue;
+    for (int j = 0; j < 3; ++j) ++start[std::min(t[j], t[(j + 1) % 3]) + 1];
+  }
+  for (std::size_t v = 1; v < start.size(); ++v) start[v] += start[v - 1];
+  std::vector<std::uint32_t> next(start.begin(), start.end() - 1), entries(start.back());
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    if (!proper(t)) continue;
     for (int j = 0; j < 3; ++j) {
-      const auto a = static_cast<std::uint64_t>(t[j]),
-                 b = static_cast<std::uint64_t>(t[(j + 1) % 3]);
-      keys.push_back((std::min(a, b) << 33) | (std::max(a, b) << 1) | (a > b ? 1 : 0));
+      const int a = t[j], b = t[(j + 1) % 3];
+      entries[next[std::min(a, b)]++] =
+          (static_cast<std::uint32_t>(std::max(a, b)) << 1) | (a > b ? 1u : 0u);
     }
   }
-  std::sort(keys.begin(), keys.end());
-  if (keys.size() % 2 != 0) return false;
-  for (std::size_t i = 0; i < keys.size(); i += 2) {
-    const std::uint64_t edge = keys[i] >> 1;
-    if ((keys[i] & 1) != 0 || keys[i + 1] != ((edge << 1) | 1)) return false;
-    if (i + 2 < keys.size() && (keys[i + 2] >> 1) == edge) return false;
+  for (std::size_t v = 0; v + 1 < start.size(); ++v) {
+    const auto first = entries.begin() + start[v], last = entries.begin() + start[v + 1];
+    if ((last - first) % 2 != 0) return false;
+    std::sort(first, last);
+    for (auto e = first; e != last; e += 2) {
+      if ((*e & 1) != 0 || e[1] != (*e | 1)) return false;
+      if (e + 2 != last && (e[2] >> 1) == (*e >> 1)) return false;
+    }
   }
   return true;
 }

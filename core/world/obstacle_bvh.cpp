@@ -1,9 +1,12 @@
 #include "core/world/obstacle_bvh.h"
 
-#include <fcl/geometry/bvh/detail/BV_fitter_base.h>
+#include <fcl/geometry/bvh/detail/BV_fitter.h>
+#include <fcl/geometry/bvh/detail/BV_splitter.h>
 #include <fcl/math/geometry.h>
 
 #include <limits>
+#include <memory>
+#include <stdexcept>
 #include <utility>
 
 namespace tetherplan {
@@ -11,14 +14,22 @@ namespace {
 
 using Bv = fcl::OBBRSS<double>;
 
+// The sum of the corners of the triangles the fitter fitted last: FCL's splitter (split at the
+// mean of the centroids) sums exactly these, in the same order, right after the fit.
+struct LastFit {
+  const unsigned int* primitives = nullptr;
+  int count = 0;
+  Eigen::Vector3d corner_sum = Eigen::Vector3d::Zero();
+};
+
 // FCL's OBBRSS fitter without its RSS fit, and with its covariance and extents computed inline
 // (FCL calls a non-inline Triangle::operator[] per corner): the same operations in the same
 // order, so the same OBBs to the bit (tests/core/world/test_obstacle_bvh.cpp compares them).
 class ObbRssFitter : public fcl::detail::BVFitterBase<Bv> {
  public:
   // `triangles`: every triangle's vertex indices, as the model holds them.
-  explicit ObbRssFitter(std::vector<Eigen::Vector3i> triangles)
-      : triangles_(std::move(triangles)) {}
+  ObbRssFitter(std::vector<Eigen::Vector3i> triangles, std::shared_ptr<LastFit> last)
+      : triangles_(std::move(triangles)), last_(std::move(last)) {}
 
   void set(fcl::Vector3<double>* vertices, fcl::Triangle* /*triangles*/,
            fcl::BVHModelType /*type*/) override {
@@ -66,6 +77,7 @@ class ObbRssFitter : public fcl::detail::BVFitterBase<Bv> {
       s02 += (p1[0] * p1[2] + p2[0] * p2[2] + p3[0] * p3[2]);
       s12 += (p1[1] * p1[2] + p2[1] * p2[2] + p3[1] * p3[2]);
     }
+    *last_ = {primitives, count, s1};
     const int points = 3 * count;
     fcl::Matrix3<double> m;
     m(0, 0) = s00 - s1[0] * s1[0] / points;
@@ -103,7 +115,40 @@ class ObbRssFitter : public fcl::detail::BVFitterBase<Bv> {
   }
 
   std::vector<Eigen::Vector3i> triangles_;
+  std::shared_ptr<LastFit> last_;
   const fcl::Vector3<double>* vertices_ = nullptr;
+};
+
+// FCL's OBBRSS splitter (SPLIT_METHOD_MEAN: along the OBB's first axis, at the mean of the
+// triangles' centroids), taking the centroid sum from the fit of the same node instead of
+// summing again.
+class MeanSplitter : public fcl::detail::BVSplitterBase<Bv> {
+ public:
+  explicit MeanSplitter(std::shared_ptr<const LastFit> last) : last_(std::move(last)) {}
+
+  void set(fcl::Vector3<double>* /*vertices*/, fcl::Triangle* /*triangles*/,
+           fcl::BVHModelType /*type*/) override {}
+
+  void computeRule(const Bv& bv, unsigned int* primitives, int count) override {
+    if (last_->primitives != primitives || last_->count != count) {
+      throw std::logic_error("BuildObstacleBvh: a split without the fit of its node");
+    }
+    split_vector_ = bv.obb.axis.col(0);
+    const Eigen::Vector3d& c = last_->corner_sum;
+    split_value_ =
+        (c[0] * split_vector_[0] + c[1] * split_vector_[1] + c[2] * split_vector_[2]) / (3 * count);
+  }
+
+  bool apply(const fcl::Vector3<double>& q) const override {
+    return split_vector_.dot(q) > split_value_;
+  }
+
+  void clear() override {}
+
+ private:
+  std::shared_ptr<const LastFit> last_;
+  Eigen::Vector3d split_vector_ = Eigen::Vector3d::UnitX();
+  double split_value_ = 0;
 };
 
 }  // namespace
@@ -130,8 +175,14 @@ std::shared_ptr<fcl::BVHModel<Bv>> BuildObstacleBvh(const std::vector<TriangleMe
     model->addSubModel(mesh.vertices, triangles);  // offsets the indices by the vertices so far
     base += static_cast<int>(mesh.vertices.size());
   }
-  model->bv_fitter = std::make_shared<ObbRssFitter>(std::move(all_triangles));
+  auto last = std::make_shared<LastFit>();
+  model->bv_fitter = std::make_shared<ObbRssFitter>(std::move(all_triangles), last);
+  model->bv_splitter = std::make_shared<MeanSplitter>(last);
   model->endModel();
+  // FCL keeps them for refits, which never happen: drop the triangle copy.
+  model->bv_fitter = std::make_shared<fcl::detail::BVFitter<Bv>>();
+  model->bv_splitter =
+      std::make_shared<fcl::detail::BVSplitter<Bv>>(fcl::detail::SPLIT_METHOD_MEAN);
   return model;
 }
 

@@ -45,9 +45,11 @@ class CollisionScratch {
 /// Immutable after construction; Check() is thread-safe given one CollisionScratch per thread.
 class Scene {
  public:
-  /// Validates `scenario` and loads its meshes, each file once however many obstacles name it
-  /// (throws ScenarioError naming the obstacle and the file on failure, or when a placed mesh
-  /// leaves the coordinate range or the scene exceeds a cap of `limits`).
+  /// Validates `scenario` and loads its meshes, each file once however many obstacles name it,
+  /// sanitised (LoadTriangleMesh welds; each placed mesh loses its degenerate triangles,
+  /// obstacle_report says how many). Throws ScenarioError naming the obstacle and the file on
+  /// failure, or when a placed mesh leaves the coordinate range or has no triangle left, or the
+  /// scene exceeds a cap of `limits` (triangles counted as read from the files).
   explicit Scene(Scenario scenario, const LoadLimits& limits = {});
   /// LoadScenario(path, limits) then the scene (the scenario is validated once, at load).
   static std::shared_ptr<const Scene> Load(const std::string& path, const LoadLimits& limits = {});

@@ -165,7 +165,7 @@ def test_obstacle_reports_of_the_shipped_scenes_drop_nothing(name):
     scene = tp.Scene.load(SCENARIOS / name / "scenario.yaml")
     reports = scene.obstacle_reports()
     assert len(reports) == scene.info.obstacle_count
-    for report, (vertices, triangles) in zip(reports, scene.obstacle_meshes()):
+    for report, (vertices, triangles) in zip(reports, scene.obstacle_meshes(), strict=True):
         assert report["triangles_dropped"] == 0
         assert report["triangles"] == report["triangles_read"] == len(triangles)
         assert report["vertices"] == len(vertices)
