@@ -4,7 +4,8 @@
 // thousands of triangles), one iteration each: the assimp read and weld (LoadTriangleMesh),
 // placing, the closedness check, the inside-test grid, dropping degenerate triangles, the BVH as
 // FCL builds it and as BuildObstacleBvh does, and the whole Scene::Load. Peak memory: run
-// bench/mesh_load_bench.py (a fresh process under /usr/bin/time -v).
+// bench/mesh_load_bench.py (a fresh process under /usr/bin/time -v). BM_TunnelDistance prices
+// the BVH's looser RSS for distance queries.
 //
 //   build/bench_mesh_load --benchmark_filter='/2000'
 
@@ -17,6 +18,7 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -148,6 +150,50 @@ void BM_SceneLoad(benchmark::State& state) {
   const Files& f = FilesFor(static_cast<int>(state.range(0)));
   for (auto _ : state) benchmark::DoNotOptimize(Scene::Load(f.yaml));
 }
+
+// fcl::distance of a body-sized box at fixed random poses in the tunnel against the BVH of FCL's
+// own build (Arg 0) and BuildObstacleBvh's (Arg 1): the looser RSS of the latter costs distance
+// queries (Scene::Clearance) this much; the answers are the same (test_obstacle_bvh).
+void BM_TunnelDistance(benchmark::State& state) {
+  const std::vector<TriangleMesh> meshes =
+      Scene::Load(testing::ScenarioFile("tunnel"))->obstacle_meshes();
+  std::shared_ptr<fcl::BVHModel<fcl::OBBRSS<double>>> model;
+  if (state.range(0) == 1) {
+    model = BuildObstacleBvh(meshes);
+  } else {
+    std::vector<Vec3> vertices;
+    std::vector<fcl::Triangle> triangles;
+    for (const TriangleMesh& mesh : meshes) {
+      const int base = static_cast<int>(vertices.size());
+      vertices.insert(vertices.end(), mesh.vertices.begin(), mesh.vertices.end());
+      for (const Eigen::Vector3i& t : mesh.triangles) {
+        triangles.emplace_back(base + t[0], base + t[1], base + t[2]);
+      }
+    }
+    model = std::make_shared<fcl::BVHModel<fcl::OBBRSS<double>>>();
+    model->beginModel(static_cast<int>(triangles.size()), static_cast<int>(vertices.size()));
+    model->addSubModel(vertices, triangles);
+    model->endModel();
+  }
+  fcl::CollisionObject<double> obstacles(model);
+  auto box = std::make_shared<fcl::Box<double>>(0.9, 0.16, 0.5);
+  std::mt19937 random(5);
+  std::uniform_real_distribution<double> x(-1.5, 3.5), y(-3, 3), z(0.2, 2.8), yaw(-M_PI, M_PI);
+  std::vector<fcl::Transform3<double>> poses(256, fcl::Transform3<double>::Identity());
+  for (auto& pose : poses) {
+    pose.translation() = Vec3(x(random), y(random), z(random));
+    pose.linear() = RotationFromRollPitchYaw(0, 0, yaw(random));
+  }
+  std::size_t k = 0;
+  for (auto _ : state) {
+    fcl::CollisionObject<double> body(box, poses[k++ % poses.size()]);
+    fcl::DistanceRequest<double> request;
+    fcl::DistanceResult<double> result;
+    fcl::distance(&obstacles, &body, request, result);
+    benchmark::DoNotOptimize(result.min_distance);
+  }
+}
+BENCHMARK(BM_TunnelDistance)->Arg(0)->Arg(1);
 
 #define MESH_BENCH(name) \
   BENCHMARK(name)->Arg(200)->Arg(2000)->Iterations(1)->Unit(benchmark::kMillisecond)
