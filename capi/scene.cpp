@@ -214,6 +214,34 @@ TP_API int tp_scene_obstacle_file(const tp_scene* scene, size_t index, char* pat
   });
 }
 
+TP_API int tp_scene_obstacle_report(const tp_scene* scene, size_t index, tp_obstacle_report* out) {
+  return Guard(__func__, [&] {
+    const tetherplan::Scene& s = SceneOf(scene);
+    RequireObstacleIndex(s, index);
+    RequireNonNull(out, "out");
+    const tetherplan::TriangleMesh& mesh = s.obstacle_meshes()[index];
+    const tetherplan::ObstacleReport& loaded = s.obstacle_report(static_cast<int>(index));
+    tp_obstacle_report report;
+    report.triangles = mesh.triangles.size();
+    report.vertices = mesh.vertices.size();
+    report.triangles_read = loaded.triangles_read;
+    report.triangles_dropped = loaded.triangles_dropped;
+    report.vertices_welded = loaded.vertices_welded;
+    report.closed = s.obstacle_is_closed(static_cast<int>(index)) ? 1 : 0;
+    Eigen::Vector3d lo = mesh.vertices.front(), hi = mesh.vertices.front();
+    for (const Eigen::Vector3d& v : mesh.vertices) {
+      lo = lo.cwiseMin(v);
+      hi = hi.cwiseMax(v);
+    }
+    for (int i = 0; i < 3; ++i) {
+      report.bounds_min[i] = lo[i];
+      report.bounds_max[i] = hi[i];
+    }
+    *out = report;
+    return TP_OK;
+  });
+}
+
 TP_API int tp_scene_with_margin(const tp_scene* scene, double margin, tp_scene** out) {
   return Guard(__func__, [&] {
     if (out != nullptr) *out = nullptr;

@@ -7,6 +7,7 @@
 #include "core/world/scenario.h"
 #include "core/world/state_rule.h"
 
+#include <cstddef>
 #include <memory>
 #include <string>
 #include <vector>
@@ -14,6 +15,13 @@
 namespace tetherplan {
 
 class Scene;
+
+/// What loading did to one obstacle's mesh (Scene::obstacle_report).
+struct ObstacleReport {
+  std::size_t triangles_read = 0;     ///< triangles in its mesh file
+  std::size_t triangles_dropped = 0;  ///< degenerate once placed (IsDegenerate), so removed
+  std::size_t vertices_welded = 0;    ///< file vertices merged into one at the same position
+};
 
 /// Per-thread working memory for Scene::Check: the body's collision geometry, refitted in place
 /// for every state so that a check allocates nothing. Not thread-safe; use one per thread.
@@ -37,9 +45,11 @@ class CollisionScratch {
 /// Immutable after construction; Check() is thread-safe given one CollisionScratch per thread.
 class Scene {
  public:
-  /// Validates `scenario` and loads its meshes, each file once however many obstacles name it
-  /// (throws ScenarioError naming the obstacle and the file on failure, or when a placed mesh
-  /// leaves the coordinate range or the scene exceeds a cap of `limits`).
+  /// Validates `scenario` and loads its meshes, each file once however many obstacles name it,
+  /// sanitised (LoadTriangleMesh welds; each placed mesh loses its degenerate triangles,
+  /// obstacle_report says how many). Throws ScenarioError naming the obstacle and the file on
+  /// failure, or when a placed mesh leaves the coordinate range or has no triangle left, or the
+  /// scene exceeds a cap of `limits` (triangles counted as read from the files).
   explicit Scene(Scenario scenario, const LoadLimits& limits = {});
   /// LoadScenario(path, limits) then the scene (the scenario is validated once, at load).
   static std::shared_ptr<const Scene> Load(const std::string& path, const LoadLimits& limits = {});
@@ -57,6 +67,8 @@ class Scene {
   const std::vector<TriangleMesh>& obstacle_meshes() const;
   /// Whether obstacle i is closed (and so also tested for the body lying inside it).
   bool obstacle_is_closed(int i) const;
+  /// What loading obstacle i read, welded and dropped; obstacle_meshes()[i] holds the rest.
+  const ObstacleReport& obstacle_report(int i) const;
 
   /// Decides a state: bounds, limits, rope, then one collide of the V body against all
   /// obstacles (FCL's BVH traversal, with the scenario's `checker` deciding each triangle near
