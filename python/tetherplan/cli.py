@@ -62,15 +62,16 @@ def _xyz(point) -> str:
     return "[" + ", ".join(f"{value:.3f}" for value in point) + "]"
 
 
-def cmd_check(args) -> int:
+def cmd_check(args, _interrupts: Interrupts) -> int:
     scene = Scene.load(args.scenario)
-    meshes = scene.obstacle_meshes()
-    print(f"{scene.name}: {len(meshes)} obstacles, "
-          f"{sum(len(triangles) for _, triangles in meshes)} triangles")
-    for index, (file, (vertices, triangles)) in enumerate(
-            zip(scene.obstacle_files(), meshes, strict=True)):
-        print(f"obstacle {index}: {file}: {len(triangles)} triangles, bounds "
-              f"{_xyz(vertices.min(axis=0))} .. {_xyz(vertices.max(axis=0))} m")
+    reports = scene.obstacle_reports()
+    print(f"{scene.name}: {len(reports)} obstacles, "
+          f"{sum(report['triangles'] for report in reports)} triangles")
+    for index, (file, report) in enumerate(zip(scene.obstacle_files(), reports, strict=True)):
+        dropped = (f" ({report['triangles_dropped']} degenerate dropped)"
+                   if report["triangles_dropped"] else "")
+        print(f"obstacle {index}: {file}: {report['triangles']} triangles{dropped}, bounds "
+              f"{_xyz(report['bounds_min'])} .. {_xyz(report['bounds_max'])} m")
     valid = True
     for name, state in (("start", scene.start), ("goal", scene.goal)):
         rule = scene.rule(state)
