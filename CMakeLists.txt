@@ -14,8 +14,15 @@ set(CMAKE_C_VISIBILITY_PRESET hidden)
 set(CMAKE_VISIBILITY_INLINES_HIDDEN ON)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
-option(TETHERPLAN_BUILD_TESTS "Build the C++ tests" ON)
-option(TETHERPLAN_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(TETHERPLAN_BUILD_TESTS "Build the C++ and C tests" ON)
+# TETHERPLAN_BUILD_BENCH is the former name of TETHERPLAN_BUILD_BENCHMARKS: a -D of it still sets
+# the new option (and is then dropped from the cache, so that it never shadows a later -D).
+if(DEFINED TETHERPLAN_BUILD_BENCH)
+  set(TETHERPLAN_BUILD_BENCHMARKS ${TETHERPLAN_BUILD_BENCH} CACHE BOOL
+      "Build the Google Benchmark programs" FORCE)
+  unset(TETHERPLAN_BUILD_BENCH CACHE)
+endif()
+option(TETHERPLAN_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(fcl REQUIRED)
@@ -57,7 +64,9 @@ target_compile_definitions(tetherplan_core PUBLIC
 file(GLOB TETHERPLAN_CAPI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/capi/*.cpp)
 add_library(tetherplan SHARED ${TETHERPLAN_CAPI_SOURCES})
 target_link_libraries(tetherplan PRIVATE tetherplan_core)
-target_include_directories(tetherplan PUBLIC ${PROJECT_SOURCE_DIR}/capi)
+# Its users see the C header only: the core's dependencies (Eigen, OMPL, FCL, ...) stay private.
+# (installed: the include directory, set by install(TARGETS) at the end).
+target_include_directories(tetherplan PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/capi>)
 target_compile_definitions(tetherplan PRIVATE TP_BUILDING_LIBRARY)
 set_target_properties(tetherplan PROPERTIES
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
@@ -98,7 +107,7 @@ if(TETHERPLAN_BUILD_TESTS)
   endforeach()
 endif()
 
-if(TETHERPLAN_BUILD_BENCH)
+if(TETHERPLAN_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   file(GLOB TETHERPLAN_BENCHES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/bench/bench_*.cpp)
   foreach(bench_source ${TETHERPLAN_BENCHES})
@@ -130,4 +139,50 @@ if(NOT tetherplan_header_version STREQUAL PROJECT_VERSION
   message(FATAL_ERROR "version mismatch: project(VERSION ${PROJECT_VERSION}) in CMakeLists.txt, "
           "TP_VERSION_* ${tetherplan_header_version} in capi/tetherplan.h, __version__ "
           "'${tetherplan_python_version}' in python/tetherplan/_version.py: make them equal")
+endif()
+
+# ---- install and export (issue #11) ----
+# `cmake --install build --prefix P` installs the C header, libtetherplan.so (SONAME
+# libtetherplan.so.<major>, the version from project(VERSION) above), the CMake package
+# (find_package(tetherplan) -> tetherplan::tetherplan) and tetherplan.pc. Consumers get the C
+# header and the library only: the core and its dependencies are linked into the library.
+# Components: "runtime" (the library), "development" (header, namelink, CMake package,
+# pkg-config file), "python" (the library inside the Python package: pip install, see
+# pyproject.toml).
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set(TETHERPLAN_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/tetherplan)
+if(SKBUILD)
+  # A wheel holds files, not symlinks: one copy named as lowlevel.py looks for it.
+  install(FILES $<TARGET_FILE:tetherplan> DESTINATION tetherplan RENAME libtetherplan.so
+          COMPONENT python)
+else()
+  install(TARGETS tetherplan EXPORT tetherplanTargets
+          LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT runtime
+                  NAMELINK_COMPONENT development
+          INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(FILES ${PROJECT_SOURCE_DIR}/capi/tetherplan.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+          COMPONENT development)
+  install(EXPORT tetherplanTargets NAMESPACE tetherplan:: DESTINATION ${TETHERPLAN_CMAKE_DIR}
+          COMPONENT development)
+  configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/tetherplanConfig.cmake.in
+    ${PROJECT_BINARY_DIR}/tetherplanConfig.cmake INSTALL_DESTINATION ${TETHERPLAN_CMAKE_DIR})
+  # The ABI only grows within a major version (the SONAME's).
+  write_basic_package_version_file(${PROJECT_BINARY_DIR}/tetherplanConfigVersion.cmake
+    COMPATIBILITY SameMajorVersion)
+  install(FILES ${PROJECT_BINARY_DIR}/tetherplanConfig.cmake
+          ${PROJECT_BINARY_DIR}/tetherplanConfigVersion.cmake
+          DESTINATION ${TETHERPLAN_CMAKE_DIR} COMPONENT development)
+  # Relocatable: paths relative to the .pc file, so `--prefix` at install time is honoured.
+  if(IS_ABSOLUTE "${CMAKE_INSTALL_LIBDIR}" OR IS_ABSOLUTE "${CMAKE_INSTALL_INCLUDEDIR}")
+    set(TETHERPLAN_PC_PREFIX "${CMAKE_INSTALL_PREFIX}")
+  else()
+    file(RELATIVE_PATH TETHERPLAN_PC_PREFIX /root/${CMAKE_INSTALL_LIBDIR}/pkgconfig /root)
+    string(REGEX REPLACE "/$" "" TETHERPLAN_PC_PREFIX "${TETHERPLAN_PC_PREFIX}")
+    set(TETHERPLAN_PC_PREFIX "\${pcfiledir}/${TETHERPLAN_PC_PREFIX}")
+  endif()
+  configure_file(${PROJECT_SOURCE_DIR}/cmake/tetherplan.pc.in ${PROJECT_BINARY_DIR}/tetherplan.pc
+                 @ONLY)
+  install(FILES ${PROJECT_BINARY_DIR}/tetherplan.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig
+          COMPONENT development)
 endif()

@@ -82,6 +82,11 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="tetherplan",
         description="Plan and fly two quadrotors carrying a slung rope through confined spaces.")
+    from . import __version__, lowlevel  # the library and the bindings (equal: checked at import)
+
+    parser.add_argument("--version", action="version",
+                        version=f"tetherplan: bindings {__version__}, library "
+                                f"{lowlevel.version()} ({lowlevel.LIBRARY_PATH})")
     sub = parser.add_subparsers(dest="command", required=True)
 
     plan = sub.add_parser("plan", help="plan a formation path for a scenario",
