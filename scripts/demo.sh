@@ -2,8 +2,8 @@
 # Sets everything up (see setup.sh), then runs the main job on the bundled tunnel scenario:
 # plan -> view -> synchronized trajectories -> closed-loop flight -> CSVs and figures in out/.
 set -euo pipefail
-root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-"$root/scripts/setup.sh"
+root=$(cd "$(dirname "$(readlink -f "${BASH_SOURCE[0]}")")/.." && pwd)
+"$root/scripts/setup.sh" --target tetherplan   # the demo runs the library only (not the tests)
 cd "$root"
 export TETHERPLAN_LIB="$root/build/libtetherplan.so"
 scenario="$root/scenarios/tunnel/scenario.yaml"

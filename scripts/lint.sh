@@ -16,7 +16,7 @@ if ! git ls-files '*.h' '*.cpp' '*.c' | xargs clang-format --dry-run -Werror; th
 fi
 
 echo "== ruff"
-"$root/.venv/bin/python" -m ruff check --quiet python tests/python scripts bench || status=1
+"$root/.venv/bin/python" -m ruff check --quiet python tests/python scripts bench examples || status=1
 
 echo "== layers"
 "$root/.venv/bin/python" scripts/check_layers.py || status=1
@@ -25,7 +25,7 @@ if [ "${TETHERPLAN_TIDY:-1}" != 0 ]; then
   echo "== clang-tidy (core/, capi/)"
   # A configure-only tree for the compile commands (no build needed: no generated headers).
   cmake -S "$root" -B "$root/build-lint" -DCMAKE_BUILD_TYPE=Release -DTETHERPLAN_BUILD_TESTS=OFF \
-    -DTETHERPLAN_BUILD_BENCH=OFF > "$root/build-lint.log" 2>&1 ||
+    -DTETHERPLAN_BUILD_BENCHMARKS=OFF > "$root/build-lint.log" 2>&1 ||
     { cat "$root/build-lint.log" >&2; exit 1; }
   mapfile -t sources < <(git ls-files 'core/*.cpp' 'capi/*.cpp')
   run-clang-tidy -quiet -p "$root/build-lint" -j "${TETHERPLAN_JOBS:-2}" "${sources[@]}" \

@@ -1,19 +1,30 @@
 #!/usr/bin/env bash
 # Shared set-up for demo.sh and test.sh: installs what is missing (Debian packages, the
 # project-local .venv), then configures and builds. Re-running it only rebuilds what changed.
-#   --no-build   stop after the dependencies (scripts/lint.sh uses this)
-# Under CI (CI=true) warnings are errors.
+#   --no-build    stop after the dependencies (scripts/lint.sh uses this)
+#   --target T    build only target T and what it needs (scripts/demo.sh: the library)
+# The build prints a line per compiled file ([NN%] Building ...); the full log is build/build.log.
+# Under CI (CI=true) warnings are errors. ccache, when installed, caches the compilations.
 set -euo pipefail
 build=1
-[ "${1:-}" = "--no-build" ] && build=0
+targets=()
+what=everything
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --no-build) build=0 ;;
+    --target) targets+=(--target "$2"); what="$2"; shift ;;
+    *) echo "setup: unknown argument $1" >&2; exit 1 ;;
+  esac
+  shift
+done
 
-root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+root=$(cd "$(dirname "$(readlink -f "${BASH_SOURCE[0]}")")/.." && pwd)
 cd "$root"
 
 debian_packages=(build-essential cmake pkg-config python3 python3-venv
   libeigen3-dev libompl-dev libfcl-dev libassimp-dev libnlopt-cxx-dev libyaml-cpp-dev
   libgtest-dev libbenchmark-dev libboost-serialization-dev libboost-filesystem-dev
-  libboost-system-dev clang-format clang-tidy)
+  libboost-system-dev clang-format clang-tidy ccache)
 
 missing=()
 for pkg in "${debian_packages[@]}"; do
@@ -60,13 +71,28 @@ fi
 
 # Build (Release by default). Two jobs: the machines have two cores.
 jobs=${TETHERPLAN_JOBS:-2}
+# Paths relative to the work tree in ccache's keys: other trees and build dirs at the same depth
+# (build-pip/ of tests/python/test_pip_install.py) reuse the compilations.
+export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$root}"
 if [ ! -f "$root/build/CMakeCache.txt" ]; then
   werror=OFF
   [ "${CI:-}" = true ] && werror=ON
+  launcher=()
+  command -v ccache >/dev/null &&
+    launcher=(-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+  echo "setup: configuring build/ (log: build.configure.log)"
   cmake -S "$root" -B "$root/build" -DCMAKE_BUILD_TYPE=Release -DTETHERPLAN_WERROR=$werror \
-    > "$root/build.configure.log" 2>&1 ||
+    "${launcher[@]+"${launcher[@]}"}" > "$root/build.configure.log" 2>&1 ||
     { cat "$root/build.configure.log" >&2; exit 1; }
 fi
-echo "setup: building (log: build/build.log)"
-cmake --build "$root/build" -j"$jobs" > "$root/build/build.log" 2>&1 ||
-  { tail -n 60 "$root/build/build.log" >&2; echo "setup: build failed" >&2; exit 1; }
+echo "setup: building $what with $jobs jobs (log: build/build.log)"
+set +e
+cmake --build "$root/build" -j"$jobs" "${targets[@]+"${targets[@]}"}" 2>&1 |
+  tee "$root/build/build.log" | grep --line-buffered -E '^\[ *[0-9]+%\] (Building|Linking)'
+status=${PIPESTATUS[0]}
+set -e
+if [ "$status" -ne 0 ]; then
+  tail -n 60 "$root/build/build.log" >&2
+  echo "setup: build failed" >&2
+  exit 1
+fi

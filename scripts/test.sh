@@ -2,7 +2,7 @@
 # Sets everything up (see setup.sh), then runs every test: ctest for C++ and C, pytest for
 # Python. Exits non-zero if anything fails or nothing ran.
 set -euo pipefail
-root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+root=$(cd "$(dirname "$(readlink -f "${BASH_SOURCE[0]}")")/.." && pwd)
 "$root/scripts/setup.sh"
 cd "$root"
 

@@ -9,6 +9,7 @@ import sys
 import numpy as np
 
 from . import flight_cli
+from ._cli_version import add_version_option
 from ._files import save_figure_atomically
 from .lowlevel import TetherplanError
 from .scene import Scene, load_path_json
@@ -82,11 +83,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="tetherplan",
         description="Plan and fly two quadrotors carrying a slung rope through confined spaces.")
-    from . import __version__, lowlevel  # the library and the bindings (equal: checked at import)
-
-    parser.add_argument("--version", action="version",
-                        version=f"tetherplan: bindings {__version__}, library "
-                                f"{lowlevel.version()} ({lowlevel.LIBRARY_PATH})")
+    add_version_option(parser)
     sub = parser.add_subparsers(dest="command", required=True)
 
     plan = sub.add_parser("plan", help="plan a formation path for a scenario",

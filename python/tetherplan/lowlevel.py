@@ -185,11 +185,13 @@ def candidate_paths(environ: Mapping[str, str] = os.environ) -> list:
 def _not_found_message(tried: Sequence[tuple]) -> str:
     lines = ["libtetherplan could not be loaded. Tried:"]
     lines += [f"  {path}: {why}" for path, why in tried]
-    lines += [
-        f"Set {ENV_VAR} to the path of libtetherplan.so, or build it with",
-        f"  cmake -S {_REPO_DIR} -B {_REPO_DIR / 'build'} && "
-        f"cmake --build {_REPO_DIR / 'build'} --target tetherplan",
-    ]
+    lines.append(f"Set {ENV_VAR} to the path of libtetherplan.so, or ")
+    if (_REPO_DIR / "CMakeLists.txt").is_file():  # the package of a source tree
+        lines[-1] += "build it with"
+        lines.append(f"  cmake -S {_REPO_DIR} -B {_REPO_DIR / 'build'} && "
+                     f"cmake --build {_REPO_DIR / 'build'} --target tetherplan")
+    else:  # an installed package missing its library
+        lines[-1] += "reinstall the package: pip install --force-reinstall <tetherplan source>"
     return "\n".join(lines)
 
 

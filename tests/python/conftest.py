@@ -22,6 +22,11 @@ except ImportError as error:  # reported by every test below
     _IMPORT_ERROR = error
 
 
+def pytest_configure(config):
+    config.addinivalue_line("markers", "pip_install: pip installs the repository into a fresh "
+                            "venv (test_pip_install.py; deselect with -m 'not pip_install')")
+
+
 def pytest_report_header(config):
     if _IMPORT_ERROR is not None:
         return f"tetherplan: NOT LOADED ({_IMPORT_ERROR})"
