@@ -27,6 +27,9 @@ TUNNEL = ROOT / "scenarios" / "tunnel" / "scenario.yaml"
 def _prerequisites():
     if os.environ.get("TETHERPLAN_SKIP_PIP_TEST") == "1":
         pytest.skip("TETHERPLAN_SKIP_PIP_TEST=1")
+    if "san" in os.environ.get("LD_PRELOAD", ""):
+        pytest.skip("a sanitizer runtime is preloaded (scripts/test_sanitized.sh): the pip "
+                    "build is scripts/test.sh's")
     try:
         import scikit_build_core  # noqa: F401
     except ImportError:
