@@ -9,6 +9,7 @@ import sys
 import numpy as np
 
 from . import flight_cli
+from ._cli_version import add_version_option
 from ._files import remove_stale_temporaries, save_figure_atomically
 from ._interrupts import Interrupted, Interrupts
 from .lowlevel import TetherplanError
@@ -86,6 +87,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="tetherplan",
         description="Plan and fly two quadrotors carrying a slung rope through confined spaces.")
+    add_version_option(parser)
     sub = parser.add_subparsers(dest="command", required=True)
 
     plan = sub.add_parser("plan", help="plan a formation path for a scenario",
