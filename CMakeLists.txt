@@ -32,9 +32,25 @@ option(TETHERPLAN_WERROR "Treat compiler warnings as errors (CI builds)" OFF)
 set(TETHERPLAN_SANITIZE "" CACHE STRING
     "Sanitizers for every target: empty, address,undefined, or thread")
 
+option(TETHERPLAN_FUZZ "Build the libFuzzer targets tests/fuzz/fuzz_*.cpp (clang only)" OFF)
+
 add_compile_options(-Wall -Wextra -Wshadow -Wpedantic)
 if(TETHERPLAN_WERROR)
   add_compile_options(-Werror)
+endif()
+if(TETHERPLAN_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang" OR NOT CMAKE_C_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "TETHERPLAN_FUZZ needs clang (libFuzzer): configure with the 'fuzz' "
+            "preset or -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  if(TETHERPLAN_SANITIZE)
+    message(FATAL_ERROR "TETHERPLAN_FUZZ brings its own sanitizers: leave TETHERPLAN_SANITIZE empty")
+  endif()
+  # Every target is instrumented for coverage and checked by ASan + UBSan; only the fuzz
+  # programs link libFuzzer's main.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 if(TETHERPLAN_SANITIZE)
   add_compile_options(-fsanitize=${TETHERPLAN_SANITIZE} -fno-omit-frame-pointer
@@ -95,6 +111,19 @@ if(TETHERPLAN_BUILD_TESTS)
       target_link_libraries(${test_name} PRIVATE GTest::gtest_main)
       gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60)
     endif()
+  endforeach()
+endif()
+
+if(TETHERPLAN_FUZZ)
+  # One libFuzzer program per input format: tests/fuzz/fuzz_<format>.cpp (scripts/fuzz.sh).
+  file(GLOB TETHERPLAN_FUZZERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/fuzz/fuzz_*.cpp)
+  foreach(fuzz_source ${TETHERPLAN_FUZZERS})
+    get_filename_component(fuzz_name ${fuzz_source} NAME_WE)
+    add_executable(${fuzz_name} ${fuzz_source})
+    target_link_libraries(${fuzz_name} PRIVATE tetherplan_core)
+    target_link_options(${fuzz_name} PRIVATE -fsanitize=fuzzer)
+    target_compile_definitions(${fuzz_name} PRIVATE
+      TETHERPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   endforeach()
 endif()
 

@@ -13,7 +13,7 @@ cd "$root"
 debian_packages=(build-essential cmake pkg-config python3 python3-venv
   libeigen3-dev libompl-dev libfcl-dev libassimp-dev libnlopt-cxx-dev libyaml-cpp-dev
   libgtest-dev libbenchmark-dev libboost-serialization-dev libboost-filesystem-dev
-  libboost-system-dev clang-format clang-tidy)
+  libboost-system-dev clang-format clang-tidy clang libclang-rt-dev)
 
 missing=()
 for pkg in "${debian_packages[@]}"; do
