@@ -187,9 +187,18 @@ std::string Describe(const FormationState& s) {
   return out.str();
 }
 
-// The YAML document of a scenario file, or ScenarioError (kIo, kParse, kInvalid) naming the file.
-// Read here rather than by YAML::LoadFile, so that the size cap holds for whatever is read.
-YAML::Node ReadYaml(const std::string& path, std::uintmax_t max_bytes) {
+// The one size cap of a scenario document (LoadLimits::max_file_bytes).
+void RequireYamlSize(const std::string& text, const std::string& path, std::uintmax_t max_bytes) {
+  if (text.size() > max_bytes) {
+    throw ScenarioError(ScenarioError::Kind::kInvalid, "scenario '" + path + "': is larger than " +
+                                                           std::to_string(max_bytes) +
+                                                           " bytes (LoadLimits::max_file_bytes)");
+  }
+}
+
+// The text of a scenario file, or ScenarioError (kIo, kInvalid) naming the file. Read here
+// rather than by YAML::LoadFile, so that the size cap holds for whatever is read.
+std::string ReadYamlText(const std::string& path, std::uintmax_t max_bytes) {
   const std::string name = "scenario '" + path + "': ";
   if (const std::string problem = UnreadableFileProblem(path); !problem.empty()) {
     throw ScenarioError(ScenarioError::Kind::kIo, name + problem);
@@ -202,15 +211,17 @@ YAML::Node ReadYaml(const std::string& path, std::uintmax_t max_bytes) {
     text.append(chunk.data(), static_cast<size_t>(file.gcount()));
   }
   if (file.bad()) throw ScenarioError(ScenarioError::Kind::kIo, name + "cannot be read");
-  if (text.size() > max_bytes) {
-    throw ScenarioError(ScenarioError::Kind::kInvalid, name + "is larger than " +
-                                                           std::to_string(max_bytes) +
-                                                           " bytes (LoadLimits::max_file_bytes)");
-  }
+  RequireYamlSize(text, path, max_bytes);
+  return text;
+}
+
+// The YAML document in `text`, or ScenarioError (kParse) naming the file.
+YAML::Node ParseYaml(const std::string& text, const std::string& path) {
   try {
     return YAML::Load(text);
   } catch (const YAML::Exception& e) {
-    throw ScenarioError(ScenarioError::Kind::kParse, name + "not valid YAML: " + e.what());
+    throw ScenarioError(ScenarioError::Kind::kParse,
+                        "scenario '" + path + "': not valid YAML: " + e.what());
   }
 }
 
@@ -390,7 +401,13 @@ std::string PlannerNameList() {
 Scenario LoadScenario(const std::string& path) { return LoadScenario(path, LoadLimits{}); }
 
 Scenario LoadScenario(const std::string& path, const LoadLimits& limits) {
-  const YAML::Node root = ReadYaml(path, limits.max_file_bytes);
+  return ParseScenario(ReadYamlText(path, limits.max_file_bytes), path, limits);
+}
+
+Scenario ParseScenario(const std::string& yaml_text, const std::string& path,
+                       const LoadLimits& limits) {
+  RequireYamlSize(yaml_text, path, limits.max_file_bytes);
+  const YAML::Node root = ParseYaml(yaml_text, path);
   const Reader in(path);
   Scenario s;
   try {

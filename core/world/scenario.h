@@ -123,6 +123,13 @@ struct Scenario {
 Scenario LoadScenario(const std::string& path, const LoadLimits& limits);
 Scenario LoadScenario(const std::string& path);
 
+/// LoadScenario of a document already in memory: `yaml_text` is read as if it were the file
+/// `path` (which names it in messages and resolves relative mesh paths; it need not exist). The
+/// size cap of `limits` applies to the text. Throws ScenarioError (kParse, kInvalid) as
+/// LoadScenario does, and kIo only for an unreadable mesh file.
+Scenario ParseScenario(const std::string& yaml_text, const std::string& path,
+                       const LoadLimits& limits = {});
+
 /// `scenario` with every margin of its V body grown by `margin_m` (uav_radius,
 /// horizontal_offset and vertical_margin by margin_m, thickness by 2·margin_m). Planning the
 /// path and the flight in this scenario and flying them in the original one leaves about

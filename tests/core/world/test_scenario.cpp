@@ -377,6 +377,35 @@ TEST_F(ScenarioTest, FileSizeCap) {
   EXPECT_EQ(Scene::Load(Write(padded, "big.yaml"), more)->scenario().name, "hostile");
 }
 
+TEST_F(ScenarioTest, ParsedTextEqualsTheLoadedFile) {
+  // The text is read as if it were the file named: relative mesh paths resolve beside it.
+  const std::string path = Write(BaseYaml(), "parsed.yaml");
+  const Scenario loaded = LoadScenario(path);
+  const Scenario parsed = ParseScenario(BaseYaml(), path);
+  EXPECT_EQ(parsed.source_path, path);
+  ASSERT_EQ(parsed.obstacles.size(), 1u);
+  EXPECT_EQ(parsed.obstacles[0].mesh_path, loaded.obstacles[0].mesh_path);
+  EXPECT_EQ(parsed.start, loaded.start);
+  EXPECT_EQ(parsed.planner.seed, loaded.planner.seed);
+  // The caps and the messages are the file's, naming the path given.
+  LoadLimits small;
+  small.max_file_bytes = 100;
+  try {
+    ParseScenario(BaseYaml(), "nowhere/text.yaml", small);
+    ADD_FAILURE() << "no ScenarioError for a text over the size cap";
+  } catch (const ScenarioError& e) {
+    EXPECT_EQ(e.kind(), Kind::kInvalid);
+    ExpectNames(e.what(), {"nowhere/text.yaml", "100 bytes", "max_file_bytes"});
+  }
+  try {
+    ParseScenario("rope_length: [", "nowhere/text.yaml");
+    ADD_FAILURE() << "no ScenarioError for malformed YAML";
+  } catch (const ScenarioError& e) {
+    EXPECT_EQ(e.kind(), Kind::kParse);
+    ExpectNames(e.what(), {"nowhere/text.yaml", "not valid YAML"});
+  }
+}
+
 TEST_F(ScenarioTest, TriangleCap) {
   const std::string two =
       Replace(BaseYaml(), "start:", "  - {mesh: box.stl, position: [2, 2, 0]}\nstart:");
