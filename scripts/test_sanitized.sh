@@ -21,15 +21,14 @@ if [ $tsan -eq 1 ]; then
   # The filter lives once, in CMakePresets.json; the programs are those with a matching test.
   filter=$(python3 -c 'import json; print(next(p["filter"]["include"]["name"] for p in
     json.load(open("CMakePresets.json"))["testPresets"] if p["name"] == "tsan"))')
-  programs=$(grep -lE "^TEST(_F)?\([A-Za-z0-9_]*(${filter})|^TEST(_F)?\([A-Za-z0-9_]+, *[A-Za-z0-9_]*(${filter})" \
+  mapfile -t programs < <(grep -lE "^TEST(_F)?\([A-Za-z0-9_]*(${filter})|^TEST(_F)?\([A-Za-z0-9_]+, *[A-Za-z0-9_]*(${filter})" \
     -r tests/core tests/capi | xargs -n1 basename | sed 's/\.[a-z]*$//' | sort)
   if [ ! -f build-tsan/CMakeCache.txt ]; then
     cmake --preset tsan > build-tsan.configure.log 2>&1 ||
       { cat build-tsan.configure.log >&2; exit 1; }
   fi
-  echo "tsan: building" $programs "(log: build-tsan/build.log)"
-  # shellcheck disable=SC2086
-  cmake --build build-tsan -j"$jobs" --target $programs > build-tsan/build.log 2>&1 ||
+  echo "tsan: building ${programs[*]} (log: build-tsan/build.log)"
+  cmake --build build-tsan -j"$jobs" --target "${programs[@]}" > build-tsan/build.log 2>&1 ||
     { tail -n 60 build-tsan/build.log >&2; echo "tsan: build failed" >&2; exit 1; }
   echo "== threading tests under ThreadSanitizer (ctest, filter '$filter')"
   exec ctest --preset tsan --no-tests=error -j"$jobs"
