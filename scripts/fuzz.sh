@@ -50,9 +50,13 @@ done
 
 # Fast unwinding (the default): full stacks (fast_unwind_on_malloc=0) cost 20x the executions.
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
-export LSAN_OPTIONS=suppressions=$root/tests/sanitizers/lsan.supp
+export LSAN_OPTIONS=suppressions=$root/tests/sanitizers/lsan.supp:print_suppressions=0
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 mkdir -p build-fuzz/artifacts
+# The targets write the inputs the core reads from files under TMPDIR (a directory per
+# process, left behind when libFuzzer ends by _Exit).
+export TMPDIR=$root/build-fuzz/tmp
+mkdir -p "$TMPDIR"
 status=0
 for target in "${targets[@]}"; do
   corpus=build-fuzz/corpus/$target
