@@ -114,18 +114,30 @@ if(TETHERPLAN_BUILD_TESTS)
   endforeach()
 endif()
 
-if(TETHERPLAN_FUZZ)
-  # One libFuzzer program per input format: tests/fuzz/fuzz_<format>.cpp (scripts/fuzz.sh).
-  file(GLOB TETHERPLAN_FUZZERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/fuzz/fuzz_*.cpp)
-  foreach(fuzz_source ${TETHERPLAN_FUZZERS})
-    get_filename_component(fuzz_name ${fuzz_source} NAME_WE)
+# One fuzz target per input format: tests/fuzz/fuzz_<format>.cpp. With TETHERPLAN_FUZZ a
+# libFuzzer program (scripts/fuzz.sh); in every test build a replay of its seeds and of the
+# reproducers of past findings (tests/fuzz/corpus/<target>/, and the shipped scenarios' YAML or
+# meshes), ctest fuzz_<target>_corpus.
+file(GLOB TETHERPLAN_FUZZERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/fuzz/fuzz_*.cpp)
+file(GLOB TETHERPLAN_FUZZ_SEEDS_fuzz_scenario_yaml CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/scenarios/*/scenario.yaml)
+file(GLOB TETHERPLAN_FUZZ_SEEDS_fuzz_mesh CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenarios/*/*.stl)
+foreach(fuzz_source ${TETHERPLAN_FUZZERS})
+  get_filename_component(fuzz_name ${fuzz_source} NAME_WE)
+  if(TETHERPLAN_FUZZ)
     add_executable(${fuzz_name} ${fuzz_source})
-    target_link_libraries(${fuzz_name} PRIVATE tetherplan_core)
     target_link_options(${fuzz_name} PRIVATE -fsanitize=fuzzer)
-    target_compile_definitions(${fuzz_name} PRIVATE
-      TETHERPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  endforeach()
-endif()
+  elseif(TETHERPLAN_BUILD_TESTS)
+    add_executable(${fuzz_name} ${fuzz_source} ${PROJECT_SOURCE_DIR}/tests/fuzz/replay_main.cpp)
+    add_test(NAME ${fuzz_name}_corpus COMMAND ${fuzz_name}
+             ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus/${fuzz_name}
+             ${TETHERPLAN_FUZZ_SEEDS_${fuzz_name}})
+  else()
+    continue()
+  endif()
+  target_link_libraries(${fuzz_name} PRIVATE tetherplan_core)
+  target_compile_definitions(${fuzz_name} PRIVATE TETHERPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endforeach()
 
 if(TETHERPLAN_BUILD_BENCH)
   find_package(benchmark REQUIRED)
