@@ -39,9 +39,25 @@ option(TETHERPLAN_WERROR "Treat compiler warnings as errors (CI builds)" OFF)
 set(TETHERPLAN_SANITIZE "" CACHE STRING
     "Sanitizers for every target: empty, address,undefined, or thread")
 
+option(TETHERPLAN_FUZZ "Build the libFuzzer targets tests/fuzz/fuzz_*.cpp (clang only)" OFF)
+
 add_compile_options(-Wall -Wextra -Wshadow -Wpedantic)
 if(TETHERPLAN_WERROR)
   add_compile_options(-Werror)
+endif()
+if(TETHERPLAN_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang" OR NOT CMAKE_C_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "TETHERPLAN_FUZZ needs clang (libFuzzer): configure with the 'fuzz' "
+            "preset or -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  if(TETHERPLAN_SANITIZE)
+    message(FATAL_ERROR "TETHERPLAN_FUZZ brings its own sanitizers: leave TETHERPLAN_SANITIZE empty")
+  endif()
+  # Every target is instrumented for coverage and checked by ASan + UBSan; only the fuzz
+  # programs link libFuzzer's main.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 if(TETHERPLAN_SANITIZE)
   add_compile_options(-fsanitize=${TETHERPLAN_SANITIZE} -fno-omit-frame-pointer
@@ -106,6 +122,31 @@ if(TETHERPLAN_BUILD_TESTS)
     endif()
   endforeach()
 endif()
+
+# One fuzz target per input format: tests/fuzz/fuzz_<format>.cpp. With TETHERPLAN_FUZZ a
+# libFuzzer program (scripts/fuzz.sh); in every test build a replay of its seeds and of the
+# reproducers of past findings (tests/fuzz/corpus/<target>/, and the shipped scenarios' YAML or
+# meshes), ctest fuzz_<target>_corpus.
+file(GLOB TETHERPLAN_FUZZERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/fuzz/fuzz_*.cpp)
+file(GLOB TETHERPLAN_FUZZ_SEEDS_fuzz_scenario_yaml CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/scenarios/*/scenario.yaml)
+file(GLOB TETHERPLAN_FUZZ_SEEDS_fuzz_mesh CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenarios/*/*.stl)
+foreach(fuzz_source ${TETHERPLAN_FUZZERS})
+  get_filename_component(fuzz_name ${fuzz_source} NAME_WE)
+  if(TETHERPLAN_FUZZ)
+    add_executable(${fuzz_name} ${fuzz_source})
+    target_link_options(${fuzz_name} PRIVATE -fsanitize=fuzzer)
+  elseif(TETHERPLAN_BUILD_TESTS)
+    add_executable(${fuzz_name} ${fuzz_source} ${PROJECT_SOURCE_DIR}/tests/fuzz/replay_main.cpp)
+    add_test(NAME ${fuzz_name}_corpus COMMAND ${fuzz_name}
+             ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus/${fuzz_name}
+             ${TETHERPLAN_FUZZ_SEEDS_${fuzz_name}})
+  else()
+    continue()
+  endif()
+  target_link_libraries(${fuzz_name} PRIVATE tetherplan_core)
+  target_compile_definitions(${fuzz_name} PRIVATE TETHERPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endforeach()
 
 if(TETHERPLAN_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
