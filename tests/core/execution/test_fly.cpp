@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -55,6 +56,30 @@ TEST_F(Wall, OptionsFromScenarioTakeItsFlightLimits) {
   EXPECT_EQ(options_.limits.a_max_mps2, 1.5);
   EXPECT_EQ(FlyOptions().tracking_margin_m, 0.02);
   EXPECT_NO_THROW(ValidateFlyOptions(options_));
+}
+
+TEST_F(Wall, ValidateNamesTheBadCertificationField) {
+  FlyOptions o = options_;
+  o.certification.max_rounds = -1;
+  EXPECT_THROW(ValidateFlyOptions(o), std::invalid_argument);
+  for (const double step : {0.0, 1.0, std::nan("")}) {
+    o = options_;
+    o.certification.speed_step = step;
+    try {
+      ValidateFlyOptions(o);
+      ADD_FAILURE() << "no throw for speed_step " << step;
+    } catch (const std::invalid_argument& error) {
+      EXPECT_NE(std::string(error.what()).find("FlyOptions::certification.speed_step"),
+                std::string::npos)
+          << error.what();
+    }
+  }
+  o = options_;
+  o.sim.rope_model = RopeModel::kDynamic;
+  o.sim.monitor_rope = false;
+  EXPECT_THROW(ValidateFlyOptions(o), std::invalid_argument);
+  o.certification.repair = false;
+  EXPECT_NO_THROW(ValidateFlyOptions(o));
 }
 
 TEST_F(Wall, ValidateNamesTheBadField) {
@@ -164,6 +189,135 @@ TEST_F(Wall, PlanAndFlyFliesOnlyASolvedPath) {
   EXPECT_TRUE(r.flight_plan.trajectories.uav.empty());
   EXPECT_NE(r.flight_plan.problem.find("not solved"), std::string::npos) << r.flight_plan.problem;
   EXPECT_TRUE(r.sim.rows.empty());
+}
+
+// ---- Certification against the dynamic rope, on the shipped corridor_turn ----
+
+// corridor_turn's path (RRT, seed 1, clock-free) planned once in the grown scene.
+struct CorridorTurn {
+  std::shared_ptr<const Scene> scene;
+  std::vector<FormationState> path;
+  FlyOptions options;  // the scenario's, with the dynamic rope and the default plant
+};
+
+const CorridorTurn& GetCorridorTurn() {
+  static const CorridorTurn c = [] {
+    CorridorTurn t;
+    t.scene = Scene::Load(testing::ScenarioFile("corridor_turn"));
+    PlanRequest request = RequestFromScenario(t.scene->scenario());
+    request.algorithm = "rrt";
+    request.seed = 1;
+    request = testing::ClockFree(request);
+    t.options = FlyOptionsFromScenario(t.scene->scenario());
+    const PlanResult planned =
+        PlanFormationPath(*t.scene->WithMargin(t.options.tracking_margin_m), request);
+    if (planned.status == PlanStatus::kSolved) t.path = planned.formation;
+    t.options.sim.rope_model = RopeModel::kDynamic;
+    t.options.sim.plant_model = PlantModel::kScenario;
+    return t;
+  }();
+  return c;
+}
+
+void Print(const char* what, const FlyResult& r) {
+  const RopeCertification& c = r.certification;
+  std::cout << "[ certify  ] corridor_turn, " << what << ": certified " << c.certified
+            << ", speed factor " << c.speed_factor << ", rounds " << c.rounds << ", outside "
+            << 1e3 * c.outside_body_max_m << " mm, rope clearance " << 1e3 * c.rope_clearance_min_m
+            << " mm, flight " << r.sim.summary.flight_time_s << " s"
+            << (c.problem.empty() ? "" : ", problem: ") << c.problem << "\n";
+}
+
+TEST(Certification, RepairBringsTheDynamicRopeOfCorridorTurnInsideItsBody) {
+  const CorridorTurn& t = GetCorridorTurn();
+  ASSERT_FALSE(t.path.empty());
+  const FlyResult r = FlyPath(*t.scene, t.path, t.options);
+  Print("dynamic rope, default plant", r);
+  ASSERT_TRUE(r.flight_plan.valid) << r.flight_plan.problem;
+  const RopeCertification& c = r.certification;
+  EXPECT_TRUE(c.certified) << c.problem;
+  EXPECT_TRUE(c.problem.empty());
+  // At full speed the rope swings out of the body (measured: 1.5 mm in 23 samples).
+  EXPECT_GE(c.rounds, 1);
+  EXPECT_LE(c.rounds, t.options.certification.max_rounds);
+  EXPECT_DOUBLE_EQ(c.speed_factor, std::pow(t.options.certification.speed_step, c.rounds));
+  const SimSummary& s = r.sim.summary;
+  EXPECT_FALSE(s.rope.left_body());
+  EXPECT_EQ(c.outside_body_max_m, 0);
+  EXPECT_EQ(c.rope_clearance_min_m, s.rope.clearance_min_m);
+  EXPECT_GT(c.rope_clearance_min_m, 0);
+  EXPECT_EQ(s.collisions, 0);
+  EXPECT_EQ(s.rope.rope_collisions, 0);
+  EXPECT_EQ(s.rope.uav_collisions, 0);
+
+  // The repaired flight is the one PlanFlight makes at the slowed limits, flown by hand.
+  TrajectoryLimits slowed = t.options.limits;
+  slowed.v_max_mps *= c.speed_factor;
+  slowed.a_max_mps2 *= c.speed_factor * c.speed_factor;
+  const FlightPlan plan = PlanFlight(*r.grown_scene, t.path, slowed, t.options.flight_plan);
+  EXPECT_EQ(plan.trajectories.durations_s, r.flight_plan.trajectories.durations_s);
+}
+
+TEST(Certification, ABudgetOfNoRoundsReportsWhyTheFlightIsNotCertified) {
+  const CorridorTurn& t = GetCorridorTurn();
+  ASSERT_FALSE(t.path.empty());
+  FlyOptions options = t.options;
+  options.certification.max_rounds = 0;
+  const FlyResult r = FlyPath(*t.scene, t.path, options);
+  Print("budget 0", r);
+  ASSERT_TRUE(r.flight_plan.valid) << r.flight_plan.problem;
+  const RopeCertification& c = r.certification;
+  EXPECT_FALSE(c.certified);
+  EXPECT_EQ(c.rounds, 0);
+  EXPECT_EQ(c.speed_factor, 1);
+  EXPECT_GT(c.outside_body_max_m, 0);
+  EXPECT_EQ(c.outside_body_max_m, r.sim.summary.rope.outside_body_max_m);
+  EXPECT_NE(c.problem.find("left the certified body"), std::string::npos) << c.problem;
+  EXPECT_NE(c.problem.find("budget of 0"), std::string::npos) << c.problem;
+
+  // Without repair: the same flight, the same verdict, another reason.
+  options.certification.max_rounds = 5;
+  options.certification.repair = false;
+  const FlyResult unrepaired = FlyPath(*t.scene, t.path, options);
+  EXPECT_FALSE(unrepaired.certification.certified);
+  EXPECT_EQ(unrepaired.certification.outside_body_max_m, c.outside_body_max_m);
+  EXPECT_NE(unrepaired.certification.problem.find("repair is off"), std::string::npos)
+      << unrepaired.certification.problem;
+}
+
+TEST(Certification, AStaticRopeFlightIsFlownOnceAndUnchanged) {
+  const CorridorTurn& t = GetCorridorTurn();
+  ASSERT_FALSE(t.path.empty());
+  FlyOptions options = FlyOptionsFromScenario(t.scene->scenario());
+  const FlyResult certified = FlyPath(*t.scene, t.path, options);
+  options.certification.repair = false;
+  const FlyResult plain = FlyPath(*t.scene, t.path, options);
+  ASSERT_TRUE(plain.flight_plan.valid) << plain.flight_plan.problem;
+  EXPECT_EQ(certified.flight_plan.waypoints, plain.flight_plan.waypoints);
+  EXPECT_EQ(certified.flight_plan.trajectories.durations_s,
+            plain.flight_plan.trajectories.durations_s);
+  ASSERT_EQ(certified.sim.rows.size(), plain.sim.rows.size());
+  for (size_t i = 0; i < plain.sim.rows.size(); ++i) {
+    ASSERT_EQ(certified.sim.rows[i].p1, plain.sim.rows[i].p1) << i;
+    ASSERT_EQ(certified.sim.rows[i].p2, plain.sim.rows[i].p2) << i;
+    ASSERT_EQ(certified.sim.rows[i].clearance_m, plain.sim.rows[i].clearance_m) << i;
+  }
+  EXPECT_TRUE(certified.certification.certified) << certified.certification.problem;
+  EXPECT_EQ(certified.certification.rounds, 0);
+  EXPECT_EQ(certified.certification.speed_factor, 1);
+}
+
+TEST(Certification, CancellingStopsTheRepairLoop) {
+  const CorridorTurn& t = GetCorridorTurn();
+  ASSERT_FALSE(t.path.empty());
+  CancelToken cancel;
+  int finished_flights = 0;
+  // The first flight finishes, then the token is requested: the repair round must not run.
+  const auto progress = [&](double fraction) {
+    if (fraction >= 1 && ++finished_flights == 1) cancel.Request();
+  };
+  EXPECT_THROW(FlyPath(*t.scene, t.path, t.options, progress, &cancel), Cancelled);
+  EXPECT_EQ(finished_flights, 1);
 }
 
 }  // namespace
