@@ -14,6 +14,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -71,6 +72,7 @@ void Report(benchmark::State& state, const SimSummary& s) {
   state.counters["rope_dev_mm"] = 1e3 * s.rope.deviation_max_m;
   state.counters["rope_clear_mm"] = 1e3 * s.rope.clearance_min_m;
   state.counters["rope_out_mm"] = 1e3 * s.rope.outside_body_max_m;
+  state.counters["rope_queries"] = s.rope.clearance_queries;
 }
 
 void RunSim(benchmark::State& state, const SimOptions& options) {
@@ -121,6 +123,14 @@ SimOptions RealRope(bool monitor_rope) {
 
 void BM_SimulateTunnelDynamicRope(benchmark::State& state) { RunSim(state, RealRope(true)); }
 BENCHMARK(BM_SimulateTunnelDynamicRope)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// As before the monitor bounded its clearances: an FCL query at every sample.
+void BM_SimulateTunnelDynamicRopeAlwaysQuery(benchmark::State& state) {
+  SimOptions options = RealRope(true);
+  options.rope_clearance_exact_below_m = std::numeric_limits<double>::infinity();
+  RunSim(state, options);
+}
+BENCHMARK(BM_SimulateTunnelDynamicRopeAlwaysQuery)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_SimulateTunnelDynamicRopeNoRopeMonitor(benchmark::State& state) {
   RunSim(state, RealRope(false));

@@ -52,19 +52,44 @@ void RopeSummary::Add(const RopeSample& s) {
   for (int e = 0; e < 2; ++e) tension_max_n[e] = std::fmax(tension_max_n[e], s.tension_n[e]);
 }
 
-RopeMonitor::RopeMonitor(const Scene& scene, double certified_margin_m, double rope_radius_m)
+RopeMonitor::RopeMonitor(const Scene& scene, double certified_margin_m, double rope_radius_m,
+                         double exact_below_m)
     : scene_(scene),
       certified_body_(WithTrackingMargin(scene.scenario(), certified_margin_m).body,
                       scene.scenario().rope_length_m),
-      rope_radius_m_(rope_radius_m) {
-  Validation("RopeMonitor::").NonNegative(rope_radius_m, "rope_radius_m");
+      rope_radius_m_(rope_radius_m),
+      exact_below_m_(exact_below_m) {
+  const Validation v("RopeMonitor::");
+  v.NonNegative(rope_radius_m, "rope_radius_m");
+  v.InRange(exact_below_m, 0.0, std::numeric_limits<double>::infinity(), "exact_below_m");
+}
+
+Scene::RopeClearanceResult RopeMonitor::Clearances(
+    const std::vector<Eigen::Vector3d>& nodes_world) {
+  if (queried_nodes_.size() == nodes_world.size()) {
+    const size_t last = nodes_world.size() - 1;
+    const double uav_shift = std::max((nodes_world[0] - queried_nodes_[0]).norm(),
+                                      (nodes_world[last] - queried_nodes_[last]).norm());
+    double rope_shift = uav_shift;
+    for (size_t i = 1; i < last; ++i) {
+      rope_shift = std::max(rope_shift, (nodes_world[i] - queried_nodes_[i]).norm());
+    }
+    // NaN (a non-finite node or query) fails the comparisons and queries again.
+    const Scene::RopeClearanceResult bound{queried_.rope_m - rope_shift,
+                                           queried_.uavs_m - uav_shift};
+    if (bound.rope_m > exact_below_m_ && bound.uavs_m > exact_below_m_) return bound;
+  }
+  ++exact_queries_;
+  queried_ = scene_.RopeClearance(nodes_world, rope_radius_m_);
+  queried_nodes_ = nodes_world;
+  return queried_;
 }
 
 RopeSample RopeMonitor::Sample(const std::vector<Eigen::Vector3d>& nodes_world,
                                const FormationState& planned) {
   constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   RopeSample s;
-  const Scene::RopeClearanceResult clearance = scene_.RopeClearance(nodes_world, rope_radius_m_);
+  const Scene::RopeClearanceResult clearance = Clearances(nodes_world);
   s.clearance_m = clearance.rope_m;
   s.uav_clearance_m = clearance.uavs_m;
   const int n = static_cast<int>(nodes_world.size());

@@ -515,6 +515,8 @@ void ValidateSimOptions(const SimOptions& o) {
   v.InRange(o.separation_margin_m, 0.0, SimOptions::kMaxSeparationMargin_m, "separation_margin_m");
   ValidateRopeOptions(o.rope, Validation("SimOptions::rope."));
   v.InRange(o.certified_margin_m, 0.0, SimOptions::kMaxCertifiedMargin_m, "certified_margin_m");
+  v.InRange(o.rope_clearance_exact_below_m, 0.0, std::numeric_limits<double>::infinity(),
+            "rope_clearance_exact_below_m");
   o.model.Validate();
   o.mpc.Validate();
   v.Require(!(std::abs(o.control_rate_hz * o.mpc.step_s - 1.0) > 1e-9), "control_rate_hz",
@@ -543,7 +545,8 @@ SimResult Simulate(const Scene& scene, const SynchronizedTrajectories& trajector
   FlownRope rope(options.rope_model, options.rope, scene.scenario().rope_length_m,
                  scene.scenario().rope_mass_kg_per_m, options.model.g_mps2, tr1.Evaluate(0),
                  tr2.Evaluate(0));
-  RopeMonitor rope_monitor(scene, options.certified_margin_m, options.rope.radius_m);
+  RopeMonitor rope_monitor(scene, options.certified_margin_m, options.rope.radius_m,
+                           options.rope_clearance_exact_below_m);
   Noise noise(options.seed);
   SummaryAccumulator summary(options.monitor_clearance, schedule);
 
@@ -577,6 +580,7 @@ SimResult Simulate(const Scene& scene, const SynchronizedTrajectories& trajector
   }
   if (progress) progress(1.0);
   result.summary = summary.Finish(schedule, result.rows.size(), wall_start);
+  result.summary.rope.clearance_queries = rope_monitor.exact_queries();
   return result;
 }
 

@@ -117,6 +117,10 @@ struct SimOptions {
   /// (FCL capsules and spheres), deviation from the static catenary, and distance outside the
   /// certified body.
   bool monitor_rope = true;
+  /// The rope monitor's clearances are exact at or below this (m, in [0, +inf]) and lower
+  /// bounds above it, which saves their FCL queries while the rope is far from the obstacles
+  /// (RopeMonitor); +inf queries every sample.
+  double rope_clearance_exact_below_m = RopeMonitor::kDefaultExactBelow_m;
   /// The margin (m, in [0, kMaxCertifiedMargin_m]) by which the trajectories' body was grown
   /// when they were certified: the rope monitor measures against that body. FlyPath and
   /// PlanAndFly set it to their tracking margin.

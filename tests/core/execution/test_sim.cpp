@@ -582,6 +582,56 @@ TEST(RopeMonitor, MeasuresDistanceOutsideTheCertifiedBody) {
   EXPECT_NEAR(swung.deviation_m, 0.2, 1e-3);
 }
 
+// A rope swinging towards a box and back, sample by sample: the monitor's clearances are the
+// exact ones wherever those are at most exact_below_m, lower bounds above it elsewhere, and it
+// skips the FCL query on most samples far from the box.
+TEST(RopeMonitor, ClearanceIsExactBelowItsThresholdAndABoundAbove) {
+  const std::string stl = ::testing::TempDir() + "/tetherplan_rope_monitor_box.stl";
+  WriteBoxStl(stl, {0, 0, 0}, {2, 2, 3});
+  Scenario s = FreeScenario();
+  ObstacleSpec box;
+  box.mesh_path = stl;
+  s.obstacles.push_back(box);
+  const Scene scene(s);
+  const double r = 0.005, below = 0.2;
+  RopeMonitor monitor(scene, 0.0, r, below);
+  const FormationState planned = StateRad(1, -1, 1.5, 0, 0.6, 0);
+  int samples = 0, exact = 0, bounded = 0;
+  for (int i = 0; i <= 400; ++i) {
+    // From 1.2 m in front of the box's face (y = 0) to 2 cm from it and back, swinging.
+    const double y = -0.02 - 1.18 * std::abs(std::cos(M_PI * i / 400.0));
+    const double swing = 0.1 * std::sin(0.3 * i);
+    const Eigen::Vector3d p1(1.3, y - 0.3, 1.5), p2(0.7, y - 0.3, 1.5);
+    std::vector<Eigen::Vector3d> nodes = StaticRopeNodes(p1, p2, s.rope_length_m, 20);
+    for (size_t k = 1; k + 1 < nodes.size(); ++k) nodes[k].y() += swing * std::sin(M_PI * k / 19);
+    const Scene::RopeClearanceResult truth = scene.RopeClearance(nodes, r);
+    const RopeSample got = monitor.Sample(nodes, planned);
+    ++samples;
+    for (const auto& [value, true_value] :
+         {std::pair{got.clearance_m, truth.rope_m}, std::pair{got.uav_clearance_m, truth.uavs_m}}) {
+      if (value == true_value) {
+        ++exact;
+      } else {
+        ++bounded;
+        EXPECT_GT(value, below) << i;
+        EXPECT_LE(value, true_value + 1e-12) << i;  // the UAVs may not have moved
+      }
+      if (true_value <= below) {
+        EXPECT_EQ(value, true_value) << i;
+      }
+    }
+  }
+  EXPECT_GT(bounded, 0);
+  EXPECT_GT(exact, 0);
+  EXPECT_LT(monitor.exact_queries(), samples / 2);
+  // +inf: every sample queries.
+  RopeMonitor always(scene, 0.0, r, std::numeric_limits<double>::infinity());
+  const std::vector<Eigen::Vector3d> far = {{1.3, -1, 1.5}, {1, -1.2, 1.5}, {0.7, -1, 1.5}};
+  for (int i = 0; i < 3; ++i) always.Sample(far, planned);
+  EXPECT_EQ(always.exact_queries(), 3);
+  EXPECT_THROW(RopeMonitor(scene, 0.0, r, -1), std::invalid_argument);
+}
+
 TEST(Clearance, InfiniteWithoutObstacles) {
   const Scene scene(FreeScenario());
   CollisionScratch scratch(scene);
