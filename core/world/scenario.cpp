@@ -319,6 +319,8 @@ void ReadPlant(const Reader& in, const YAML::Node& plant, PlantParams* p) {
   p->thrust_lag_s = in.Number(plant, "thrust_lag_s", "plant.thrust_lag_s", p->thrust_lag_s);
   p->command_delay_s =
       in.Number(plant, "command_delay_s", "plant.command_delay_s", p->command_delay_s);
+}
+
 // The checker a name selects; its set of names is the rule, so it is checked here.
 Checker ReadChecker(const Reader& in, const YAML::Node& node) {
   const std::string name = in.String(node, "checker", "a checker name");
