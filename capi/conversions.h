@@ -4,7 +4,9 @@
 // conversion of each between the two.
 
 #include "capi/tetherplan.h"
+#include "core/execution/flown_rope.h"
 #include "core/execution/mpc.h"
+#include "core/execution/sim.h"
 #include "core/geometry/formation.h"
 #include "core/planning/formation_planner.h"
 #include "core/world/state_rule.h"
@@ -49,6 +51,14 @@ static_assert(TP_MPC_LBFGS == ToC(MpcAlgorithm::kLbfgs));
 static_assert(TP_MPC_TNEWTON == ToC(MpcAlgorithm::kTruncatedNewton));
 static_assert(TP_MPC_SLSQP == ToC(MpcAlgorithm::kSlsqp));
 
+// tp_rope_model <-> RopeModel
+static_assert(TP_ROPE_STATIC == ToC(RopeModel::kStatic));
+static_assert(TP_ROPE_DYNAMIC == ToC(RopeModel::kDynamic));
+
+// tp_plant_model <-> PlantModel
+static_assert(TP_PLANT_NOMINAL == ToC(PlantModel::kNominal));
+static_assert(TP_PLANT_SCENARIO == ToC(PlantModel::kScenario));
+
 /// A C tp_state_rule as StateRule; false for a number outside the enum.
 inline bool StateRuleFromC(int rule, StateRule* out) {
   if (rule < TP_RULE_VALID || rule > TP_RULE_INSIDE_OBSTACLE) return false;
@@ -67,6 +77,20 @@ inline bool PlanStatusFromC(int status, PlanStatus* out) {
 inline bool MpcAlgorithmFromC(int algorithm, MpcAlgorithm* out) {
   if (algorithm < TP_MPC_LBFGS || algorithm > TP_MPC_SLSQP) return false;
   *out = static_cast<MpcAlgorithm>(algorithm);
+  return true;
+}
+
+/// A C tp_rope_model as RopeModel; false for a number outside the enum.
+inline bool RopeModelFromC(int model, RopeModel* out) {
+  if (model < TP_ROPE_STATIC || model > TP_ROPE_DYNAMIC) return false;
+  *out = static_cast<RopeModel>(model);
+  return true;
+}
+
+/// A C tp_plant_model as PlantModel; false for a number outside the enum.
+inline bool PlantModelFromC(int model, PlantModel* out) {
+  if (model < TP_PLANT_NOMINAL || model > TP_PLANT_SCENARIO) return false;
+  *out = static_cast<PlantModel>(model);
   return true;
 }
 

@@ -2,6 +2,7 @@
 // grown by the tracking margin, closed-loop simulation in the nominal scene) and its results.
 
 #include "core/execution/fly.h"
+#include "capi/conversions.h"
 #include "capi/firewall.h"
 #include "capi/handles.h"
 #include "capi/plan_options.h"
@@ -24,23 +25,63 @@ using tetherplan::capi::RequireVersion;
 using tetherplan::capi::TokenOf;
 using tetherplan::capi::ToPlanRequest;
 
-struct tp_flight {
-  tetherplan::FlightPlan plan;
-  tetherplan::SimResult sim;
-};
-
 namespace {
 
-constexpr int kLogColumns = 26;  // the columns of tetherplan::SimCsvHeader()
+constexpr int kLogColumns = 26;  // the columns of tetherplan::SimLogHeader()
 
-// Throws Error(TP_ERR_VERSION) unless `version` is 1 or TP_FLY_OPTIONS_VERSION.
+// Throws Error(TP_ERR_VERSION) unless `version` is in [1, TP_FLY_OPTIONS_VERSION].
 void RequireFlyOptionsVersion(unsigned int version) {
   RequireVersion(version, 1, TP_FLY_OPTIONS_VERSION, "tp_fly_options");
 }
 
-// The bytes of a tp_fly_options of `version` (a valid one): version 1 ends before `cancel`.
+// The bytes of a tp_fly_options of `version` (a valid one): version 1 ends before `cancel`,
+// version 2 before `rope_model`.
 size_t FlyOptionsSize(unsigned int version) {
-  return version < 2 ? offsetof(tp_fly_options, cancel) : sizeof(tp_fly_options);
+  if (version < 2) return offsetof(tp_fly_options, cancel);
+  return version < 3 ? offsetof(tp_fly_options, rope_model) : sizeof(tp_fly_options);
+}
+
+// What version 3's tp_fly_options_init flies by default: the product's rope and UAV (older
+// versions, and the core's defaults, keep the static rope and nominal plant).
+constexpr tetherplan::RopeModel kVersion3Rope = tetherplan::RopeModel::kDynamic;
+constexpr tetherplan::PlantModel kVersion3Plant = tetherplan::PlantModel::kScenario;
+
+// The version-3 fields of `sim` into *o.
+void SetCRopeOptions(const tetherplan::SimOptions& sim, tp_fly_options* o) {
+  const tetherplan::RopeOptions& rope = sim.rope;
+  o->rope_model = tetherplan::capi::ToC(kVersion3Rope);
+  o->plant_model = tetherplan::capi::ToC(kVersion3Plant);
+  o->monitor_rope = sim.monitor_rope ? 1 : 0;
+  o->rope_nodes = rope.nodes;
+  o->rope_substeps = rope.substeps;
+  o->rope_iterations = rope.max_iterations;
+  o->rope_radius = rope.radius_m;
+  o->rope_linear_drag = rope.linear_drag_n_s_per_m2;
+  o->rope_quadratic_drag = rope.quadratic_drag_n_s2_per_m3;
+  o->rope_compliance = rope.compliance_m_per_n;
+}
+
+// The version-3 fields of `o` into *sim (Simulate validates the numbers).
+void ReadCRopeOptions(const tp_fly_options& o, tetherplan::SimOptions* sim) {
+  if (!tetherplan::capi::RopeModelFromC(o.rope_model, &sim->rope_model)) {
+    throw Error(
+        TP_ERR_INVALID_ARGUMENT,
+        "tp_fly_options::rope_model must be a tp_rope_model, got " + std::to_string(o.rope_model));
+  }
+  if (!tetherplan::capi::PlantModelFromC(o.plant_model, &sim->plant_model)) {
+    throw Error(TP_ERR_INVALID_ARGUMENT,
+                "tp_fly_options::plant_model must be a tp_plant_model, got " +
+                    std::to_string(o.plant_model));
+  }
+  sim->monitor_rope = o.monitor_rope != 0;
+  tetherplan::RopeOptions& rope = sim->rope;
+  rope.nodes = o.rope_nodes;
+  rope.substeps = o.rope_substeps;
+  rope.max_iterations = o.rope_iterations;
+  rope.radius_m = o.rope_radius;
+  rope.linear_drag_n_s_per_m2 = o.rope_linear_drag;
+  rope.quadratic_drag_n_s2_per_m3 = o.rope_quadratic_drag;
+  rope.compliance_m_per_n = o.rope_compliance;
 }
 
 // The token of `opts` (nullptr for NULL options or version 1; the version is checked).
@@ -67,10 +108,29 @@ void SetCOptions(const tetherplan::FlyOptions& fly, tp_fly_options* o) {
   o->monitor_clearance = sim.monitor_clearance ? 1 : 0;
 }
 
-// The pipeline's options of `opts`; NULL: the scene's defaults (FlyOptionsFromScenario).
+// tp_fly_options_init's struct of `version` (a valid one; the fields of later versions zero).
+tp_fly_options InitCOptions(unsigned int version) {
+  tp_fly_options o{};
+  o.version = version;
+  SetCOptions(tetherplan::FlyOptions(), &o);
+  if (version >= 3) SetCRopeOptions(tetherplan::FlyOptions().sim, &o);
+  return o;
+}
+
+void SetCLimits(const tetherplan::TrajectoryLimits& limits, tp_fly_options* o) {
+  o->v_max = limits.v_max_mps;
+  o->a_max = limits.a_max_mps2;
+}
+
+// The pipeline's options of `opts`; NULL: tp_fly_options_init's of TP_FLY_OPTIONS_VERSION with
+// the scene's flight limits.
 // FlyPath and PlanAndFly validate them.
 tetherplan::FlyOptions ToFlyOptions(const tetherplan::Scene& scene, const tp_fly_options* opts) {
-  if (opts == nullptr) return tetherplan::FlyOptionsFromScenario(scene.scenario());
+  if (opts == nullptr) {
+    tp_fly_options defaults = InitCOptions(TP_FLY_OPTIONS_VERSION);
+    SetCLimits(tetherplan::FlyOptionsFromScenario(scene.scenario()).limits, &defaults);
+    return ToFlyOptions(scene, &defaults);
+  }
   RequireFlyOptionsVersion(opts->version);
   tetherplan::FlyOptions fly;
   fly.tracking_margin_m = opts->tracking_margin;
@@ -87,6 +147,7 @@ tetherplan::FlyOptions ToFlyOptions(const tetherplan::Scene& scene, const tp_fly
   sim.seed = opts->seed;
   sim.hover_after_s = opts->hover_after;
   sim.monitor_clearance = opts->monitor_clearance != 0;
+  if (opts->version >= 3) ReadCRopeOptions(*opts, &sim);
   return fly;
 }
 
@@ -98,9 +159,15 @@ std::function<void(double)> ProgressOf(const tp_fly_options* opts) {
   return [callback, user](double fraction) { callback(fraction, user); };
 }
 
-std::unique_ptr<tp_flight> NewFlight(tetherplan::FlyResult* result) {
-  return std::make_unique<tp_flight>(
-      tp_flight{std::move(result->flight_plan), std::move(result->sim)});
+std::unique_ptr<tp_flight> NewFlight(tetherplan::FlyResult* result,
+                                     const tetherplan::FlyOptions& options) {
+  auto flight = std::make_unique<tp_flight>();
+  flight->plan = std::move(result->flight_plan);
+  flight->sim = std::move(result->sim);
+  flight->rope_model = options.sim.rope_model;
+  flight->plant_model = options.sim.plant_model;
+  flight->monitor_rope = options.sim.monitor_rope;
+  return flight;
 }
 
 void WriteText(const std::string& text, char* out, size_t capacity, size_t* required) {
@@ -117,10 +184,8 @@ TP_API int tp_fly_options_init(tp_fly_options* opts, unsigned int version) {
   return Guard(__func__, [&] {
     RequireNonNull(opts, "opts");
     RequireFlyOptionsVersion(version);
-    tp_fly_options o{};
-    o.version = version;
-    SetCOptions(tetherplan::FlyOptions(), &o);
-    std::memcpy(opts, &o, FlyOptionsSize(version));  // a version-1 struct is shorter
+    const tp_fly_options o = InitCOptions(version);
+    std::memcpy(opts, &o, FlyOptionsSize(version));  // older versions' structs are shorter
     return TP_OK;
   });
 }
@@ -130,10 +195,7 @@ TP_API int tp_scene_fly_options(const tp_scene* scene, tp_fly_options* opts) {
     RequireNonNull(scene, "scene");
     RequireNonNull(opts, "opts");
     RequireFlyOptionsVersion(opts->version);
-    const tetherplan::TrajectoryLimits limits =
-        tetherplan::FlyOptionsFromScenario(scene->scene->scenario()).limits;
-    opts->v_max = limits.v_max_mps;
-    opts->a_max = limits.a_max_mps2;
+    SetCLimits(tetherplan::FlyOptionsFromScenario(scene->scene->scenario()).limits, opts);
     return TP_OK;
   });
 }
@@ -166,7 +228,7 @@ TP_API int tp_fly(const tp_scene* scene, const tp_path* path, const tp_fly_optio
     }
     tetherplan::FlyResult result = tetherplan::FlyPath(nominal, path->result.formation, options,
                                                        ProgressOf(opts), FlyCancelOf(opts));
-    *out = NewFlight(&result).release();
+    *out = NewFlight(&result, options).release();
     return TP_OK;
   });
 }
@@ -193,7 +255,8 @@ TP_API int tp_fly_plan(const tp_scene* scene, const tp_plan_options* plan_opts,
         tetherplan::PlanAndFly(nominal, request, options, ProgressOf(fly_opts), cancel);
     std::unique_ptr<tp_path> path = NewPath(nominal, std::move(*result.path));
     std::unique_ptr<tp_flight> flight;
-    if (path->result.status == tetherplan::PlanStatus::kSolved) flight = NewFlight(&result);
+    if (path->result.status == tetherplan::PlanStatus::kSolved)
+      flight = NewFlight(&result, options);
     *out_path = path.release();
     *out_flight = flight.release();
     return TP_OK;
@@ -268,7 +331,7 @@ TP_API int tp_flight_trajectory(const tp_flight* flight, int uav, tp_trajectory*
   });
 }
 
-TP_API const char* tp_flight_log_header(void) { return tetherplan::SimCsvHeader(); }
+TP_API const char* tp_flight_log_header(void) { return tetherplan::SimLogHeader(); }
 
 TP_API int tp_flight_log(const tp_flight* flight, double* out, size_t capacity_rows, size_t* rows,
                          size_t* columns) {

@@ -2,6 +2,8 @@
 // The C handles: each wraps the core object it names.
 
 #include "capi/firewall.h"
+#include "core/execution/flight_plan.h"
+#include "core/execution/sim.h"
 #include "core/execution/trajectory.h"
 #include "core/planning/formation_planner.h"
 #include "core/world/scene.h"
@@ -22,6 +24,15 @@ struct tp_path {
 
 struct tp_trajectory {
   tetherplan::PiecewisePolynomial polynomial;
+};
+
+struct tp_flight {
+  tetherplan::FlightPlan plan;
+  tetherplan::SimResult sim;
+  /// What was flown (the options' choices, kept for tp_flight_rope_summary_get).
+  tetherplan::RopeModel rope_model = tetherplan::RopeModel::kStatic;
+  tetherplan::PlantModel plant_model = tetherplan::PlantModel::kNominal;
+  bool monitor_rope = false;
 };
 
 struct tp_cancel {

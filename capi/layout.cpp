@@ -149,6 +149,16 @@ constexpr FieldLayout kFlyOptions[] = {
     TP_FIELD(tp_fly_options, progress),
     TP_FIELD(tp_fly_options, progress_user),
     TP_FIELD(tp_fly_options, cancel),
+    TP_FIELD(tp_fly_options, rope_model),
+    TP_FIELD(tp_fly_options, plant_model),
+    TP_FIELD(tp_fly_options, monitor_rope),
+    TP_FIELD(tp_fly_options, rope_nodes),
+    TP_FIELD(tp_fly_options, rope_substeps),
+    TP_FIELD(tp_fly_options, rope_iterations),
+    TP_FIELD(tp_fly_options, rope_radius),
+    TP_FIELD(tp_fly_options, rope_linear_drag),
+    TP_FIELD(tp_fly_options, rope_quadratic_drag),
+    TP_FIELD(tp_fly_options, rope_compliance),
 };
 
 constexpr FieldLayout kFlightSummary[] = {
@@ -181,6 +191,21 @@ constexpr FieldLayout kFlightSummary[] = {
     TP_FIELD(tp_flight_summary, real_time_factor),
 };
 
+constexpr FieldLayout kFlightRopeSummary[] = {
+    TP_FIELD(tp_flight_rope_summary, rope_model),
+    TP_FIELD(tp_flight_rope_summary, plant_model),
+    TP_FIELD(tp_flight_rope_summary, monitored),
+    TP_FIELD(tp_flight_rope_summary, nodes),
+    TP_FIELD(tp_flight_rope_summary, clearance_min),
+    TP_FIELD(tp_flight_rope_summary, uav_clearance_min),
+    TP_FIELD(tp_flight_rope_summary, rope_collisions),
+    TP_FIELD(tp_flight_rope_summary, uav_collisions),
+    TP_FIELD(tp_flight_rope_summary, deviation_max),
+    TP_FIELD(tp_flight_rope_summary, outside_body_max),
+    TP_FIELD(tp_flight_rope_summary, outside_body_samples),
+    TP_FIELD(tp_flight_rope_summary, tension_max),
+};
+
 constexpr StructLayout kStructs[] = {
     TP_STRUCT(tp_catenary, kCatenary),
     TP_STRUCT(tp_formation_limits, kFormationLimits),
@@ -193,6 +218,7 @@ constexpr StructLayout kStructs[] = {
     TP_STRUCT(tp_mpc_solution, kMpcSolution),
     TP_STRUCT(tp_fly_options, kFlyOptions),
     TP_STRUCT(tp_flight_summary, kFlightSummary),
+    TP_STRUCT(tp_flight_rope_summary, kFlightRopeSummary),
     TP_STRUCT(tp_load_options, kLoadOptions),
 };
 

@@ -447,8 +447,21 @@ TP_API int tp_mpc_reset(tp_mpc* mpc);
  *  and about `margin` is left for tracking errors. */
 TP_API int tp_scene_with_margin(const tp_scene* scene, double margin, tp_scene** out);
 
-/** Version 2 appends `cancel`; version-1 structs (without it) are still accepted everywhere. */
-#define TP_FLY_OPTIONS_VERSION 2
+/** Version 2 appends `cancel`, version 3 the rope and plant fields; version-1 and -2 structs
+ *  (without them) are still accepted everywhere and fly the static rope and nominal plant. */
+#define TP_FLY_OPTIONS_VERSION 3
+
+/** The rope a flight simulates (tp_fly_options::rope_model, version 3). */
+typedef enum tp_rope_model {
+  TP_ROPE_STATIC = 0, /**< massless catenary between the actual UAVs; pulls on neither */
+  TP_ROPE_DYNAMIC = 1 /**< lumped-mass chain whose mount forces act on the UAVs */
+} tp_rope_model;
+
+/** The UAV a flight simulates (tp_fly_options::plant_model, version 3). */
+typedef enum tp_plant_model {
+  TP_PLANT_NOMINAL = 0, /**< the MPC's own model: no model mismatch */
+  TP_PLANT_SCENARIO = 1 /**< the scenario's `plant:` section (its defaults when absent) */
+} tp_plant_model;
 
 typedef void (*tp_progress_fn)(double fraction, void* user);
 
@@ -472,10 +485,26 @@ typedef struct tp_fly_options {
   void* progress_user;
   tp_cancel* cancel; /**< version 2; may be NULL: stops the call once requested (the progress
                           callback may request it) */
+  /* Version 3: the flown rope and UAV. */
+  int rope_model;             /**< tp_rope_model; default TP_ROPE_DYNAMIC */
+  int plant_model;            /**< tp_plant_model; default TP_PLANT_SCENARIO */
+  int monitor_rope;           /**< non-zero (default): monitor the rope at every logged sample (the
+                                   tp_flight_rope_* outputs are empty without it) */
+  int rope_nodes;             /**< nodes including both mounts, in [3, 1000]; default 20 */
+  int rope_substeps;          /**< rope substeps per physics step, in [1, 1000]; default 2 */
+  int rope_iterations;        /**< Newton iterations of the link solve per substep, in [1, 100];
+                                   default 8 */
+  double rope_radius;         /**< m, the monitor's capsule radius of the links, in [0, 1]; default
+                                   0.005 */
+  double rope_linear_drag;    /**< N·s/m² per metre of rope, in [0, 1e3]; default 1e-3 */
+  double rope_quadratic_drag; /**< N·s²/m³ per metre of rope, in [0, 1e3]; default 2.2e-3 */
+  double rope_compliance;     /**< m/N, link stretch per newton, in [0, 1]; default 2e-7 */
 } tp_fly_options;
 
-/** Defaults without disturbance (cancel NULL) for `version` 1 or 2, writing only the fields of
- *  that version. */
+/** Defaults without disturbance (cancel NULL) for `version` 1, 2 or 3, writing only the fields
+ *  of that version. Version 3 defaults to the dynamic rope and the scenario's plant (what
+ *  `tetherplan fly` flies, and what NULL options fly); version-1 and -2 structs fly the static
+ *  rope and the nominal plant (what those callers always had). */
 TP_API int tp_fly_options_init(tp_fly_options* opts, unsigned int version);
 /** The scene's flight limits into an initialised *opts. */
 TP_API int tp_scene_fly_options(const tp_scene* scene, tp_fly_options* opts);
@@ -534,9 +563,45 @@ TP_API const char* tp_flight_log_header(void);
 /** The log at log_rate into out[capacity_rows][columns]; *rows and *columns get the sizes. */
 TP_API int tp_flight_log(const tp_flight* flight, double* out, size_t capacity_rows, size_t* rows,
                          size_t* columns);
-/** Writes sim.csv and trajectory.csv (100 Hz) atomically; either path may be NULL. */
+/** Writes sim.csv and trajectory.csv (100 Hz) atomically; either path may be NULL. sim.csv's
+ *  columns are tp_flight_log_header's followed by tp_flight_rope_log_header's. */
 TP_API int tp_flight_write_csv(const tp_flight* flight, const char* sim_csv,
                                const char* trajectory_csv);
+
+/* ---- the flown rope: its summary, log and nodes ---------------------------------------------- */
+
+/** The rope of a flight, over its logged samples (worst values; NaN samples, e.g. a taut rope,
+ *  are skipped). All zero / +inf as initialised when the flight did not monitor the rope. */
+typedef struct tp_flight_rope_summary {
+  int rope_model;           /**< tp_rope_model flown */
+  int plant_model;          /**< tp_plant_model flown */
+  int monitored;            /**< the rope was monitored (monitor_rope) */
+  int nodes;                /**< rope nodes (columns of tp_flight_rope_nodes: 1 + 3·nodes) */
+  double clearance_min;     /**< m, the rope links' least clearance (+inf without obstacles) */
+  double uav_clearance_min; /**< m, the UAV spheres' least clearance (+inf without obstacles) */
+  int rope_collisions, uav_collisions; /**< samples with clearance ≤ 0 */
+  double deviation_max;                /**< m, largest node distance from the static catenary */
+  double outside_body_max;             /**< m, largest node distance outside the certified body */
+  int outside_body_samples;            /**< samples with a node outside the certified body */
+  double tension_max[2];               /**< N, largest rope force on UAV1 and UAV2 */
+} tp_flight_rope_summary;
+
+TP_API int tp_flight_rope_summary_get(const tp_flight* flight, tp_flight_rope_summary* out);
+/** The columns of a rope log row, comma-separated: rope_clearance_m, rope_deviation_m,
+ *  rope_outside_body_m (0 inside), tension1_n, tension2_n (m, m, m, N, N). */
+TP_API const char* tp_flight_rope_log_header(void);
+/** The rope monitor's log into out[capacity_rows][columns], row for row with tp_flight_log
+ *  (zeros when the rope was not monitored); *rows and *columns get the sizes. */
+TP_API int tp_flight_rope_log(const tp_flight* flight, double* out, size_t capacity_rows,
+                              size_t* rows, size_t* columns);
+/** The rope's nodes at each logged sample into out[capacity_rows][columns]: t (s), then x, y, z
+ *  of node 0 (UAV1's mount) … node N − 1 (UAV2's), world frame, m; columns = 1 + 3N (1 and no
+ *  rows' nodes when the rope was not monitored). */
+TP_API int tp_flight_rope_nodes(const tp_flight* flight, double* out, size_t capacity_rows,
+                                size_t* rows, size_t* columns);
+/** Writes rope.csv atomically: header t,x0,y0,z0,…,x{N-1},y{N-1},z{N-1}, one row per logged
+ *  sample as tp_flight_rope_nodes. TP_ERR_INVALID_ARGUMENT when the rope was not monitored. */
+TP_API int tp_flight_write_rope_csv(const tp_flight* flight, const char* rope_csv);
 
 /* ---- introspection --------------------------------------------------------------------------- */
 

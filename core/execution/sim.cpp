@@ -1,5 +1,7 @@
 #include "core/execution/sim.h"
 
+#include "core/execution/rope_log.h"
+
 #include "core/execution/sync.h"
 #include "core/geometry/catenary.h"
 #include "core/util/validation.h"
@@ -580,9 +582,14 @@ SimResult Simulate(const Scene& scene, const SynchronizedTrajectories& trajector
   return result;
 }
 
-const char* SimCsvHeader() {
+const char* SimLogHeader() {
   return "t,x1,y1,z1,x2,y2,z2,rx1,ry1,rz1,rx2,ry2,rz2,yaw,d,theta,yaw_ref,d_ref,theta_ref,"
          "sync_error_s,mpc_ms1,mpc_ms2,clearance,rule,taut,rope_low_z";
+}
+
+const char* SimCsvHeader() {
+  static const std::string header = std::string(SimLogHeader()) + ',' + RopeLogHeader();
+  return header.c_str();
 }
 
 void WriteSimCsv(const SimResult& result, std::ostream& out) {
@@ -599,7 +606,9 @@ void WriteSimCsv(const SimResult& result, std::ostream& out) {
     out << ',' << r.yaw << ',' << r.d << ',' << r.theta << ',' << r.yaw_ref << ',' << r.d_ref << ','
         << r.theta_ref << ',' << r.sync_error_s << ',' << r.mpc_ms1 << ',' << r.mpc_ms2 << ','
         << r.clearance_m << ',' << static_cast<int>(r.rule) << ',' << (r.taut ? 1 : 0) << ','
-        << r.rope_low_z << '\n';
+        << r.rope_low_z;
+    for (double x : RopeLogValues(r.rope)) out << ',' << x;
+    out << '\n';
   }
   out.precision(precision);
   out.flags(flags);

@@ -207,13 +207,18 @@ SimResult Simulate(const Scene& scene, const SynchronizedTrajectories& trajector
                    const std::function<void(double fraction)>& progress = {},
                    const CancelToken* cancel = nullptr);
 
-/// Writes the rows as CSV with the header
+/// Writes the rows as CSV with the header SimCsvHeader(): SimLogHeader()'s columns
 /// t,x1,y1,z1,x2,y2,z2,rx1,ry1,rz1,rx2,ry2,rz2,yaw,d,theta,yaw_ref,d_ref,theta_ref,
 /// sync_error_s,mpc_ms1,mpc_ms2,clearance,rule,taut,rope_low_z
-/// (rule: the StateRule number, 0 = valid; taut: 0/1; non-finite values as inf / nan).
+/// (rule: the StateRule number, 0 = valid; taut: 0/1; non-finite values as inf / nan), then
+/// the rope monitor's RopeLogHeader() columns
+/// rope_clearance_m,rope_deviation_m,rope_outside_body_m,tension1_n,tension2_n.
 void WriteSimCsv(const SimResult& result, std::ostream& out);
 
 /// The CSV header line written by WriteSimCsv (without the newline).
 const char* SimCsvHeader();
+
+/// The columns of a row without the rope monitor's (the C ABI's stable tp_flight_log).
+const char* SimLogHeader();
 
 }  // namespace tetherplan

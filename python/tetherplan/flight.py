@@ -151,11 +151,7 @@ class Flight(_ll.TpFlight):
 
     @property
     def log(self) -> np.ndarray:
-        rows, columns = c_size_t(), c_size_t()
-        _ll.query_sizes(lambda: _ll.tp_flight_log(self, None, 0, byref(rows), byref(columns)))
-        out = _ll.empty_float64(rows.value, columns.value)
-        _ll.tp_flight_log(self, out, rows.value, byref(rows), byref(columns))
-        return out
+        return _read_table(self, _ll.tp_flight_log)
 
     def column(self, name: str) -> np.ndarray:
         return self.log[:, self.columns.index(name)]
@@ -166,8 +162,64 @@ class Flight(_ll.TpFlight):
         return Trajectory(handle)
 
     def save_csv(self, sim_csv=None, trajectory_csv=None) -> None:
-        """Writes sim.csv and/or trajectory.csv (100 Hz), each atomically."""
+        """Writes sim.csv (``columns`` then ``rope_columns``) and/or trajectory.csv (100 Hz),
+        each atomically."""
         _ll.tp_flight_write_csv(self, _encoded(sim_csv), _encoded(trajectory_csv))
+
+    @property
+    def rope_summary(self) -> dict:
+        """The flown rope's worst values (``tp_flight_rope_summary``): ``rope`` and ``plant``
+        (the models flown, by name), ``monitored``, ``nodes``, ``clearance_min``,
+        ``uav_clearance_min``, ``rope_collisions``, ``uav_collisions``, ``deviation_max``,
+        ``outside_body_max``, ``outside_body_samples``, ``tension_max`` (m, N)."""
+        raw = _ll.TpFlightRopeSummary()
+        _ll.tp_flight_rope_summary_get(self, byref(raw))
+        out = {}
+        for name, _ in raw._fields_:
+            value = getattr(raw, name)
+            out[name] = list(value) if hasattr(value, "_length_") else value
+        out["rope"] = _name_of(ROPE_MODELS, out.pop("rope_model"))
+        out["plant"] = _name_of(PLANT_MODELS, out.pop("plant_model"))
+        out["monitored"] = bool(out["monitored"])
+        return out
+
+    @property
+    def rope_columns(self) -> list:
+        """rope_clearance_m, rope_deviation_m, rope_outside_body_m, tension1_n, tension2_n."""
+        return _ll.tp_flight_rope_log_header().decode("ascii").split(",")
+
+    @property
+    def rope_log(self) -> np.ndarray:
+        """The rope monitor's log (rows of ``log`` × ``rope_columns``; m, N)."""
+        return _read_table(self, _ll.tp_flight_rope_log)
+
+    @property
+    def rope_nodes(self) -> np.ndarray:
+        """The rope's nodes per logged sample: (rows, 1 + 3N), t then x, y, z of node 0 (UAV1's
+        mount) to node N − 1 (UAV2's), world frame, m."""
+        return _read_table(self, _ll.tp_flight_rope_nodes)
+
+    def save_rope_csv(self, rope_csv) -> None:
+        """Writes rope.csv atomically (header t,x0,y0,z0,…; rows as ``rope_nodes``)."""
+        _ll.tp_flight_write_rope_csv(self, _encoded(rope_csv))
+
+
+#: The names of tp_rope_model and tp_plant_model, in enum order ("scenario": its plant section).
+ROPE_MODELS = ("static", "dynamic")
+PLANT_MODELS = ("nominal", "scenario")
+
+
+def _name_of(names, value: int) -> str:
+    return names[value] if 0 <= value < len(names) else str(value)
+
+
+def _read_table(flight, function) -> np.ndarray:
+    """A rows × columns table of a tp_flight_* function taking (out, capacity, rows, columns)."""
+    rows, columns = c_size_t(), c_size_t()
+    _ll.query_sizes(lambda: function(flight, None, 0, byref(rows), byref(columns)))
+    out = _ll.empty_float64(rows.value, columns.value)
+    function(flight, out, rows.value, byref(rows), byref(columns))
+    return out
 
 
 def _encoded(path) -> Optional[bytes]:
@@ -176,20 +228,35 @@ def _encoded(path) -> Optional[bytes]:
 
 #: The tp_fly_options fields that simulate() takes as keyword options.
 _FLY_FIELDS = {name for name, _ in _ll.TpFlyOptions._fields_} - {
-    "version", "progress", "progress_user", "cancel"}
+    "version", "progress", "progress_user", "cancel", "rope_model", "plant_model"}
+_FLY_FLAGS = {"monitor_clearance", "monitor_rope"}
+_FLY_COUNTS = {"rope_nodes", "rope_substeps", "rope_iterations"}
+
+
+def _model(names, value, what: str) -> int:
+    if value not in names:
+        raise ValueError(f"{what} must be one of {', '.join(names)}, got {value!r}")
+    return names.index(value)
 
 
 def fly_options(scene, disturbance: bool = False,
                 progress: Optional[Callable[[float], None]] = None,
-                cancel: Optional[CancelToken] = None, **options):
-    """The ``tp_fly_options`` for ``scene`` (its flight limits, the library's defaults) with
-    keyword overrides and ``cancel``, and the ctypes callback that must stay alive while they
-    are used."""
+                cancel: Optional[CancelToken] = None, rope: Optional[str] = None,
+                plant: Optional[str] = None, **options):
+    """The ``tp_fly_options`` for ``scene`` (its flight limits, the library's defaults: the
+    dynamic rope and the scenario's plant) with keyword overrides and ``cancel``, and the ctypes
+    callback that must stay alive while they are used. ``rope`` is "dynamic" or "static" (the
+    massless catenary), ``plant`` "scenario" (its ``plant:`` section) or "nominal" (the MPC's
+    own model); None keeps the default."""
     opts = _ll.TpFlyOptions()
     _ll.tp_fly_options_init(byref(opts), _ll.TP_FLY_OPTIONS_VERSION)
     _ll.tp_scene_fly_options(scene, byref(opts))
     if disturbance:
         _ll.tp_fly_options_default_disturbance(byref(opts))
+    if rope is not None:
+        opts.rope_model = _model(ROPE_MODELS, rope, "rope")
+    if plant is not None:
+        opts.plant_model = _model(PLANT_MODELS, plant, "plant")
     for key, value in options.items():
         if key not in _FLY_FIELDS:
             raise TypeError(f"unknown simulation option {key!r}")
@@ -197,8 +264,10 @@ def fly_options(scene, disturbance: bool = False,
             opts.wind[:] = list(_ll.as_float64(value, (3,), "wind"))
         elif key == "seed":
             opts.seed = _ll.as_count(value, key, bits=32)
-        elif key == "monitor_clearance":
-            opts.monitor_clearance = int(bool(value))
+        elif key in _FLY_FLAGS:
+            setattr(opts, key, int(bool(value)))
+        elif key in _FLY_COUNTS:
+            setattr(opts, key, _ll.as_count(value, key, bits=31))
         else:
             setattr(opts, key, _ll.as_double(value, key))
     callback = None
@@ -217,8 +286,9 @@ def simulate(scene, path, disturbance: bool = False,
     """Builds the synchronized trajectories of a solved ``path``, repairs them until the flown
     formation is valid, and flies both UAVs in closed loop (one MPC each, UAV2 synchronized on
     UAV1's published set-points). ``disturbance=True`` applies the documented default wind and
-    noise; keyword options are ``tp_fly_options`` fields (v_max, a_max, tracking_margin, wind,
-    position_noise, command_delay, seed, ...). ``progress(fraction)`` is called while flying;
+    noise; ``rope`` and ``plant`` choose the flown rope and UAV (see :func:`fly_options`);
+    keyword options are ``tp_fly_options`` fields (v_max, a_max, tracking_margin, wind,
+    position_noise, command_delay, seed, rope_nodes, ...). ``progress(fraction)`` is called while flying;
     what it raises (KeyboardInterrupt too) stops the flight and is raised here. A requested
     ``cancel`` token stops it with :class:`Cancelled`."""
     call = CancellableCall(cancel)

@@ -8,11 +8,15 @@ import sys
 import numpy as np
 
 from ._files import OutputDirectory, save_figure_atomically
-from .flight import plan_and_fly, simulate
+from .flight import ROPE_MODELS, plan_and_fly, simulate
 from .geometry import rope_points
 from .scene import Path, Scene, load_path_json
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_FAILED = 0, 1, 2
+
+#: --rope choices (tetherplan.flight.ROPE_MODELS) and --plant's, by the plant model they fly.
+ROPES = ROPE_MODELS
+PLANTS = {"default": "scenario", "nominal": "nominal"}
 
 
 class ProgressBar:
@@ -129,6 +133,43 @@ def flight_figures(scene, flight, out_dir: pathlib.Path) -> list:
     return written
 
 
+def rope_figure(scene, flight, out_dir: pathlib.Path, points: int = 400) -> pathlib.Path:
+    """rope_dynamics.png: the rope's deviation from the static catenary, its clearance and
+    distance outside the certified body, and the tensions at both mounts over time (at most
+    ``points`` samples per curve, so that it stays cheap for long flights)."""
+    import matplotlib.pyplot as plt
+
+    t = flight.log[:, 0]
+    rope = flight.rope_log
+    col = {name: rope[:, i] for i, name in enumerate(flight.rope_columns)}
+    pick = np.unique(np.linspace(0, len(t) - 1, min(points, len(t))).round().astype(int))
+    figure, axes = plt.subplots(3, 1, figsize=(9, 7.5), sharex=True)
+    axes[0].plot(t[pick], 100 * col["rope_deviation_m"][pick], color="tab:purple",
+                 label="deviation from the static catenary")
+    axes[0].plot(t[pick], 100 * col["rope_outside_body_m"][pick], color="tab:red",
+                 label="outside the certified body")
+    axes[0].set_ylabel("[cm]")
+    axes[1].plot(t[pick], 100 * col["rope_clearance_m"][pick], color="tab:green")
+    axes[1].axhline(0, color="k", lw=0.6)
+    axes[1].set_ylabel("rope clearance [cm]")
+    axes[2].plot(t[pick], col["tension1_n"][pick], label="UAV1")
+    axes[2].plot(t[pick], col["tension2_n"][pick], label="UAV2")
+    axes[2].set_ylabel("rope force [N]")
+    axes[2].set_xlabel("t [s]")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    axes[0].legend(loc="best", fontsize=8)
+    axes[2].legend(loc="best", fontsize=8)
+    summary = flight.rope_summary
+    axes[0].set_title(f"{scene.name}: {summary['rope']} rope ({summary['nodes']} nodes), "
+                      f"{summary['plant']} plant")
+    figure.tight_layout()
+    out = out_dir / "rope_dynamics.png"
+    save_figure_atomically(figure, out)
+    plt.close(figure)
+    return out
+
+
 def cmd_fly(args, interrupts) -> int:
     """Writes every output into a temporary directory beside --out and renames it into place
     once complete (_files.OutputDirectory): an interrupted or failed run leaves the old outputs
@@ -141,7 +182,7 @@ def cmd_fly(args, interrupts) -> int:
 
 def _fly_into(args, interrupts, scene, wind, outputs: OutputDirectory) -> int:
     out_dir, staging = pathlib.Path(args.out), outputs.path
-    options = {"seed": args.seed or 1}
+    options = {"seed": args.seed or 1, "rope": args.rope, "plant": PLANTS[args.plant]}
     if args.tracking_margin is not None:
         options["tracking_margin"] = args.tracking_margin
     if isinstance(wind, list):
@@ -170,17 +211,22 @@ def _fly_into(args, interrupts, scene, wind, outputs: OutputDirectory) -> int:
         print(f"tetherplan: no valid trajectory: {flight.problem}", file=sys.stderr)
         return EXIT_FAILED
     flight.save_csv(staging / "sim.csv", staging / "trajectory.csv")
+    flight.save_rope_csv(staging / "rope.csv")
     flight_figures(scene, flight, staging)
+    rope_figure(scene, flight, staging)
     with interrupts.deferred():
         outputs.commit()
-    s = flight.summary
+    s, r = flight.summary, flight.rope_summary
     print(f"{scene.name}: flight {s['flight_time']:.1f} s, tracking error max "
           f"{100 * s['position_error_max_overall']:.1f} cm / RMS "
           f"{100 * s['position_error_rms_overall']:.1f} cm, formation error max yaw "
           f"{np.degrees(s['yaw_error_max']):.1f} deg, d {100 * s['distance_error_max']:.1f} cm, "
           f"theta {np.degrees(s['theta_error_max']):.1f} deg, collisions {s['collisions']}, "
-          f"taut {s['taut_samples']}, MPC median {s['mpc_ms_median']:.2f} ms / p99 "
-          f"{s['mpc_ms_p99']:.2f} ms, {s['real_time_factor']:.0f}x real time -> {out_dir}/")
+          f"taut {s['taut_samples']}, {r['rope']} rope: deviation max "
+          f"{100 * r['deviation_max']:.1f} cm, clearance min {100 * r['clearance_min']:.1f} cm, "
+          f"outside body max {100 * r['outside_body_max']:.1f} cm, MPC median "
+          f"{s['mpc_ms_median']:.2f} ms / p99 {s['mpc_ms_p99']:.2f} ms, "
+          f"{s['real_time_factor']:.0f}x real time -> {out_dir}/")
     return EXIT_OK if s["collisions"] == 0 and s["taut_samples"] == 0 else EXIT_FAILED
 
 
@@ -198,7 +244,8 @@ def add_parser(sub) -> None:
         "fly", help="plan, build trajectories, fly in closed loop, write CSVs and figures",
         description="Plans the scenario (unless --path is given), builds synchronized "
                     "7th-degree trajectories, simulates both UAVs with one MPC each and writes "
-                    "DIR/path.json, trajectory.csv, sim.csv and figures. Exit status: 0 flown "
+                    "DIR/path.json, trajectory.csv, sim.csv, rope.csv and figures. Exit "
+                    "status: 0 flown "
                     "without collision, 2 not solved / collided, 1 bad input.")
     fly.add_argument("scenario", help="scenario YAML file")
     fly.add_argument("--out", required=True, help="output directory")
@@ -207,6 +254,13 @@ def add_parser(sub) -> None:
     fly.add_argument("--seed", type=int, help="planner and disturbance seed")
     fly.add_argument("--wind", help="'default' (0.3 m/s² wind, gusts, 5 mm noise) or 'wx,wy,wz'"
                                     " constant wind in m/s²")
+    fly.add_argument("--rope", choices=ROPES, default="dynamic",
+                     help="the flown rope: 'dynamic' (default; lumped-mass, pulls on the UAVs) "
+                          "or 'static' (the massless catenary the planner assumes)")
+    fly.add_argument("--plant", choices=sorted(PLANTS), default="default",
+                     help="the flown UAV: 'default' (the scenario's plant: section, its "
+                          "defaults when absent) or 'nominal' (the MPC's own model); "
+                          "--rope static --plant nominal flies as before the dynamic rope")
     fly.add_argument("--tracking-margin", type=float,
                      help="plan and check trajectories with the body grown by this (m; "
                           "default: the library's, tp_fly_options_init)")

@@ -54,7 +54,7 @@ from ._version import __version__
 TP_BODY_OPTIONS_VERSION = 1
 TP_PLAN_OPTIONS_VERSION = 2
 TP_MPC_OPTIONS_VERSION = 1
-TP_FLY_OPTIONS_VERSION = 2
+TP_FLY_OPTIONS_VERSION = 3
 TP_LOAD_OPTIONS_VERSION = 1
 
 _PACKAGE_DIR = pathlib.Path(__file__).resolve().parent
@@ -413,7 +413,31 @@ class TpFlyOptions(Structure):
         ("progress", PROGRESS_FN),
         ("progress_user", c_void_p),
         ("cancel", c_void_p),  # tp_cancel* (version 2)
+        ("rope_model", c_int),  # version 3 from here: RopeModel
+        ("plant_model", c_int),  # PlantModel
+        ("monitor_rope", c_int),
+        ("rope_nodes", c_int),
+        ("rope_substeps", c_int),
+        ("rope_iterations", c_int),
+        ("rope_radius", c_double),
+        ("rope_linear_drag", c_double),
+        ("rope_quadratic_drag", c_double),
+        ("rope_compliance", c_double),
     ]
+
+
+class RopeModel(enum.IntEnum):
+    """``tp_rope_model``."""
+
+    TP_ROPE_STATIC = 0
+    TP_ROPE_DYNAMIC = 1
+
+
+class PlantModel(enum.IntEnum):
+    """``tp_plant_model``."""
+
+    TP_PLANT_NOMINAL = 0
+    TP_PLANT_SCENARIO = 1
 
 
 class TpFlightSummary(Structure):
@@ -445,6 +469,23 @@ class TpFlightSummary(Structure):
         ("sync_lookup_us_mean", c_double),
         ("wall_time", c_double),
         ("real_time_factor", c_double),
+    ]
+
+
+class TpFlightRopeSummary(Structure):
+    _fields_ = [
+        ("rope_model", c_int),
+        ("plant_model", c_int),
+        ("monitored", c_int),
+        ("nodes", c_int),
+        ("clearance_min", c_double),
+        ("uav_clearance_min", c_double),
+        ("rope_collisions", c_int),
+        ("uav_collisions", c_int),
+        ("deviation_max", c_double),
+        ("outside_body_max", c_double),
+        ("outside_body_samples", c_int),
+        ("tension_max", c_double * 2),
     ]
 
 
@@ -770,6 +811,14 @@ tp_flight_trajectory = _func("tp_flight_trajectory", _STATUS, [TpFlight, c_int, 
 tp_flight_log_header = _func("tp_flight_log_header", c_char_p, [])
 tp_flight_log = _func("tp_flight_log", _STATUS, [TpFlight, _F64_OUT, c_size_t, _SIZE_P, _SIZE_P])
 tp_flight_write_csv = _func("tp_flight_write_csv", _STATUS, [TpFlight, c_char_p, c_char_p])
+tp_flight_rope_summary_get = _func("tp_flight_rope_summary_get", _STATUS,
+                                   [TpFlight, POINTER(TpFlightRopeSummary)])
+tp_flight_rope_log_header = _func("tp_flight_rope_log_header", c_char_p, [])
+tp_flight_rope_log = _func("tp_flight_rope_log", _STATUS,
+                           [TpFlight, _F64_OUT, c_size_t, _SIZE_P, _SIZE_P])
+tp_flight_rope_nodes = _func("tp_flight_rope_nodes", _STATUS,
+                             [TpFlight, _F64_OUT, c_size_t, _SIZE_P, _SIZE_P])
+tp_flight_write_rope_csv = _func("tp_flight_write_rope_csv", _STATUS, [TpFlight, c_char_p])
 
 # Introspection.
 tp_struct_layout = _func("tp_struct_layout", _STATUS, [c_char_p, c_char_p, _SIZE_P, _SIZE_P])

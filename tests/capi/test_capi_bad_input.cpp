@@ -329,6 +329,9 @@ void VersionAndStrings() {
   ++g_calls;
   EXPECT_STRNE(tp_flight_log_header(), "");
   g_covered.insert("tp_flight_log_header");
+  ++g_calls;
+  EXPECT_STRNE(tp_flight_rope_log_header(), "");
+  g_covered.insert("tp_flight_rope_log_header");
 }
 
 void FreeNullIsANoOp() {
@@ -1150,7 +1153,30 @@ std::vector<std::pair<std::string, std::vector<double>>> FlyInvalid() {
           {"wind[2]", Join(any, {-2e3})},
           {"wind_gust", Join(nonnegative, {2e3})},
           {"command_delay", Join(nonnegative, {2e5})},
-          {"hover_after", Join(nonnegative, {2e5})}};
+          {"hover_after", Join(nonnegative, {2e5})},
+          {"rope_radius", Join(nonnegative, {1.5})},
+          {"rope_linear_drag", Join(nonnegative, {2e3})},
+          {"rope_quadratic_drag", Join(nonnegative, {2e3})},
+          {"rope_compliance", Join(nonnegative, {1.5})}};
+}
+
+// The int fields of tp_fly_options (version 3) with values each must reject.
+std::vector<std::pair<std::string, std::vector<int>>> FlyInvalidInts() {
+  return {{"rope_model", {INT_MIN, -1, 2, INT_MAX}},
+          {"plant_model", {INT_MIN, -1, 2, INT_MAX}},
+          {"rope_nodes", {INT_MIN, 0, 2, 1001, INT_MAX}},
+          {"rope_substeps", {INT_MIN, 0, 1001, INT_MAX}},
+          {"rope_iterations", {INT_MIN, 0, 101, INT_MAX}}};
+}
+
+int* FlyIntField(tp_fly_options* f, const std::string& name) {
+  if (name == "rope_model") return &f->rope_model;
+  if (name == "plant_model") return &f->plant_model;
+  if (name == "rope_nodes") return &f->rope_nodes;
+  if (name == "rope_substeps") return &f->rope_substeps;
+  if (name == "rope_iterations") return &f->rope_iterations;
+  ADD_FAILURE() << name;
+  return nullptr;
 }
 
 double* FlyField(tp_fly_options* f, const std::string& name) {
@@ -1167,6 +1193,10 @@ double* FlyField(tp_fly_options* f, const std::string& name) {
   if (name == "wind_gust") return &f->wind_gust;
   if (name == "command_delay") return &f->command_delay;
   if (name == "hover_after") return &f->hover_after;
+  if (name == "rope_radius") return &f->rope_radius;
+  if (name == "rope_linear_drag") return &f->rope_linear_drag;
+  if (name == "rope_quadratic_drag") return &f->rope_quadratic_drag;
+  if (name == "rope_compliance") return &f->rope_compliance;
   ADD_FAILURE() << name;
   return nullptr;
 }
@@ -1174,7 +1204,7 @@ double* FlyField(tp_fly_options* f, const std::string& name) {
 void FlyOptions() {
   Run("tp_fly_options_init", "opts=NULL", Want::kNull,
       [](Outs&) { return tp_fly_options_init(nullptr, TP_FLY_OPTIONS_VERSION); });
-  for (unsigned version : {0u, 3u, UINT_MAX}) {
+  for (unsigned version : {0u, 4u, UINT_MAX}) {
     Run("tp_fly_options_init", "version=" + std::to_string(version), Want::kVersion,
         [version](Outs& o) { return tp_fly_options_init(o.As<tp_fly_options>(), version); });
   }
@@ -1226,7 +1256,7 @@ void Fly() {
   plan.version = 0;
   Run("tp_fly_plan", "plan_opts->version=0", Want::kVersion,
       [&](Outs& o) { return fly_plan(o, scene, &plan, &base, true, true); });
-  for (unsigned version : {0u, 3u}) {
+  for (unsigned version : {0u, 4u}) {
     tp_fly_options f = base;
     f.version = version;
     Run("tp_fly", "opts->version=" + std::to_string(version), Want::kVersion,
@@ -1243,6 +1273,47 @@ void Fly() {
       Run("tp_fly_plan", "fly_opts->" + name + "=" + Fmt(x), Want::kInvalid,
           [&](Outs& o) { return fly_plan(o, scene, nullptr, &f, true, true); });
     }
+  }
+  for (const auto& [name, values] : FlyInvalidInts()) {
+    SweepInts("tp_fly", "opts->" + name, values, Want::kInvalid, [&](Outs& o, int x) {
+      tp_fly_options f = base;
+      *FlyIntField(&f, name) = x;
+      return fly(o, scene, path, &f);
+    });
+  }
+}
+
+// tp_flight_rope_*: the log readers' rows/columns protocol, NULLs, the rope.csv writer's I/O.
+void RopeOutputs(const tp_flight* flight, const tp_flight* invalid) {
+  Run("tp_flight_rope_summary_get", "flight=NULL", Want::kNull,
+      [](Outs& o) { return tp_flight_rope_summary_get(nullptr, o.As<tp_flight_rope_summary>()); });
+  Run("tp_flight_rope_summary_get", "out=NULL", Want::kNull,
+      [&](Outs&) { return tp_flight_rope_summary_get(flight, nullptr); });
+  using Reader = int (*)(const tp_flight*, double*, size_t, size_t*, size_t*);
+  for (const auto& [fn, read] :
+       {std::pair<std::string, Reader>{"tp_flight_rope_log", tp_flight_rope_log},
+        {"tp_flight_rope_nodes", tp_flight_rope_nodes}}) {
+    const Reader r = read;
+    Run(fn, "flight=NULL", Want::kNull,
+        [&](Outs& o) { return r(nullptr, o.Doubles(), 10, o.Size(0), o.Size(1)); });
+    for (size_t c : {size_t{0}, size_t{1}}) {
+      Run(fn, "capacity_rows=" + std::to_string(c), Want::kTooSmall,
+          [&](Outs& o) { return r(flight, o.Doubles(), c, o.Size(0), o.Size(1)); });
+    }
+    Run(fn, "sizes=NULL", Want::kTooSmall,
+        [&](Outs& o) { return r(flight, o.Doubles(), 1, nullptr, nullptr); });
+    Run(fn, "out=NULL", Want::kNull,
+        [&](Outs& o) { return r(flight, nullptr, 100000, o.Size(0), o.Size(1)); });
+    Run(fn, "invalid flight, no rows", Want::kOk,
+        [&](Outs& o) { return r(invalid, nullptr, 0, o.Size(0), o.Size(1)); });
+  }
+  Run("tp_flight_write_rope_csv", "flight=NULL", Want::kNull,
+      [](Outs&) { return tp_flight_write_rope_csv(nullptr, "/tmp/rope.csv"); });
+  Run("tp_flight_write_rope_csv", "rope_csv=NULL", Want::kNull,
+      [&](Outs&) { return tp_flight_write_rope_csv(flight, nullptr); });
+  for (const char* file : {"", "/nonexistent/dir/rope.csv", "/"}) {
+    Run("tp_flight_write_rope_csv", std::string("rope_csv=") + file, Want::kIo,
+        [&](Outs&) { return tp_flight_write_rope_csv(flight, file); });
   }
 }
 
@@ -1294,6 +1365,7 @@ void Flight() {
       [&](Outs& o) { return log(o, flight, nullptr, 100000); });
   Run("tp_flight_log", "invalid flight, no rows", Want::kOk,
       [&](Outs& o) { return log(o, invalid, nullptr, 0); });
+  RopeOutputs(flight, invalid);
   Run("tp_flight_write_csv", "flight=NULL", Want::kNull,
       [](Outs&) { return tp_flight_write_csv(nullptr, "/tmp/a.csv", nullptr); });
   Run("tp_flight_write_csv", "both NULL", Want::kOk,

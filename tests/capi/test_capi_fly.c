@@ -7,6 +7,7 @@
 
 #include "tetherplan.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -274,6 +275,155 @@ static void test_fly_plan_errors(const tp_scene* scene) {
   CHECK_FLY_PLAN_ERROR(scene, &plan_opts, NULL, TP_ERR_INVALID_ARGUMENT, "goal");
 }
 
+/* The rope's node positions may differ from the UAV positions of the same row by no more than
+ * this (m): the dynamic rope's end nodes are set to the UAVs' positions every physics step and
+ * logged from the same state, the static rope's are those positions. */
+#define MOUNT_TOLERANCE_M 1e-9
+
+/* A malloc'ed rows x columns table of a tp_flight_rope_* reader (NULL on failure). */
+typedef int (*table_fn)(const tp_flight*, double*, size_t, size_t*, size_t*);
+static double* read_table(table_fn read, const tp_flight* flight, size_t* rows, size_t* columns) {
+  double* table;
+  *rows = *columns = 0;
+  if (read(flight, NULL, 0, rows, columns) != TP_ERR_BUFFER_TOO_SMALL || *rows == 0) return NULL;
+  table = (double*)malloc(sizeof(double) * *rows * *columns);
+  if (table != NULL && read(flight, table, *rows, NULL, NULL) != TP_OK) {
+    free(table);
+    table = NULL;
+  }
+  return table;
+}
+
+/* Version-3 defaults, and that versions 1-2 leave the version-3 fields alone. */
+static void test_fly_options_version3(void) {
+  tp_fly_options opts;
+  CHECK(TP_FLY_OPTIONS_VERSION == 3);
+  CHECK(tp_fly_options_init(&opts, 3) == TP_OK);
+  CHECK(opts.rope_model == TP_ROPE_DYNAMIC && opts.plant_model == TP_PLANT_SCENARIO);
+  CHECK(opts.monitor_rope == 1 && opts.rope_nodes == 20 && opts.rope_substeps >= 1);
+  CHECK(opts.rope_iterations >= 1 && opts.rope_radius > 0 && opts.rope_compliance > 0);
+  memset(&opts, 0xAB, sizeof opts);
+  CHECK(tp_fly_options_init(&opts, 2) == TP_OK);
+  CHECK(opts.version == 2 && opts.cancel == NULL);
+  CHECK(opts.rope_model == (int)0xABABABAB && opts.rope_nodes == (int)0xABABABAB);
+}
+
+/* The rope log: its header, row for row with tp_flight_log, finite values. */
+static void check_rope_log(const tp_flight* flight, size_t log_rows) {
+  size_t rows = 0, columns = 0, r, c;
+  double* rope = read_table(tp_flight_rope_log, flight, &rows, &columns);
+  int finite = 1;
+  CHECK(strcmp(tp_flight_rope_log_header(),
+               "rope_clearance_m,rope_deviation_m,rope_outside_body_m,tension1_n,tension2_n") == 0);
+  CHECK(rope != NULL && rows == log_rows && columns == 5);
+  for (r = 0; rope != NULL && r < rows; ++r) {
+    for (c = 0; c < columns; ++c) finite &= isfinite(rope[r * columns + c]) != 0;
+    finite &= rope[r * columns + 1] >= 0 && rope[r * columns + 2] >= 0;
+  }
+  CHECK(finite);
+  free(rope);
+}
+
+/* The nodes: t and N nodes per logged row, node 0 at UAV1 and node N-1 at UAV2. */
+static void check_rope_nodes(const tp_flight* flight, int nodes) {
+  size_t rows = 0, columns = 0, log_rows = 0, log_columns = 0, r;
+  double* log = flight_log(flight, &log_rows, &log_columns);
+  double* table = read_table(tp_flight_rope_nodes, flight, &rows, &columns);
+  double worst = 0;
+  int same_t = 1;
+  CHECK(log != NULL && table != NULL && rows == log_rows);
+  CHECK(columns == 1 + 3 * (size_t)nodes);
+  for (r = 0; log != NULL && table != NULL && r < rows && columns == 1 + 3 * (size_t)nodes; ++r) {
+    const double* row = table + r * columns;
+    const double* sample = log + r * log_columns; /* t, x1, y1, z1, x2, y2, z2, ... */
+    int k;
+    same_t &= row[0] == sample[0];
+    for (k = 0; k < 3; ++k) {
+      worst = fmax(worst, fabs(row[1 + k] - sample[1 + k]));
+      worst = fmax(worst, fabs(row[1 + 3 * (nodes - 1) + k] - sample[4 + k]));
+    }
+  }
+  CHECK(same_t);
+  CHECK(worst <= MOUNT_TOLERANCE_M);
+  check_rope_log(flight, log_rows);
+  free(table);
+  free(log);
+}
+
+/* rope.csv: the header t,x0,y0,z0,...,x{N-1},y{N-1},z{N-1} and a line per logged sample. */
+static void check_rope_csv(const tp_flight* flight, int nodes, size_t samples) {
+  const char* file = "/tmp/tetherplan_test_capi_fly_rope.csv";
+  char want[8192], line[8192];
+  size_t used = 0, lines = 0;
+  int k, ch;
+  FILE* f;
+  used += (size_t)snprintf(want, sizeof want, "t");
+  for (k = 0; k < nodes && used < sizeof want; ++k) {
+    used += (size_t)snprintf(want + used, sizeof want - used, ",x%d,y%d,z%d", k, k, k);
+  }
+  remove(file);
+  CHECK(tp_flight_write_rope_csv(flight, file) == TP_OK);
+  f = fopen(file, "rb");
+  CHECK(f != NULL);
+  if (f == NULL) return;
+  CHECK(fgets(line, sizeof line, f) != NULL);
+  line[strcspn(line, "\r\n")] = '\0';
+  CHECK(strcmp(line, want) == 0);
+  while ((ch = fgetc(f)) != EOF) lines += ch == '\n';
+  fclose(f);
+  CHECK(lines == samples);
+  remove(file);
+  CHECK_ERROR(tp_flight_write_rope_csv(flight, "/tmp/tetherplan_no_such_dir/rope.csv"), TP_ERR_IO,
+              "tp_flight_write_rope_csv", NULL, NULL);
+  CHECK_ERROR(tp_flight_write_rope_csv(flight, NULL), TP_ERR_NULL_POINTER,
+              "tp_flight_write_rope_csv", "rope_csv", NULL);
+}
+
+/* A version-3 flight flies the dynamic rope and the scenario's plant and reports them; the same
+ * path flown with a version-2 struct flies the static rope and the nominal plant. */
+static void test_flight_rope(const tp_scene* scene) {
+  tp_path* path = NULL;
+  tp_flight *dynamic = NULL, *old = NULL;
+  tp_fly_options opts;
+  tp_flight_rope_summary rope;
+  tp_flight_summary summary;
+
+  CHECK(tp_fly_options_init(&opts, TP_FLY_OPTIONS_VERSION) == TP_OK);
+  CHECK(tp_scene_fly_options(scene, &opts) == TP_OK);
+  opts.hover_after = 0.5;
+  CHECK(tp_fly_plan(scene, NULL, &opts, &path, &dynamic) == TP_OK && dynamic != NULL);
+  if (dynamic == NULL) {
+    tp_path_free(path);
+    return;
+  }
+  CHECK(tp_flight_summary_get(dynamic, &summary) == TP_OK && summary.valid == 1);
+  CHECK(tp_flight_rope_summary_get(dynamic, &rope) == TP_OK);
+  CHECK(rope.rope_model == TP_ROPE_DYNAMIC && rope.plant_model == TP_PLANT_SCENARIO);
+  CHECK(rope.monitored == 1 && rope.nodes == 20);
+  CHECK(rope.deviation_max > 0 && rope.tension_max[0] > 0 && rope.tension_max[1] > 0);
+  CHECK(rope.clearance_min > 0 && isfinite(rope.clearance_min) && rope.rope_collisions == 0);
+  CHECK(rope.outside_body_max >= 0 && rope.outside_body_samples >= 0);
+  check_rope_nodes(dynamic, rope.nodes);
+  check_rope_csv(dynamic, rope.nodes, (size_t)summary.samples);
+  CHECK_ERROR(tp_flight_rope_summary_get(NULL, &rope), TP_ERR_NULL_POINTER,
+              "tp_flight_rope_summary_get", "flight", NULL);
+
+  CHECK(tp_fly_options_init(&opts, 2) == TP_OK);
+  CHECK(tp_scene_fly_options(scene, &opts) == TP_OK);
+  opts.hover_after = 0.5;
+  CHECK(tp_fly(scene, path, &opts, &old) == TP_OK && old != NULL);
+  if (old != NULL) {
+    CHECK(tp_flight_rope_summary_get(old, &rope) == TP_OK);
+    CHECK(rope.rope_model == TP_ROPE_STATIC && rope.plant_model == TP_PLANT_NOMINAL);
+    CHECK(rope.nodes == 20 && rope.deviation_max == 0);
+    CHECK(rope.tension_max[0] == 0 && rope.tension_max[1] == 0);
+    check_rope_nodes(old, rope.nodes);
+  }
+  tp_flight_free(old);
+  tp_flight_free(dynamic);
+  tp_path_free(path);
+}
+
 int main(int argc, char** argv) {
   tp_scene* scene = NULL;
   find_tunnel(argc, argv);
@@ -287,6 +437,8 @@ int main(int argc, char** argv) {
   test_fly_plan_matches_the_steps(scene);
   test_fly_defaults(scene);
   test_fly_plan_options(scene);
+  test_fly_options_version3();
+  test_flight_rope(scene);
   tp_scene_free(scene);
   return check_report();
 }

@@ -1343,15 +1343,15 @@ static void test_fly_options(const tp_scene* scene) {
   CHECK(tp_fly_options_default_disturbance(&opts) == TP_OK);
   CHECK(opts.wind[0] == 0.3 && opts.wind[1] == 0 && opts.wind[2] == 0 && opts.wind_gust == 0.2 &&
         opts.position_noise == 0.005);
-  CHECK_ERROR(tp_fly_options_init(&opts, 3), TP_ERR_VERSION, "tp_fly_options_init", "version 3",
+  CHECK_ERROR(tp_fly_options_init(&opts, 4), TP_ERR_VERSION, "tp_fly_options_init", "version 4",
               NULL);
   CHECK_ERROR(tp_fly_options_init(NULL, TP_FLY_OPTIONS_VERSION), TP_ERR_NULL_POINTER,
               "tp_fly_options_init", "opts", NULL);
-  opts.version = 3;
+  opts.version = 4;
   CHECK_ERROR(tp_scene_fly_options(scene, &opts), TP_ERR_VERSION, "tp_scene_fly_options",
-              "version 3", NULL);
+              "version 4", NULL);
   CHECK_ERROR(tp_fly_options_default_disturbance(&opts), TP_ERR_VERSION,
-              "tp_fly_options_default_disturbance", "version 3", NULL);
+              "tp_fly_options_default_disturbance", "version 4", NULL);
   CHECK_ERROR(tp_scene_fly_options(NULL, &opts), TP_ERR_NULL_POINTER, "tp_scene_fly_options",
               "scene", NULL);
   CHECK_ERROR(tp_fly_options_default_disturbance(NULL), TP_ERR_NULL_POINTER,
@@ -1464,7 +1464,12 @@ static void test_fly(const tp_scene* scene, const tp_path* path, const tp_path* 
     remove(sim);
     remove(trajectory);
     CHECK(tp_flight_write_csv(flight, sim, trajectory) == TP_OK);
-    CHECK(first_line(sim, line, sizeof line) && strcmp(line, tp_flight_log_header()) == 0);
+    /* sim.csv: the log's columns, then the rope log's */
+    {
+      char want[1024];
+      snprintf(want, sizeof want, "%s,%s", tp_flight_log_header(), tp_flight_rope_log_header());
+      CHECK(first_line(sim, line, sizeof line) && strcmp(line, want) == 0);
+    }
     CHECK(first_line(trajectory, line, sizeof line) && strncmp(line, "t,", 2) == 0);
     {
       FILE* f = fopen(sim, "rb");

@@ -6,6 +6,11 @@ ended well before it, so that the clock did not end them) and the flights of the
 with and without the default disturbance. A planner change that is meant to change paths
 re-records the file (the same plans and flights, written with these keys) and says why in its
 commit.
+
+The flights were recorded before the dynamic rope and the separate plant existed, and the
+bindings now default to both, so the replay pins ``rope="static", plant="nominal"``: that it
+still replays bit for bit is issue 10's oracle "a flight with --rope static --plant nominal
+reproduces today's results exactly".
 """
 
 import hashlib
@@ -56,7 +61,7 @@ def test_flight_is_unchanged(key):
     path = scene.with_margin(0.02).plan(seed=1, time_limit=NEVER_REACHED_S,
                                         simplify_time=NEVER_REACHED_S)
     flight = tp.simulate(scene, path, disturbance=disturbed == "True", seed=1,
-                         tracking_margin=0.02)
+                         tracking_margin=0.02, rope="static", plant="nominal")
     summary = {k: v for k, v in flight.summary.items() if not k.startswith(TIMED)}
     expected = {k: v for k, v in want["summary"].items() if not k.startswith(TIMED)}
     assert summary == expected

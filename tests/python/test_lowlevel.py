@@ -427,6 +427,8 @@ def test_state_rules_and_plan_statuses_come_from_the_library_in_enum_order():
 def test_mirrored_enums_and_option_versions_are_the_headers():
     assert {e.name: e.value for e in ll.Status} == header_enum("tp_status")
     assert {e.name: e.value for e in ll.LimitRule} == header_enum("tp_limit_rule")
+    assert {e.name: e.value for e in ll.RopeModel} == header_enum("tp_rope_model")
+    assert {e.name: e.value for e in ll.PlantModel} == header_enum("tp_plant_model")
     versions = {k: v for k, v in header_defines("TP_").items()
                 if k.endswith("_OPTIONS_VERSION")}
     assert versions and versions == {k: getattr(ll, k) for k in versions}
