@@ -288,9 +288,9 @@ def simulate(scene, path, disturbance: bool = False,
     UAV1's published set-points). ``disturbance=True`` applies the documented default wind and
     noise; ``rope`` and ``plant`` choose the flown rope and UAV (see :func:`fly_options`);
     keyword options are ``tp_fly_options`` fields (v_max, a_max, tracking_margin, wind,
-    position_noise, command_delay, seed, rope_nodes, ...). ``progress(fraction)`` is called while flying;
-    what it raises (KeyboardInterrupt too) stops the flight and is raised here. A requested
-    ``cancel`` token stops it with :class:`Cancelled`."""
+    position_noise, command_delay, seed, rope_nodes, ...). ``progress(fraction)`` is called
+    while flying; what it raises (KeyboardInterrupt too) stops the flight and is raised here.
+    A requested ``cancel`` token stops it with :class:`Cancelled`."""
     call = CancellableCall(cancel)
     opts, _callback = fly_options(scene, disturbance, call.progress(progress), call.token,
                                   **options)

@@ -323,7 +323,7 @@ def read_sim_csv(flight, directory: pathlib.Path):
     flight.save_csv(sim, trajectory)
     assert sim.exists() and trajectory.exists()
     data = np.genfromtxt(sim, delimiter=",", names=True)
-    assert list(data.dtype.names) == flight.columns
+    assert list(data.dtype.names) == flight.columns + flight.rope_columns
     return data
 
 
@@ -344,9 +344,24 @@ def test_simulate_without_disturbance(name, planned, tmp_path):
     assert flight.problem == ""
     data = read_sim_csv(flight, tmp_path)
     assert len(data) > 100 and np.all(np.diff(data["t"]) > 0)
-    # the CSV is the log (10 significant digits)
-    np.testing.assert_allclose(np.column_stack([data[n] for n in data.dtype.names]), flight.log,
-                               rtol=1e-8, atol=1e-9, equal_nan=True)
+    # the CSV is the log and the rope log (10 significant digits)
+    np.testing.assert_allclose(np.column_stack([data[n] for n in data.dtype.names]),
+                               np.hstack([flight.log, flight.rope_log]), rtol=1e-8, atol=1e-9,
+                               equal_nan=True)
+    # the defaults fly the dynamic rope and the scenario's plant, and neither rope nor UAVs touch
+    rope = flight.rope_summary
+    assert (rope["rope"], rope["plant"], rope["monitored"], rope["nodes"]) == (
+        "dynamic", "scenario", True, 20)
+    assert rope["rope_collisions"] == 0 and rope["uav_collisions"] == 0, f"{name}: {rope}"
+    log = dict(zip(flight.rope_columns, flight.rope_log.T, strict=True))
+    assert rope["deviation_max"] == log["rope_deviation_m"].max() > 0
+    assert rope["clearance_min"] == log["rope_clearance_m"].min() > 0
+    assert rope["outside_body_max"] == log["rope_outside_body_m"].max()
+    assert rope["outside_body_samples"] == int((log["rope_outside_body_m"] > 0).sum())
+    assert rope["tension_max"] == [log["tension1_n"].max(), log["tension2_n"].max()]
+    nodes = flight.rope_nodes
+    assert nodes.shape == (len(data), 1 + 3 * rope["nodes"])
+    np.testing.assert_array_equal(nodes[:, 0], flight.log[:, 0])
 
     rules = data["rule"].astype(int)
     collided = np.isin(rules, COLLISION_RULES)
@@ -422,6 +437,14 @@ def test_simulate_rejects_bad_options(planned):
         assert info.value.code.name == "TP_ERR_INVALID_ARGUMENT", options
     with pytest.raises(ValueError, match="wind must have shape"):
         tp.simulate(scene, path, wind=[0.1, 0.0])
+    with pytest.raises(ValueError, match="rope must be one of static, dynamic"):
+        tp.simulate(scene, path, rope="elastic")
+    with pytest.raises(ValueError, match="plant must be one of nominal, scenario"):
+        tp.simulate(scene, path, plant="default")
+    for options in ({"rope_nodes": 2}, {"rope_radius": -1.0}, {"rope_substeps": 0}):
+        with pytest.raises(tp.TetherplanError) as info:
+            tp.simulate(scene, path, **options)
+        assert info.value.code.name == "TP_ERR_INVALID_ARGUMENT", options
 
 
 def test_flight_csv_to_a_missing_directory(planned, tmp_path):
@@ -431,6 +454,19 @@ def test_flight_csv_to_a_missing_directory(planned, tmp_path):
         flight.save_csv(tmp_path / "missing" / "sim.csv")
     assert info.value.code.name == "TP_ERR_IO"
     assert not (tmp_path / "missing").exists()
+
+
+def test_rope_outputs_without_the_rope_monitor(planned, tmp_path):
+    scene, path = planned("tunnel")
+    flight = tp.simulate(scene, path, monitor_rope=False, hover_after=0.0)
+    rope = flight.rope_summary
+    assert not rope["monitored"] and rope["nodes"] == 0 and rope["deviation_max"] == 0
+    assert flight.rope_nodes.shape == (len(flight.log), 1)
+    assert not flight.rope_log.any()
+    with pytest.raises(tp.TetherplanError) as info:
+        flight.save_rope_csv(tmp_path / "rope.csv")
+    assert info.value.code.name == "TP_ERR_INVALID_ARGUMENT" and "monitor_rope" in str(info.value)
+    assert not (tmp_path / "rope.csv").exists()
 
 
 # ---- the command line ---------------------------------------------------------------------------
@@ -466,13 +502,71 @@ def test_cli_fly_tunnel(tmp_path):
     data = np.genfromtxt(out / "sim.csv", delimiter=",", names=True)
     assert not np.isin(data["rule"].astype(int), COLLISION_RULES).any()
     assert tp.load_path_json(out / "path.json")["status"] == "solved"
+    check_rope_outputs(out, lines[0], rope="dynamic")
+
+
+#: The rope monitor's columns that sim.csv appends to the log's.
+ROPE_COLUMNS = ("rope_clearance_m", "rope_deviation_m", "rope_outside_body_m", "tension1_n",
+                "tension2_n")
+#: How far rope.csv's end nodes may be from the UAVs of sim.csv's same row (m): both files print
+#: 10 significant digits of the same doubles (the rope's end nodes are the UAVs' positions).
+MOUNT_TOLERANCE_M = 1e-8
+
+
+def check_rope_outputs(out: pathlib.Path, line: str, rope: str) -> None:
+    """sim.csv's rope columns (present, finite, non-negative), rope.csv (header t,x0,y0,z0,...,
+    20 nodes, a row per sim.csv row at the same times, end nodes at the UAVs), the figure and
+    the summary line's rope figures."""
+    with open(out / "sim.csv") as f:
+        sim_header = f.readline().strip().split(",")
+    assert sim_header[-len(ROPE_COLUMNS):] == list(ROPE_COLUMNS), sim_header
+    sim = np.genfromtxt(out / "sim.csv", delimiter=",", skip_header=1)
+    column = {name: sim[:, i] for i, name in enumerate(sim_header)}
+    for name in ROPE_COLUMNS:
+        assert np.isfinite(column[name]).all() and (column[name] >= 0).all(), name
+    tensions = np.concatenate([column["tension1_n"], column["tension2_n"]])
+    assert (tensions.max() > 0) == (rope == "dynamic")
+    assert (column["rope_deviation_m"].max() > 0) == (rope == "dynamic")
+    with open(out / "rope.csv") as f:
+        header = f.readline().strip()
+    nodes = 20
+    assert header == "t," + ",".join(f"x{k},y{k},z{k}" for k in range(nodes))
+    nodes_table = np.genfromtxt(out / "rope.csv", delimiter=",", skip_header=1)
+    assert nodes_table.shape == (len(sim), 1 + 3 * nodes)
+    assert np.isfinite(nodes_table).all()
+    assert np.array_equal(nodes_table[:, 0], column["t"])
+    uav1 = np.stack([column["x1"], column["y1"], column["z1"]], axis=1)
+    uav2 = np.stack([column["x2"], column["y2"], column["z2"]], axis=1)
+    assert np.abs(nodes_table[:, 1:4] - uav1).max() <= MOUNT_TOLERANCE_M
+    assert np.abs(nodes_table[:, -3:] - uav2).max() <= MOUNT_TOLERANCE_M
+    assert (out / "rope_dynamics.png").read_bytes()[:8] == PNG_MAGIC
+    assert f"{rope} rope: deviation max " in line and "outside body max " in line, line
+    assert "clearance min " in line, line
+
+
+def test_cli_fly_static_rope_nominal_plant(tmp_path):
+    """--rope static --plant nominal: the catenary, which neither pulls nor deviates."""
+    out = tmp_path / "out"
+    result = run_cli("fly", ROOT / "scenarios" / "tunnel" / "scenario.yaml", "--out", out,
+                     "--rope", "static", "--plant", "nominal")
+    assert result.returncode == 0, result.stderr
+    check_rope_outputs(out, result.stdout.strip(), rope="static")
 
 
 def test_cli_fly_help():
     result = run_cli("fly", "--help")
     assert result.returncode == 0, result.stderr
-    for word in ("--out", "--path", "--wind", "--tracking-margin", "scenario"):
+    for word in ("--out", "--path", "--wind", "--tracking-margin", "--rope", "--plant",
+                 "scenario"):
         assert word in result.stdout
+
+
+def test_cli_fly_rejects_unknown_rope_and_plant(tmp_path):
+    for flag in ("--rope", "--plant"):
+        result = run_cli("fly", ROOT / "scenarios" / "tunnel" / "scenario.yaml", "--out",
+                         tmp_path / "out", flag, "elastic")
+        assert result.returncode != 0 and "invalid choice" in result.stderr, result.stderr
+        assert not (tmp_path / "out").exists()
 
 
 def test_cli_fly_bad_scenario(tmp_path):
