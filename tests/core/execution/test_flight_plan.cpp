@@ -177,7 +177,8 @@ class Pillar : public ::testing::Test {
     const double clearance = 0.05;
     const double y_leg = -(0.08 + clearance);  // leg 1 runs along x at this y
     const double x_leg = -(0.38 + clearance);  // leg 2 runs along y at this x
-    const std::string dir = ::testing::TempDir();
+    // Each test runs in its own process, in parallel under ctest -j: a directory of its own.
+    const std::string dir = temp_dir_.path().string();
     const std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> boxes = {
         {{0, 0, 0}, {2, 2, 3}},                                       // pillar
         {{-1.5, 2 * y_leg - 0.2, 0}, {3, 2 * y_leg, 3}},              // below leg 1
@@ -200,6 +201,7 @@ class Pillar : public ::testing::Test {
     s.goal = c_;
     scene_ = std::make_unique<Scene>(s);
   }
+  testing::TempDir temp_dir_;
   std::unique_ptr<Scene> scene_;
   FormationState a_, b_, c_;
 };

@@ -31,7 +31,8 @@ class Wall : public ::testing::Test {
     s.bounds_min_m = Eigen::Vector3d(-2, -2, 0);
     s.bounds_max_m = Eigen::Vector3d(4, 2, 3);
     ObstacleSpec box;
-    box.mesh_path = ::testing::TempDir() + "/tetherplan_fly_wall.stl";
+    // Each test runs in its own process, in parallel under ctest -j: a directory of its own.
+    box.mesh_path = (temp_dir_.path() / "wall.stl").string();
     WriteBoxStl(box.mesh_path, {-1, 0, 0}, {3, 0.2, 3});
     s.obstacles.push_back(box);
     s.start = Along(0, 0.05);
@@ -47,6 +48,7 @@ class Wall : public ::testing::Test {
     return StateRad(x, -(0.08 + gap), 1.5, 0, 0.5, 0);
   }
 
+  testing::TempDir temp_dir_;
   std::unique_ptr<Scene> scene_;
   FlyOptions options_;
 };
