@@ -83,7 +83,7 @@ constexpr FieldLayout kPlanOptions[] = {
     TP_FIELD(tp_plan_options, simplify),      TP_FIELD(tp_plan_options, motion_resolution),
     TP_FIELD(tp_plan_options, simplify_time), TP_FIELD(tp_plan_options, override_endpoints),
     TP_FIELD(tp_plan_options, start),         TP_FIELD(tp_plan_options, goal),
-    TP_FIELD(tp_plan_options, cancel),
+    TP_FIELD(tp_plan_options, cancel),  // NOLINT(bugprone-sizeof-expression): a pointer field
 };
 
 constexpr FieldLayout kPlanStats[] = {
@@ -148,7 +148,7 @@ constexpr FieldLayout kFlyOptions[] = {
     TP_FIELD(tp_fly_options, monitor_clearance),
     TP_FIELD(tp_fly_options, progress),
     TP_FIELD(tp_fly_options, progress_user),
-    TP_FIELD(tp_fly_options, cancel),
+    TP_FIELD(tp_fly_options, cancel),  // NOLINT(bugprone-sizeof-expression): a pointer field
     TP_FIELD(tp_fly_options, rope_model),
     TP_FIELD(tp_fly_options, plant_model),
     TP_FIELD(tp_fly_options, monitor_rope),

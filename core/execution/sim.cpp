@@ -147,7 +147,7 @@ struct LoopContext {
               Schedule loop_schedule)
       : options(sim_options),
         model(sim_options.model),
-        plant(std::move(sim_plant)),
+        plant(sim_plant),
         mpc(mpc_options),
         schedule(loop_schedule),
         attitude_decay(Rk4Decay(loop_schedule.dt_s, model.tau_roll_s),
@@ -537,7 +537,7 @@ SimResult Simulate(const Scene& scene, const SynchronizedTrajectories& trajector
   Plant plant = SimPlant(options, scene.scenario());
   const double plant_delay_s = plant.params().command_delay_s;
   const LoopContext c(
-      options, mpc_options, std::move(plant),
+      options, mpc_options, plant,
       ScheduleOf(options, std::max(tr1.duration_s(), tr2.duration_s()), plant_delay_s));
   const Schedule& schedule = c.schedule;
   std::array<UavLoop, 2> uavs{{UavLoop(tr1, tr2, options.model, mpc_options),
