@@ -2,6 +2,8 @@
 
 #include "core/util/validation.h"
 
+#include <algorithm>
+#include <functional>
 #include <sstream>
 #include <string>
 
@@ -59,13 +61,24 @@ void Fly(const Scene& scene, const std::vector<FormationState>& formation_path,
          const FlyOptions& options, const std::function<void(double fraction)>& progress,
          const CancelToken* cancel, FlyResult* result) {
   const RopeCertificationOptions& c = options.certification;
-  const bool repair = c.repair && options.sim.rope_model == RopeModel::kDynamic;
+  const bool dynamic = options.sim.rope_model == RopeModel::kDynamic;
+  // Without the rope monitor nothing says where a dynamic rope went: flown, never certified.
+  const bool judged = !dynamic || options.sim.monitor_rope;
+  const bool repair = c.repair && dynamic && judged;
   RopeCertification& verdict = result->certification;
+  // A repair round simulates again from the start: the fraction reported never goes back.
+  double reported = 0;
+  const std::function<void(double)> monotone = [&](double fraction) {
+    reported = std::max(reported, fraction);
+    if (progress) progress(reported);
+  };
   double speed_factor = 1;
   for (int round = 0;; ++round) {
     ThrowIfCancelled(cancel, "flight certification");
     std::string problem =
-        FlyOnce(scene, formation_path, options, speed_factor, progress, cancel, result);
+        FlyOnce(scene, formation_path, options, speed_factor, monotone, cancel, result);
+    if (problem.empty() && !judged)
+      problem = "the dynamic rope was not monitored (sim.monitor_rope)";
     verdict.speed_factor = speed_factor;
     verdict.rounds = round;
     if (!result->flight_plan.valid) {
@@ -90,7 +103,9 @@ void Fly(const Scene& scene, const std::vector<FormationState>& formation_path,
       std::ostringstream out;
       out << problem << " at speed factor " << speed_factor << " (";
       if (!repair) {
-        out << (c.repair ? "a static rope is not repaired" : "repair is off");
+        out << (!c.repair ? "repair is off"
+                : dynamic ? "an unmonitored rope is not repaired"
+                          : "a static rope is not repaired");
       } else {
         out << "not certified after " << round << " repair rounds of the budget of "
             << c.max_rounds;
@@ -121,9 +136,6 @@ void ValidateFlyOptions(const FlyOptions& options) {
   const RopeCertificationOptions& r = options.certification;
   c.IntInRange(r.max_rounds, 0, RopeCertificationOptions::kMaxRounds, "max_rounds");
   c.Require(r.speed_step > 0 && r.speed_step < 1, "speed_step", "in (0, 1)", r.speed_step);
-  // The rope monitor decides whether a dynamic rope needs repair.
-  c.Require(!r.repair || options.sim.rope_model != RopeModel::kDynamic || options.sim.monitor_rope,
-            "repair", "false for a dynamic rope without sim.monitor_rope");
 }
 
 FlyResult FlyPath(const Scene& scene, const std::vector<FormationState>& formation_path,

@@ -27,8 +27,9 @@ namespace tetherplan {
 struct RopeCertificationOptions {
   static constexpr int kMaxRounds = 50;
 
-  /// When false the flight is flown once and judged, never repaired. Repairing a dynamic rope
-  /// needs SimOptions::monitor_rope (without it the verdict sees only the UAVs' body).
+  /// When false the flight is flown once and judged, never repaired. A dynamic rope without
+  /// SimOptions::monitor_rope is flown once and never certified: nothing saw where it went.
+  /// Repair rounds simulate again from the start; the progress reported never goes back.
   bool repair = true;
   /// Repair rounds after the first flight, in [0, kMaxRounds]. Five rounds slow the flight to
   /// speed_step⁵ ≈ 0.33 of its speed by default: beyond that a flight that still swings out of
@@ -52,7 +53,7 @@ struct FlyOptions {
   /// scenario's.
   TrajectoryLimits limits;
   FlightPlanOptions flight_plan;
-  /// The rope and plant are sim.rope_model / sim.plant_model; certification needs
+  /// The rope and plant are sim.rope_model / sim.plant_model; certifying a dynamic rope needs
   /// sim.monitor_rope.
   SimOptions sim;
   RopeCertificationOptions certification;

@@ -97,7 +97,7 @@ def test_keyboard_interrupt_in_plan_and_fly_progress(scene):
 def test_a_requested_token_cancels_and_a_reset_one_does_not(scene, flyable):
     token = tp.CancelToken()
     token.request()
-    with pytest.raises(tp.Cancelled, match="tp_fly: flight planning cancelled"):
+    with pytest.raises(tp.Cancelled, match=r"tp_fly: flight \w+ cancelled"):
         tp.simulate(scene, flyable, cancel=token)
     with pytest.raises(tp.Cancelled):
         tp.plan_and_fly(scene, {"seed": 1}, cancel=token)

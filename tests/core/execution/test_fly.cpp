@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <memory>
@@ -78,10 +79,25 @@ TEST_F(Wall, ValidateNamesTheBadCertificationField) {
   }
   o = options_;
   o.sim.rope_model = RopeModel::kDynamic;
-  o.sim.monitor_rope = false;
-  EXPECT_THROW(ValidateFlyOptions(o), std::invalid_argument);
-  o.certification.repair = false;
+  o.sim.monitor_rope = false;  // valid: flown, but nothing can certify the rope
   EXPECT_NO_THROW(ValidateFlyOptions(o));
+}
+
+TEST_F(Wall, AnUnmonitoredDynamicRopeIsFlownOnceAndNeverCertified) {
+  FlyOptions o = options_;
+  o.sim.rope_model = RopeModel::kDynamic;
+  o.sim.monitor_rope = false;
+  std::vector<double> fractions;
+  const FlyResult r = FlyPath(*scene_, {Along(0, 0.05), Along(2, 0.05)}, o,
+                              [&](double f) { fractions.push_back(f); });
+  ASSERT_TRUE(r.flight_plan.valid);
+  EXPECT_FALSE(r.certification.certified);
+  EXPECT_EQ(r.certification.rounds, 0);
+  EXPECT_NE(r.certification.problem.find("not monitored"), std::string::npos)
+      << r.certification.problem;
+  ASSERT_FALSE(fractions.empty());
+  EXPECT_EQ(fractions.back(), 1.0);
+  EXPECT_TRUE(std::is_sorted(fractions.begin(), fractions.end()));
 }
 
 TEST_F(Wall, ValidateNamesTheBadField) {
