@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 
@@ -95,6 +96,15 @@ inline void RequireCapacity(std::size_t needed, std::size_t capacity, std::size_
     throw Error(TP_ERR_BUFFER_TOO_SMALL, std::string(name) + " holds " + std::to_string(capacity) +
                                              " entries, " + std::to_string(needed) + " needed");
   }
+}
+
+/// Writes `text` NUL-terminated into out[capacity] (the tp_*_problem idiom): *required (if
+/// given) gets text.size() + 1; TP_ERR_BUFFER_TOO_SMALL when capacity is short.
+inline void WriteText(const std::string& text, char* out, std::size_t capacity,
+                      std::size_t* required) {
+  RequireCapacity(text.size() + 1, capacity, required, "text");
+  RequireNonNull(out, "text");
+  std::memcpy(out, text.c_str(), text.size() + 1);
 }
 
 }  // namespace tetherplan::capi

@@ -1,5 +1,5 @@
 // C entry points for the flown rope of a flight: the rope monitor's summary and log, the rope's
-// nodes at every logged sample, and rope.csv.
+// nodes at every logged sample, rope.csv, and the flight's certification against its rope.
 
 #include "capi/conversions.h"
 #include "capi/firewall.h"
@@ -17,6 +17,7 @@ using tetherplan::capi::Guard;
 using tetherplan::capi::RequireCapacity;
 using tetherplan::capi::RequireNonNull;
 using tetherplan::capi::ToC;
+using tetherplan::capi::WriteText;
 
 extern "C" {
 
@@ -95,6 +96,31 @@ TP_API int tp_flight_write_rope_csv(const tp_flight* flight, const char* rope_cs
     } catch (const std::runtime_error& e) {
       throw Error(TP_ERR_IO, e.what());
     }
+    return TP_OK;
+  });
+}
+
+TP_API int tp_flight_certification_get(const tp_flight* flight, tp_flight_certification* out) {
+  return Guard(__func__, [&] {
+    RequireNonNull(flight, "flight");
+    RequireNonNull(out, "out");
+    const tetherplan::RopeCertification& c = flight->certification;
+    tp_flight_certification r{};
+    r.certified = c.certified ? 1 : 0;
+    r.speed_factor = c.speed_factor;
+    r.rounds = c.rounds;
+    r.outside_body_max_m = c.outside_body_max_m;
+    r.rope_clearance_min_m = c.rope_clearance_min_m;
+    *out = r;
+    return TP_OK;
+  });
+}
+
+TP_API int tp_flight_certification_problem(const tp_flight* flight, char* text, size_t capacity,
+                                           size_t* required) {
+  return Guard(__func__, [&] {
+    RequireNonNull(flight, "flight");
+    WriteText(flight->certification.problem, text, capacity, required);
     return TP_OK;
   });
 }

@@ -24,6 +24,7 @@ using tetherplan::capi::RequireNonNull;
 using tetherplan::capi::RequireVersion;
 using tetherplan::capi::TokenOf;
 using tetherplan::capi::ToPlanRequest;
+using tetherplan::capi::WriteText;
 
 namespace {
 
@@ -46,8 +47,9 @@ size_t FlyOptionsSize(unsigned int version) {
 constexpr tetherplan::RopeModel kVersion3Rope = tetherplan::RopeModel::kDynamic;
 constexpr tetherplan::PlantModel kVersion3Plant = tetherplan::PlantModel::kScenario;
 
-// The version-3 fields of `sim` into *o.
-void SetCRopeOptions(const tetherplan::SimOptions& sim, tp_fly_options* o) {
+// The version-3 fields of `fly` into *o.
+void SetCRopeOptions(const tetherplan::FlyOptions& fly, tp_fly_options* o) {
+  const tetherplan::SimOptions& sim = fly.sim;
   const tetherplan::RopeOptions& rope = sim.rope;
   o->rope_model = tetherplan::capi::ToC(kVersion3Rope);
   o->plant_model = tetherplan::capi::ToC(kVersion3Plant);
@@ -59,10 +61,15 @@ void SetCRopeOptions(const tetherplan::SimOptions& sim, tp_fly_options* o) {
   o->rope_linear_drag = rope.linear_drag_n_s_per_m2;
   o->rope_quadratic_drag = rope.quadratic_drag_n_s2_per_m3;
   o->rope_compliance = rope.compliance_m_per_n;
+  const tetherplan::RopeCertificationOptions& c = fly.certification;
+  o->certify_repair = c.repair ? 1 : 0;
+  o->certify_max_rounds = c.max_rounds;
+  o->certify_speed_step = c.speed_step;
 }
 
-// The version-3 fields of `o` into *sim (Simulate validates the numbers).
-void ReadCRopeOptions(const tp_fly_options& o, tetherplan::SimOptions* sim) {
+// The version-3 fields of `o` into *fly (FlyPath and Simulate validate the numbers).
+void ReadCRopeOptions(const tp_fly_options& o, tetherplan::FlyOptions* fly) {
+  tetherplan::SimOptions* sim = &fly->sim;
   if (!tetherplan::capi::RopeModelFromC(o.rope_model, &sim->rope_model)) {
     throw Error(
         TP_ERR_INVALID_ARGUMENT,
@@ -82,6 +89,10 @@ void ReadCRopeOptions(const tp_fly_options& o, tetherplan::SimOptions* sim) {
   rope.linear_drag_n_s_per_m2 = o.rope_linear_drag;
   rope.quadratic_drag_n_s2_per_m3 = o.rope_quadratic_drag;
   rope.compliance_m_per_n = o.rope_compliance;
+  tetherplan::RopeCertificationOptions& c = fly->certification;
+  c.repair = o.certify_repair != 0;
+  c.max_rounds = o.certify_max_rounds;
+  c.speed_step = o.certify_speed_step;
 }
 
 // The token of `opts` (nullptr for NULL options or version 1; the version is checked).
@@ -113,7 +124,7 @@ tp_fly_options InitCOptions(unsigned int version) {
   tp_fly_options o{};
   o.version = version;
   SetCOptions(tetherplan::FlyOptions(), &o);
-  if (version >= 3) SetCRopeOptions(tetherplan::FlyOptions().sim, &o);
+  if (version >= 3) SetCRopeOptions(tetherplan::FlyOptions(), &o);
   return o;
 }
 
@@ -147,7 +158,7 @@ tetherplan::FlyOptions ToFlyOptions(const tetherplan::Scene& scene, const tp_fly
   sim.seed = opts->seed;
   sim.hover_after_s = opts->hover_after;
   sim.monitor_clearance = opts->monitor_clearance != 0;
-  if (opts->version >= 3) ReadCRopeOptions(*opts, &sim);
+  if (opts->version >= 3) ReadCRopeOptions(*opts, &fly);
   return fly;
 }
 
@@ -167,13 +178,8 @@ std::unique_ptr<tp_flight> NewFlight(tetherplan::FlyResult* result,
   flight->rope_model = options.sim.rope_model;
   flight->plant_model = options.sim.plant_model;
   flight->monitor_rope = options.sim.monitor_rope;
+  flight->certification = std::move(result->certification);
   return flight;
-}
-
-void WriteText(const std::string& text, char* out, size_t capacity, size_t* required) {
-  RequireCapacity(text.size() + 1, capacity, required, "text");
-  RequireNonNull(out, "text");
-  std::memcpy(out, text.c_str(), text.size() + 1);
 }
 
 }  // namespace

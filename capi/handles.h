@@ -3,6 +3,7 @@
 
 #include "capi/firewall.h"
 #include "core/execution/flight_plan.h"
+#include "core/execution/fly.h"
 #include "core/execution/sim.h"
 #include "core/execution/trajectory.h"
 #include "core/planning/formation_planner.h"
@@ -33,6 +34,7 @@ struct tp_flight {
   tetherplan::RopeModel rope_model = tetherplan::RopeModel::kStatic;
   tetherplan::PlantModel plant_model = tetherplan::PlantModel::kNominal;
   bool monitor_rope = false;
+  tetherplan::RopeCertification certification;
 };
 
 struct tp_cancel {

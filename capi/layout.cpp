@@ -159,6 +159,9 @@ constexpr FieldLayout kFlyOptions[] = {
     TP_FIELD(tp_fly_options, rope_linear_drag),
     TP_FIELD(tp_fly_options, rope_quadratic_drag),
     TP_FIELD(tp_fly_options, rope_compliance),
+    TP_FIELD(tp_fly_options, certify_repair),
+    TP_FIELD(tp_fly_options, certify_max_rounds),
+    TP_FIELD(tp_fly_options, certify_speed_step),
 };
 
 constexpr FieldLayout kFlightSummary[] = {
@@ -206,6 +209,14 @@ constexpr FieldLayout kFlightRopeSummary[] = {
     TP_FIELD(tp_flight_rope_summary, tension_max),
 };
 
+constexpr FieldLayout kFlightCertification[] = {
+    TP_FIELD(tp_flight_certification, certified),
+    TP_FIELD(tp_flight_certification, speed_factor),
+    TP_FIELD(tp_flight_certification, rounds),
+    TP_FIELD(tp_flight_certification, outside_body_max_m),
+    TP_FIELD(tp_flight_certification, rope_clearance_min_m),
+};
+
 constexpr StructLayout kStructs[] = {
     TP_STRUCT(tp_catenary, kCatenary),
     TP_STRUCT(tp_formation_limits, kFormationLimits),
@@ -219,6 +230,7 @@ constexpr StructLayout kStructs[] = {
     TP_STRUCT(tp_fly_options, kFlyOptions),
     TP_STRUCT(tp_flight_summary, kFlightSummary),
     TP_STRUCT(tp_flight_rope_summary, kFlightRopeSummary),
+    TP_STRUCT(tp_flight_certification, kFlightCertification),
     TP_STRUCT(tp_load_options, kLoadOptions),
 };
 

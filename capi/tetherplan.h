@@ -499,6 +499,13 @@ typedef struct tp_fly_options {
   double rope_linear_drag;    /**< N·s/m² per metre of rope, in [0, 1e3]; default 1e-3 */
   double rope_quadratic_drag; /**< N·s²/m³ per metre of rope, in [0, 1e3]; default 2.2e-3 */
   double rope_compliance;     /**< m/N, link stretch per newton, in [0, 1]; default 2e-7 */
+  /* Version 3: certifying the flight against its rope (tp_flight_certification_get). A flight
+   * whose dynamic rope leaves the certified body or touches an obstacle is planned again with
+   * every duration stretched by 1 / certify_speed_step and flown again; a static rope is flown
+   * once and judged. Versions 1 and 2 take these defaults. */
+  int certify_repair;        /**< non-zero (default): repair; 0: fly once and judge */
+  int certify_max_rounds;    /**< repair rounds after the first flight, in [0, 50]; default 5 */
+  double certify_speed_step; /**< factor on the speed per round, in (0, 1); default 0.8 */
 } tp_fly_options;
 
 /** Defaults without disturbance (cancel NULL) for `version` 1, 2 or 3, writing only the fields
@@ -587,6 +594,23 @@ typedef struct tp_flight_rope_summary {
 } tp_flight_rope_summary;
 
 TP_API int tp_flight_rope_summary_get(const tp_flight* flight, tp_flight_rope_summary* out);
+/** The verdict on a flight against the rope it was flown with (tp_fly_options::certify_*). */
+typedef struct tp_flight_certification {
+  int certified;       /**< collision-free (UAV bodies, rope links, UAV spheres) with every rope
+                            node inside the certified body (the V body grown by tracking_margin)
+                            at every monitored sample; 0 when no flight was made */
+  double speed_factor; /**< in (0, 1], the factor on v_max of the flight kept: 1 unless repaired */
+  int rounds;          /**< repair rounds flown after the first flight */
+  double outside_body_max_m;   /**< m, the kept flight's largest node distance outside the
+                                    certified body (0 inside) */
+  double rope_clearance_min_m; /**< m, the kept flight's least rope clearance */
+} tp_flight_certification;
+
+TP_API int tp_flight_certification_get(const tp_flight* flight, tp_flight_certification* out);
+/** Why the flight is not certified ("" if it is), NUL-terminated into text[capacity], as
+ *  tp_flight_problem. */
+TP_API int tp_flight_certification_problem(const tp_flight* flight, char* text, size_t capacity,
+                                           size_t* required);
 /** The columns of a rope log row, comma-separated: rope_clearance_m, rope_deviation_m,
  *  rope_outside_body_m (0 inside), tension1_n, tension2_n (m, m, m, N, N). */
 TP_API const char* tp_flight_rope_log_header(void);

@@ -1157,7 +1157,8 @@ std::vector<std::pair<std::string, std::vector<double>>> FlyInvalid() {
           {"rope_radius", Join(nonnegative, {1.5})},
           {"rope_linear_drag", Join(nonnegative, {2e3})},
           {"rope_quadratic_drag", Join(nonnegative, {2e3})},
-          {"rope_compliance", Join(nonnegative, {1.5})}};
+          {"rope_compliance", Join(nonnegative, {1.5})},
+          {"certify_speed_step", Join(any, {0.0, -1.0, 1.0, 1.5})}};
 }
 
 // The int fields of tp_fly_options (version 3) with values each must reject.
@@ -1166,7 +1167,8 @@ std::vector<std::pair<std::string, std::vector<int>>> FlyInvalidInts() {
           {"plant_model", {INT_MIN, -1, 2, INT_MAX}},
           {"rope_nodes", {INT_MIN, 0, 2, 1001, INT_MAX}},
           {"rope_substeps", {INT_MIN, 0, 1001, INT_MAX}},
-          {"rope_iterations", {INT_MIN, 0, 101, INT_MAX}}};
+          {"rope_iterations", {INT_MIN, 0, 101, INT_MAX}},
+          {"certify_max_rounds", {INT_MIN, -1, 51, INT_MAX}}};
 }
 
 int* FlyIntField(tp_fly_options* f, const std::string& name) {
@@ -1175,6 +1177,7 @@ int* FlyIntField(tp_fly_options* f, const std::string& name) {
   if (name == "rope_nodes") return &f->rope_nodes;
   if (name == "rope_substeps") return &f->rope_substeps;
   if (name == "rope_iterations") return &f->rope_iterations;
+  if (name == "certify_max_rounds") return &f->certify_max_rounds;
   ADD_FAILURE() << name;
   return nullptr;
 }
@@ -1197,6 +1200,7 @@ double* FlyField(tp_fly_options* f, const std::string& name) {
   if (name == "rope_linear_drag") return &f->rope_linear_drag;
   if (name == "rope_quadratic_drag") return &f->rope_quadratic_drag;
   if (name == "rope_compliance") return &f->rope_compliance;
+  if (name == "certify_speed_step") return &f->certify_speed_step;
   ADD_FAILURE() << name;
   return nullptr;
 }
@@ -1306,6 +1310,23 @@ void RopeOutputs(const tp_flight* flight, const tp_flight* invalid) {
         [&](Outs& o) { return r(flight, nullptr, 100000, o.Size(0), o.Size(1)); });
     Run(fn, "invalid flight, no rows", Want::kOk,
         [&](Outs& o) { return r(invalid, nullptr, 0, o.Size(0), o.Size(1)); });
+  }
+  Run("tp_flight_certification_get", "flight=NULL", Want::kNull, [](Outs& o) {
+    return tp_flight_certification_get(nullptr, o.As<tp_flight_certification>());
+  });
+  Run("tp_flight_certification_get", "out=NULL", Want::kNull,
+      [&](Outs&) { return tp_flight_certification_get(flight, nullptr); });
+  Run("tp_flight_certification_get", "invalid flight", Want::kOk, [&](Outs& o) {
+    return tp_flight_certification_get(invalid, o.As<tp_flight_certification>());
+  });
+  Run("tp_flight_certification_problem", "flight=NULL", Want::kNull,
+      [](Outs& o) { return tp_flight_certification_problem(nullptr, o.Text(), 64, o.Size(0)); });
+  Run("tp_flight_certification_problem", "text=NULL", Want::kNull,
+      [&](Outs& o) { return tp_flight_certification_problem(invalid, nullptr, 4096, o.Size(0)); });
+  for (size_t c : {size_t{0}, size_t{1}}) {  // the invalid flight was never flown: a problem
+    Run("tp_flight_certification_problem", "invalid, capacity=" + std::to_string(c),
+        Want::kTooSmall,
+        [&](Outs& o) { return tp_flight_certification_problem(invalid, o.Text(), c, o.Size(0)); });
   }
   Run("tp_flight_write_rope_csv", "flight=NULL", Want::kNull,
       [](Outs&) { return tp_flight_write_rope_csv(nullptr, "/tmp/rope.csv"); });

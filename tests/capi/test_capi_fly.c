@@ -15,6 +15,7 @@
 #include "check.h"
 
 static char g_tunnel[4096];
+static char g_corridor_turn[4096];
 
 /* A non-NULL pointer value to preset handle outputs with (never dereferenced). */
 static int g_dummy_object;
@@ -24,6 +25,7 @@ static void find_tunnel(int argc, char** argv) {
   char scenarios[4000];
   find_scenario_dir(argc, argv, scenarios, sizeof scenarios);
   snprintf(g_tunnel, sizeof g_tunnel, "%s/tunnel/scenario.yaml", scenarios);
+  snprintf(g_corridor_turn, sizeof g_corridor_turn, "%s/corridor_turn/scenario.yaml", scenarios);
 }
 
 /* The log of a flight as a malloc'ed rows x columns array (NULL on failure). */
@@ -302,10 +304,13 @@ static void test_fly_options_version3(void) {
   CHECK(opts.rope_model == TP_ROPE_DYNAMIC && opts.plant_model == TP_PLANT_SCENARIO);
   CHECK(opts.monitor_rope == 1 && opts.rope_nodes == 20 && opts.rope_substeps >= 1);
   CHECK(opts.rope_iterations >= 1 && opts.rope_radius > 0 && opts.rope_compliance > 0);
+  CHECK(opts.certify_repair == 1 && opts.certify_max_rounds == 5);
+  CHECK(opts.certify_speed_step == 0.8);
   memset(&opts, 0xAB, sizeof opts);
   CHECK(tp_fly_options_init(&opts, 2) == TP_OK);
   CHECK(opts.version == 2 && opts.cancel == NULL);
   CHECK(opts.rope_model == (int)0xABABABAB && opts.rope_nodes == (int)0xABABABAB);
+  CHECK(opts.certify_max_rounds == (int)0xABABABAB);
 }
 
 /* The rope log: its header, row for row with tp_flight_log, finite values. */
@@ -424,6 +429,63 @@ static void test_flight_rope(const tp_scene* scene) {
   tp_path_free(path);
 }
 
+/* corridor_turn's path (RRT, seed 1, planned in the grown body; the time limits are never
+ * reached, so the clock does not shape the path) flown with the version-3 defaults: at full speed
+ * the dynamic rope swings out of the certified body, one slower round brings it inside; without
+ * repair rounds it stays out, and says so. */
+static void test_flight_certification(void) {
+  tp_scene* scene = NULL;
+  tp_path* path = NULL;
+  tp_flight *repaired = NULL, *unrepaired = NULL;
+  tp_plan_options plan;
+  tp_fly_options opts;
+  tp_flight_certification c;
+  char problem[1024];
+  size_t required = 0;
+
+  CHECK(tp_scene_load(&scene, g_corridor_turn) == TP_OK && scene != NULL);
+  if (scene == NULL) return;
+  plan.version = TP_PLAN_OPTIONS_VERSION;
+  CHECK(tp_scene_plan_options(scene, &plan) == TP_OK);
+  plan.algorithm = "rrt";
+  plan.seed = 1;
+  plan.time_limit = 3600;
+  plan.simplify_time = 3600;
+  CHECK(tp_fly_options_init(&opts, TP_FLY_OPTIONS_VERSION) == TP_OK);
+  CHECK(tp_scene_fly_options(scene, &opts) == TP_OK);
+  CHECK(tp_fly_plan(scene, &plan, &opts, &path, &repaired) == TP_OK && repaired != NULL);
+  if (repaired != NULL) {
+    opts.certify_max_rounds = 0;
+    CHECK(tp_fly(scene, path, &opts, &unrepaired) == TP_OK && unrepaired != NULL);
+  }
+  if (repaired != NULL) {
+    CHECK(tp_flight_certification_get(repaired, &c) == TP_OK);
+    CHECK(c.certified == 1 && c.rounds >= 1 && c.rounds <= 5);
+    CHECK(c.speed_factor < 1 && fabs(c.speed_factor - pow(0.8, c.rounds)) < 1e-12);
+    CHECK(c.outside_body_max_m == 0 && c.rope_clearance_min_m > 0);
+    CHECK(tp_flight_certification_problem(repaired, problem, sizeof problem, &required) == TP_OK);
+    CHECK(required == 1 && problem[0] == '\0');
+    printf("corridor_turn certified after %d round(s) at speed factor %g\n", c.rounds,
+           c.speed_factor);
+  }
+  if (unrepaired != NULL) {
+    CHECK(tp_flight_certification_get(unrepaired, &c) == TP_OK);
+    CHECK(c.certified == 0 && c.rounds == 0 && c.speed_factor == 1);
+    CHECK(c.outside_body_max_m > 0);
+    CHECK(tp_flight_certification_problem(unrepaired, problem, sizeof problem, &required) == TP_OK);
+    CHECK(required > 1 && strlen(problem) + 1 == required);
+    CHECK(strstr(problem, "certified body") != NULL);
+    CHECK(tp_flight_certification_problem(unrepaired, problem, 1, &required) ==
+          TP_ERR_BUFFER_TOO_SMALL);
+  }
+  CHECK_ERROR(tp_flight_certification_get(NULL, &c), TP_ERR_NULL_POINTER,
+              "tp_flight_certification_get", "flight", NULL);
+  tp_flight_free(unrepaired);
+  tp_flight_free(repaired);
+  tp_path_free(path);
+  tp_scene_free(scene);
+}
+
 int main(int argc, char** argv) {
   tp_scene* scene = NULL;
   find_tunnel(argc, argv);
@@ -439,6 +501,7 @@ int main(int argc, char** argv) {
   test_fly_plan_options(scene);
   test_fly_options_version3();
   test_flight_rope(scene);
+  test_flight_certification();
   tp_scene_free(scene);
   return check_report();
 }
