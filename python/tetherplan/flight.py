@@ -199,6 +199,20 @@ class Flight(_ll.TpFlight):
         mount) to node N − 1 (UAV2's), world frame, m."""
         return _read_table(self, _ll.tp_flight_rope_nodes)
 
+    @property
+    def certification(self) -> dict:
+        """The verdict on the flight against its rope (``tp_flight_certification``):
+        ``certified`` (bool), ``speed_factor`` (on v_max, 1 unless repaired), ``rounds`` (repair
+        rounds flown), ``outside_body_max_m`` and ``rope_clearance_min_m`` (m, of the flight
+        kept) and ``problem`` ("" when certified, else why not)."""
+        raw = _ll.TpFlightCertification()
+        _ll.tp_flight_certification_get(self, byref(raw))
+        out = {name: getattr(raw, name) for name, _ in raw._fields_}
+        out["certified"] = bool(out["certified"])
+        out["problem"] = _ll.read_text(
+            lambda *buffer: _ll.tp_flight_certification_problem(self, *buffer))
+        return out
+
     def save_rope_csv(self, rope_csv) -> None:
         """Writes rope.csv atomically (header t,x0,y0,z0,…; rows as ``rope_nodes``)."""
         _ll.tp_flight_write_rope_csv(self, _encoded(rope_csv))
@@ -229,8 +243,8 @@ def _encoded(path) -> Optional[bytes]:
 #: The tp_fly_options fields that simulate() takes as keyword options.
 _FLY_FIELDS = {name for name, _ in _ll.TpFlyOptions._fields_} - {
     "version", "progress", "progress_user", "cancel", "rope_model", "plant_model"}
-_FLY_FLAGS = {"monitor_clearance", "monitor_rope"}
-_FLY_COUNTS = {"rope_nodes", "rope_substeps", "rope_iterations"}
+_FLY_FLAGS = {"monitor_clearance", "monitor_rope", "certify_repair"}
+_FLY_COUNTS = {"rope_nodes", "rope_substeps", "rope_iterations", "certify_max_rounds"}
 
 
 def _model(names, value, what: str) -> int:
@@ -247,7 +261,9 @@ def fly_options(scene, disturbance: bool = False,
     dynamic rope and the scenario's plant) with keyword overrides and ``cancel``, and the ctypes
     callback that must stay alive while they are used. ``rope`` is "dynamic" or "static" (the
     massless catenary), ``plant`` "scenario" (its ``plant:`` section) or "nominal" (the MPC's
-    own model); None keeps the default."""
+    own model); None keeps the default. ``certify_repair``, ``certify_max_rounds`` and
+    ``certify_speed_step`` set how the flight is certified against its rope (see
+    ``Flight.certification``)."""
     opts = _ll.TpFlyOptions()
     _ll.tp_fly_options_init(byref(opts), _ll.TP_FLY_OPTIONS_VERSION)
     _ll.tp_scene_fly_options(scene, byref(opts))

@@ -185,6 +185,8 @@ def _fly_into(args, interrupts, scene, wind, outputs: OutputDirectory) -> int:
     options = {"seed": args.seed or 1, "rope": args.rope, "plant": PLANTS[args.plant]}
     if args.tracking_margin is not None:
         options["tracking_margin"] = args.tracking_margin
+    if args.max_repair_rounds is not None:
+        options["certify_max_rounds"] = args.max_repair_rounds
     if isinstance(wind, list):
         options["wind"] = wind
     disturbance, progress = wind == "default", ProgressBar("flying")
@@ -216,7 +218,8 @@ def _fly_into(args, interrupts, scene, wind, outputs: OutputDirectory) -> int:
     rope_figure(scene, flight, staging)
     with interrupts.deferred():
         outputs.commit()
-    s, r = flight.summary, flight.rope_summary
+    s, r, c = flight.summary, flight.rope_summary, flight.certification
+    verdict = "certified" if c["certified"] else f"NOT certified ({c['problem']})"
     print(f"{scene.name}: flight {s['flight_time']:.1f} s, tracking error max "
           f"{100 * s['position_error_max_overall']:.1f} cm / RMS "
           f"{100 * s['position_error_rms_overall']:.1f} cm, formation error max yaw "
@@ -224,10 +227,14 @@ def _fly_into(args, interrupts, scene, wind, outputs: OutputDirectory) -> int:
           f"theta {np.degrees(s['theta_error_max']):.1f} deg, collisions {s['collisions']}, "
           f"taut {s['taut_samples']}, {r['rope']} rope: deviation max "
           f"{100 * r['deviation_max']:.1f} cm, clearance min {100 * r['clearance_min']:.1f} cm, "
-          f"outside body max {100 * r['outside_body_max']:.1f} cm, MPC median "
+          f"outside body max {100 * r['outside_body_max']:.1f} cm, {verdict}, speed factor "
+          f"{c['speed_factor']:.3g} after {c['rounds']} repair rounds, MPC median "
           f"{s['mpc_ms_median']:.2f} ms / p99 {s['mpc_ms_p99']:.2f} ms, "
           f"{s['real_time_factor']:.0f}x real time -> {out_dir}/")
-    return EXIT_OK if s["collisions"] == 0 and s["taut_samples"] == 0 else EXIT_FAILED
+    # A static rope is inside its body by construction: only the dynamic rope's verdict counts.
+    uncertified = r["rope"] == "dynamic" and not c["certified"]
+    failed = s["collisions"] != 0 or s["taut_samples"] != 0 or uncertified
+    return EXIT_FAILED if failed else EXIT_OK
 
 
 def _path_from_json(scene, json_path):
@@ -244,9 +251,13 @@ def add_parser(sub) -> None:
         "fly", help="plan, build trajectories, fly in closed loop, write CSVs and figures",
         description="Plans the scenario (unless --path is given), builds synchronized "
                     "7th-degree trajectories, simulates both UAVs with one MPC each and writes "
-                    "DIR/path.json, trajectory.csv, sim.csv, rope.csv and figures. Exit "
-                    "status: 0 flown "
-                    "without collision, 2 not solved / collided, 1 bad input.")
+                    "DIR/path.json, trajectory.csv, sim.csv, rope.csv and figures. A flight "
+                    "whose dynamic rope leaves the certified body or touches an obstacle is "
+                    "flown again, slower, up to --max-repair-rounds "
+                    "times; the summary line says whether it is certified (or why not), the "
+                    "speed factor and the rounds. Exit status: 0 flown without collision (and "
+                    "certified, for the dynamic rope), 2 not solved / collided / not certified, "
+                    "1 bad input.")
     fly.add_argument("scenario", help="scenario YAML file")
     fly.add_argument("--out", required=True, help="output directory")
     fly.add_argument("--path", help="fly this path JSON instead of planning")
@@ -264,4 +275,7 @@ def add_parser(sub) -> None:
     fly.add_argument("--tracking-margin", type=float,
                      help="plan and check trajectories with the body grown by this (m; "
                           "default: the library's, tp_fly_options_init)")
+    fly.add_argument("--max-repair-rounds", type=int, metavar="N",
+                     help="slower flights tried after the first to certify the dynamic rope "
+                          "(0 to 50; default: the library's, tp_fly_options_init)")
     fly.set_defaults(run=cmd_fly)

@@ -425,6 +425,9 @@ class TpFlyOptions(Structure):
         ("rope_linear_drag", c_double),
         ("rope_quadratic_drag", c_double),
         ("rope_compliance", c_double),
+        ("certify_repair", c_int),  # certification against the rope (version 3)
+        ("certify_max_rounds", c_int),
+        ("certify_speed_step", c_double),
     ]
 
 
@@ -488,6 +491,16 @@ class TpFlightRopeSummary(Structure):
         ("outside_body_max", c_double),
         ("outside_body_samples", c_int),
         ("tension_max", c_double * 2),
+    ]
+
+
+class TpFlightCertification(Structure):
+    _fields_ = [
+        ("certified", c_int),
+        ("speed_factor", c_double),
+        ("rounds", c_int),
+        ("outside_body_max_m", c_double),
+        ("rope_clearance_min_m", c_double),
     ]
 
 
@@ -821,6 +834,10 @@ tp_flight_rope_log = _func("tp_flight_rope_log", _STATUS,
 tp_flight_rope_nodes = _func("tp_flight_rope_nodes", _STATUS,
                              [TpFlight, _F64_OUT, c_size_t, _SIZE_P, _SIZE_P])
 tp_flight_write_rope_csv = _func("tp_flight_write_rope_csv", _STATUS, [TpFlight, c_char_p])
+tp_flight_certification_get = _func("tp_flight_certification_get", _STATUS,
+                                    [TpFlight, POINTER(TpFlightCertification)])
+tp_flight_certification_problem = _func("tp_flight_certification_problem", _STATUS,
+                                        [TpFlight, c_char_p, c_size_t, _SIZE_P])
 
 # Introspection.
 tp_struct_layout = _func("tp_struct_layout", _STATUS, [c_char_p, c_char_p, _SIZE_P, _SIZE_P])

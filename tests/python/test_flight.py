@@ -397,7 +397,11 @@ def test_simulate_with_disturbance(name, planned, tmp_path):
     fractions = []
     flight = tp.simulate(scene, path, disturbance=True, progress=fractions.append)
     assert flight.valid, f"{name}: {flight.problem}"
-    assert fractions and fractions[-1] == 1.0 and np.all(np.diff(fractions) >= 0)
+    # Progress rises to 1 in each flight; a repair round flies again from 0 (FlyPath).
+    assert fractions and fractions[-1] == 1.0
+    restarts = np.flatnonzero(np.diff(fractions) < 0)
+    assert len(restarts) == flight.certification["rounds"]
+    assert all(fractions[k] == 1.0 and fractions[k + 1] == 0.0 for k in restarts)
     data = read_sim_csv(flight, tmp_path)
     collided = np.isin(data["rule"].astype(int), COLLISION_RULES)
     assert not collided.any(), (
@@ -458,7 +462,10 @@ def test_flight_csv_to_a_missing_directory(planned, tmp_path):
 
 def test_rope_outputs_without_the_rope_monitor(planned, tmp_path):
     scene, path = planned("tunnel")
-    flight = tp.simulate(scene, path, monitor_rope=False, hover_after=0.0)
+    # Repairing the dynamic rope needs its monitor: without it, the flight can only be judged.
+    with pytest.raises(tp.TetherplanError, match="monitor_rope"):
+        tp.simulate(scene, path, monitor_rope=False, hover_after=0.0)
+    flight = tp.simulate(scene, path, monitor_rope=False, certify_repair=False, hover_after=0.0)
     rope = flight.rope_summary
     assert not rope["monitored"] and rope["nodes"] == 0 and rope["deviation_max"] == 0
     assert flight.rope_nodes.shape == (len(flight.log), 1)
@@ -557,7 +564,7 @@ def test_cli_fly_help():
     result = run_cli("fly", "--help")
     assert result.returncode == 0, result.stderr
     for word in ("--out", "--path", "--wind", "--tracking-margin", "--rope", "--plant",
-                 "scenario"):
+                 "--max-repair-rounds", "certified", "scenario"):
         assert word in result.stdout
 
 
@@ -588,3 +595,64 @@ def test_cli_fly_with_path_json(tmp_path):
                      tmp_path / "b", "--path", tmp_path / "a" / "path.json")
     assert "Traceback" not in result.stderr, result.stderr
     assert result.returncode == 0, result.stderr
+
+
+# ---- certification against the dynamic rope, on corridor_turn ---------------------------------
+
+CORRIDOR_TURN = ROOT / "scenarios" / "corridor_turn" / "scenario.yaml"
+#: RRT seed 1 in the grown body, with time limits never reached: the clock does not shape it.
+CLOCK_FREE_PLAN = {"planner": "rrt", "seed": 1, "time_limit": 3600, "simplify_time": 3600}
+
+
+@pytest.fixture(scope="module")
+def corridor_turn():
+    """corridor_turn's scene, its clock-free path and the flight tp_fly_plan made of it."""
+    scene = tp.Scene.load(CORRIDOR_TURN)
+    path, flight = tp.plan_and_fly(scene, CLOCK_FREE_PLAN)
+    assert flight is not None and flight.valid, path.status
+    return scene, path, flight
+
+
+def test_certification_repairs_corridor_turn_by_slowing_it(corridor_turn):
+    _, _, flight = corridor_turn
+    c = flight.certification
+    # At full speed the rope swings out of the body; slower rounds bring it inside.
+    assert c["certified"] and c["problem"] == "", c
+    assert 1 <= c["rounds"] <= 5
+    assert c["speed_factor"] == pytest.approx(0.8 ** c["rounds"], rel=1e-12)
+    assert c["outside_body_max_m"] == 0 and c["rope_clearance_min_m"] > 0
+    assert c["rope_clearance_min_m"] == flight.rope_summary["clearance_min"]
+
+
+def test_certification_options_reach_the_pipeline(corridor_turn):
+    scene, path, _ = corridor_turn
+    unrepaired = tp.simulate(scene, path, certify_max_rounds=0)
+    c = unrepaired.certification
+    assert not c["certified"] and c["rounds"] == 0 and c["speed_factor"] == 1
+    assert c["outside_body_max_m"] > 0 and "certified body" in c["problem"], c
+    assert "budget of 0" in c["problem"], c
+    off = tp.simulate(scene, path, certify_repair=False).certification
+    assert not off["certified"] and "repair is off" in off["problem"], off
+    with pytest.raises(tp.TetherplanError, match="speed_step"):
+        tp.simulate(scene, path, certify_speed_step=1.0)
+    with pytest.raises(tp.TetherplanError, match="max_rounds"):
+        tp.simulate(scene, path, certify_max_rounds=51)
+
+
+def test_cli_fly_reports_the_certification(corridor_turn, tmp_path):
+    _, path, _ = corridor_turn
+    path.save(tmp_path / "path.json")
+    fly = ("fly", CORRIDOR_TURN, "--path", tmp_path / "path.json")
+    result = run_cli(*fly, "--out", tmp_path / "repaired")
+    assert result.returncode == 0, result.stderr
+    line = result.stdout.strip()
+    assert ", certified, speed factor " in line, line
+    factor = float(line.split(", certified, speed factor ")[1].split()[0])
+    assert 0 < factor < 1, line
+
+    result = run_cli(*fly, "--out", tmp_path / "unrepaired", "--max-repair-rounds", "0")
+    assert result.returncode == 2, result.stderr
+    line = result.stdout.strip()
+    assert "NOT certified (" in line and "left the certified body" in line, line
+    assert "speed factor 1 after 0 repair rounds" in line, line
+    assert (tmp_path / "unrepaired" / "sim.csv").exists()
