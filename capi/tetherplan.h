@@ -503,9 +503,8 @@ typedef struct tp_fly_options {
    * whose dynamic rope leaves the certified body or touches an obstacle is planned again with
    * every duration stretched by 1 / certify_speed_step and flown again; a static rope is flown
    * once and judged. Versions 1 and 2 take these defaults. */
-  int certify_repair;        /**< non-zero (default): repair, which needs monitor_rope with the
-                                  dynamic rope (else TP_ERR_INVALID_ARGUMENT); 0: fly once and
-                                  judge */
+  int certify_repair;        /**< non-zero (default): repair; 0: fly once and judge. A dynamic
+                                  rope without monitor_rope is flown once, never certified */
   int certify_max_rounds;    /**< repair rounds after the first flight, in [0, 50]; default 5 */
   double certify_speed_step; /**< factor on the speed per round, in (0, 1); default 0.8 */
 } tp_fly_options;

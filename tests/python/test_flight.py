@@ -397,11 +397,8 @@ def test_simulate_with_disturbance(name, planned, tmp_path):
     fractions = []
     flight = tp.simulate(scene, path, disturbance=True, progress=fractions.append)
     assert flight.valid, f"{name}: {flight.problem}"
-    # Progress rises to 1 in each flight; a repair round flies again from 0 (FlyPath).
-    assert fractions and fractions[-1] == 1.0
-    restarts = np.flatnonzero(np.diff(fractions) < 0)
-    assert len(restarts) == flight.certification["rounds"]
-    assert all(fractions[k] == 1.0 and fractions[k + 1] == 0.0 for k in restarts)
+    # repair rounds fly again from the start, but the progress never goes back (FlyPath)
+    assert fractions and fractions[-1] == 1.0 and np.all(np.diff(fractions) >= 0)
     data = read_sim_csv(flight, tmp_path)
     collided = np.isin(data["rule"].astype(int), COLLISION_RULES)
     assert not collided.any(), (
@@ -462,10 +459,11 @@ def test_flight_csv_to_a_missing_directory(planned, tmp_path):
 
 def test_rope_outputs_without_the_rope_monitor(planned, tmp_path):
     scene, path = planned("tunnel")
-    # Repairing the dynamic rope needs its monitor: without it, the flight can only be judged.
-    with pytest.raises(tp.TetherplanError, match="monitor_rope"):
-        tp.simulate(scene, path, monitor_rope=False, hover_after=0.0)
-    flight = tp.simulate(scene, path, monitor_rope=False, certify_repair=False, hover_after=0.0)
+    # Without its monitor nothing says where the dynamic rope went: flown once, never certified.
+    flight = tp.simulate(scene, path, monitor_rope=False, hover_after=0.0)
+    certification = flight.certification
+    assert not certification["certified"] and certification["rounds"] == 0
+    assert "not monitored" in certification["problem"]
     rope = flight.rope_summary
     assert not rope["monitored"] and rope["nodes"] == 0 and rope["deviation_max"] == 0
     assert flight.rope_nodes.shape == (len(flight.log), 1)
