@@ -99,11 +99,12 @@ inline void RequireCapacity(std::size_t needed, std::size_t capacity, std::size_
 }
 
 /// Writes `text` NUL-terminated into out[capacity] (the tp_*_problem idiom): *required (if
-/// given) gets text.size() + 1; TP_ERR_BUFFER_TOO_SMALL when capacity is short.
+/// given) gets text.size() + 1; TP_ERR_BUFFER_TOO_SMALL when capacity is short. `field` names
+/// the output parameter in the messages.
 inline void WriteText(const std::string& text, char* out, std::size_t capacity,
-                      std::size_t* required) {
-  RequireCapacity(text.size() + 1, capacity, required, "text");
-  RequireNonNull(out, "text");
+                      std::size_t* required, const char* field = "text") {
+  RequireCapacity(text.size() + 1, capacity, required, field);
+  RequireNonNull(out, field);
   std::memcpy(out, text.c_str(), text.size() + 1);
 }
 

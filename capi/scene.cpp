@@ -7,7 +7,6 @@
 
 #include <algorithm>
 #include <cstdint>
-#include <cstring>
 #include <memory>
 #include <string>
 
@@ -18,6 +17,7 @@ using tetherplan::capi::RequireNonNull;
 using tetherplan::capi::RequireVersion;
 using tetherplan::capi::SceneOf;
 using tetherplan::capi::StateRuleFromC;
+using tetherplan::capi::WriteText;
 
 namespace {
 
@@ -171,10 +171,7 @@ TP_API int tp_scene_get_info(const tp_scene* scene, tp_scene_info* out) {
 
 TP_API int tp_scene_name(const tp_scene* scene, char* name, size_t capacity, size_t* required) {
   return Guard(__func__, [&] {
-    const std::string& value = SceneOf(scene).scenario().name;
-    RequireCapacity(value.size() + 1, capacity, required, "name");
-    RequireNonNull(name, "name");
-    std::memcpy(name, value.c_str(), value.size() + 1);
+    WriteText(SceneOf(scene).scenario().name, name, capacity, required, "name");
     return TP_OK;
   });
 }
@@ -206,10 +203,7 @@ TP_API int tp_scene_obstacle_file(const tp_scene* scene, size_t index, char* pat
   return Guard(__func__, [&] {
     const tetherplan::Scene& s = SceneOf(scene);
     RequireObstacleIndex(s, index);
-    const std::string& value = s.scenario().obstacles[index].mesh_path;
-    RequireCapacity(value.size() + 1, capacity, required, "path");
-    RequireNonNull(path, "path");
-    std::memcpy(path, value.c_str(), value.size() + 1);
+    WriteText(s.scenario().obstacles[index].mesh_path, path, capacity, required, "path");
     return TP_OK;
   });
 }
