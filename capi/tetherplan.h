@@ -369,6 +369,18 @@ TP_API int tp_trajectory_evaluate(const tp_trajectory* trajectory, const double*
 TP_API int tp_trajectory_durations(const tp_trajectory* trajectory, double* out, size_t capacity,
                                    size_t* count);
 
+/** The doubles per row of tp_trajectory_pieces: the duration, then 8 coefficients per axis. */
+#define TP_TRAJECTORY_PIECE_COLUMNS 25
+
+/** The polynomial pieces (segments) into out[capacity][TP_TRAJECTORY_PIECE_COLUMNS], row-major,
+ *  one row per piece in time order: {duration, x0..x7, y0..y7, z0..z7}, where on piece k,
+ *  starting at T_k = the sum of the earlier durations, position(t) = Σ_i c_i τ^i per axis with
+ *  the local time τ = t − T_k in [0, duration] (s; c_i in m / s^i). *count gets the number of
+ *  pieces (tp_trajectory_durations's count), also when the capacity is short (the size query:
+ *  capacity 0, out NULL). The Crazyflie uav_trajectories CSV row, less its yaw coefficients. */
+TP_API int tp_trajectory_pieces(const tp_trajectory* trajectory, double* out, size_t capacity,
+                                size_t* count);
+
 /** Two trajectories on one shared time line, from waypoint lists of equal length n (every
  *  |coordinate| ≤ 1e4 m), with durations allocated from v_max (m/s, in [1e-3, 1e3]) and a_max
  *  (m/s², in [1e-3, 1e4]) and stretched until both respect them (TP_ERR_INVALID_ARGUMENT if a

@@ -1,4 +1,4 @@
-// C entry points for trajectories: minimum snap, synchronized pairs, evaluation.
+// C entry points for trajectories: minimum snap, synchronized pairs, evaluation, pieces.
 
 #include "core/execution/trajectory.h"
 #include "capi/firewall.h"
@@ -73,6 +73,27 @@ TP_API int tp_trajectory_durations(const tp_trajectory* trajectory, double* out,
     RequireCapacity(durations.size(), capacity, count, "out");
     RequireNonNull(out, "out");
     std::copy(durations.begin(), durations.end(), out);
+    return TP_OK;
+  });
+}
+
+TP_API int tp_trajectory_pieces(const tp_trajectory* trajectory, double* out, size_t capacity,
+                                size_t* count) {
+  return Guard(__func__, [&] {
+    const auto& polynomial = PolynomialOf(trajectory, "trajectory");
+    const auto& durations = polynomial.durations_s();
+    RequireCapacity(durations.size(), capacity, count, "out");
+    RequireNonNull(out, "out");
+    constexpr int kOrder = tetherplan::PiecewisePolynomial::kDegree + 1;
+    static_assert(1 + 3 * kOrder == TP_TRAJECTORY_PIECE_COLUMNS, "piece row layout");
+    for (size_t k = 0; k < durations.size(); ++k) {
+      double* row = out + k * TP_TRAJECTORY_PIECE_COLUMNS;
+      row[0] = durations[k];
+      const auto& c = polynomial.coefficients(static_cast<int>(k));  // c(i, axis): τ^i
+      for (int axis = 0; axis < 3; ++axis) {
+        for (int i = 0; i < kOrder; ++i) row[1 + axis * kOrder + i] = c(i, axis);
+      }
+    }
     return TP_OK;
   });
 }

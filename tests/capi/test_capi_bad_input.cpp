@@ -913,6 +913,20 @@ void Trajectories() {
         [&](Outs& o) { return tp_trajectory_durations(t, o.Doubles(), c, o.Size(0)); });
   }
 
+  const std::string pieces = "tp_trajectory_pieces";
+  Run(pieces, "trajectory=NULL", Want::kNull,
+      [](Outs& o) { return tp_trajectory_pieces(nullptr, o.Doubles(), 8, o.Size(0)); });
+  Run(pieces, "out=NULL", Want::kNull,
+      [&](Outs& o) { return tp_trajectory_pieces(t, nullptr, 8, o.Size(0)); });
+  Run(pieces, "count=NULL", Want::kOk,
+      [&](Outs& o) { return tp_trajectory_pieces(t, o.Doubles(), 8, nullptr); });
+  for (size_t c : {size_t{0}, size_t{1}}) {
+    Run(pieces, "capacity=" + std::to_string(c), Want::kTooSmall,
+        [&](Outs& o) { return tp_trajectory_pieces(t, o.Doubles(), c, o.Size(0)); });
+  }
+  Run(pieces, "capacity=0,out=NULL", Want::kTooSmall,
+      [&](Outs& o) { return tp_trajectory_pieces(t, nullptr, 0, o.Size(0)); });
+
   const std::string pair = "tp_trajectory_pair_create";
   const auto make_pair = [](Outs& o, bool out1, bool out2, const double* w1, const double* w2,
                             size_t n, double v, double a) {

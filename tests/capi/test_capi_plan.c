@@ -1035,6 +1035,68 @@ static void test_trajectory(void) {
   }
 }
 
+/* Derivative `d` of c[0] + c[1] τ + … + c[7] τ^7 at τ by Horner's rule on the differentiated
+ * coefficients. */
+static double horner(const double* c, double tau, int d) {
+  double value = 0;
+  int i, k;
+  for (i = 7; i >= d; --i) {
+    double factor = 1;
+    for (k = 0; k < d; ++k) factor *= (double)(i - k);
+    value = value * tau + factor * c[i];
+  }
+  return value;
+}
+
+/* tp_trajectory_pieces: the size answer, the layout (durations first, as
+ * tp_trajectory_durations) and the coefficients, which reproduce tp_trajectory_evaluate in each
+ * piece's local time for derivatives 0..3. */
+static void test_trajectory_pieces(void) {
+  enum { kN = 4, kPieces = kN - 1, kSamples = 97 };
+  const double waypoints[3 * kN] = {0, 0, 1, 1, 0.5, 1.2, 2, -0.5, 1.0, 2.5, 1.5, 0.4};
+  const double durations[kPieces] = {1.0, 2.5, 0.75};
+  double pieces[(kPieces + 1) * TP_TRAJECTORY_PIECE_COLUMNS], got[3], start = 0, worst[4] = {0};
+  tp_trajectory* trajectory = NULL;
+  size_t count = 0, k;
+  int d, j, axis;
+
+  CHECK(tp_trajectory_create(&trajectory, waypoints, kN, durations) == TP_OK);
+  if (trajectory == NULL) return;
+  CHECK_ERROR(tp_trajectory_pieces(trajectory, NULL, 0, &count), TP_ERR_BUFFER_TOO_SMALL,
+              "tp_trajectory_pieces", "needed", NULL);
+  CHECK(count == kPieces);
+  pieces[0] = -7;
+  CHECK_ERROR(tp_trajectory_pieces(trajectory, pieces, kPieces - 1, &count),
+              TP_ERR_BUFFER_TOO_SMALL, "tp_trajectory_pieces", NULL, NULL);
+  CHECK(pieces[0] == -7 && count == kPieces);
+  pieces[kPieces * TP_TRAJECTORY_PIECE_COLUMNS] = -7; /* the spare row stays untouched */
+  CHECK(tp_trajectory_pieces(trajectory, pieces, kPieces + 1, &count) == TP_OK);
+  CHECK(count == kPieces && pieces[kPieces * TP_TRAJECTORY_PIECE_COLUMNS] == -7);
+  CHECK_ERROR(tp_trajectory_pieces(NULL, pieces, kPieces, &count), TP_ERR_NULL_POINTER,
+              "tp_trajectory_pieces", "trajectory", NULL);
+  CHECK_ERROR(tp_trajectory_pieces(trajectory, NULL, kPieces, &count), TP_ERR_NULL_POINTER,
+              "tp_trajectory_pieces", "out", NULL);
+  for (k = 0; k < kPieces; ++k) {
+    const double* row = pieces + k * TP_TRAJECTORY_PIECE_COLUMNS;
+    CHECK(row[0] == durations[k]);
+    for (axis = 0; axis < 3; ++axis) /* the piece starts at its waypoint */
+      CHECK(near(row[1 + 8 * axis], waypoints[3 * k + axis], 1e-9));
+    for (j = 0; j < kSamples; ++j) {
+      const double tau = row[0] * j / (kSamples - 1), t = start + tau;
+      for (d = 0; d <= 3; ++d) {
+        CHECK(tp_trajectory_evaluate(trajectory, &t, 1, d, got) == TP_OK);
+        for (axis = 0; axis < 3; ++axis) {
+          const double error = fabs(horner(row + 1 + 8 * axis, tau, d) - got[axis]);
+          if (error > worst[d]) worst[d] = error;
+        }
+      }
+    }
+    start += row[0];
+  }
+  for (d = 0; d <= 3; ++d) CHECK(worst[d] <= 1e-12 * pow(10.0, d));
+  tp_trajectory_free(trajectory);
+}
+
 /* Two trajectories on one time line, limits respected; the follower's sync lookup. */
 static void test_pair_and_sync(void) {
   enum { kN = 4, kSamples = 601 };
@@ -1553,6 +1615,7 @@ int main(int argc, char** argv) {
   test_plan_null_options();
   test_plan_with_budget();
   test_trajectory();
+  test_trajectory_pieces();
   test_pair_and_sync();
   test_mpc();
 
