@@ -41,6 +41,14 @@ class Trajectory(_ll.TpTrajectory):
     def durations(self) -> np.ndarray:
         return _ll.read_rows(lambda *buffer: _ll.tp_trajectory_durations(self, *buffer))
 
+    @property
+    def pieces(self) -> np.ndarray:
+        """The polynomial pieces, (P, 25) rows of ``[duration, x0..x7, y0..y7, z0..z7]``: on
+        piece k, starting at the sum of the earlier durations, each axis is Σ_i c_i τ^i in the
+        local time τ ∈ [0, duration] (s; c_i in m / s^i), tp_trajectory_pieces's layout."""
+        return _ll.read_rows(lambda *buffer: _ll.tp_trajectory_pieces(self, *buffer),
+                             _ll.TP_TRAJECTORY_PIECE_COLUMNS)
+
     def evaluate(self, times, derivative: int = 0) -> np.ndarray:
         """Derivative ``derivative`` (0 position … 7) at ``times`` (scalar or (N,)), clamped to
         [0, duration]: (3,) or (N, 3)."""

@@ -7,6 +7,7 @@ import sys
 
 import numpy as np
 
+from . import pieces
 from ._files import OutputDirectory, save_figure_atomically
 from .flight import ROPE_MODELS, plan_and_fly, simulate
 from .geometry import rope_points
@@ -213,6 +214,8 @@ def _fly_into(args, interrupts, scene, wind, outputs: OutputDirectory) -> int:
         print(f"tetherplan: no valid trajectory: {flight.problem}", file=sys.stderr)
         return EXIT_FAILED
     flight.save_csv(staging / "sim.csv", staging / "trajectory.csv")
+    # The exact pieces, for 'tetherplan export' (trajectory.csv holds only samples).
+    pieces.save_csv(staging / pieces.PIECES_CSV, [flight.trajectory(uav).pieces for uav in (1, 2)])
     flight.save_rope_csv(staging / "rope.csv")
     flight_figures(scene, flight, staging)
     rope_figure(scene, flight, staging)
@@ -251,8 +254,9 @@ def add_parser(sub) -> None:
         "fly", help="plan, build trajectories, fly in closed loop, write CSVs and figures",
         description="Plans the scenario (unless --path is given), builds synchronized "
                     "7th-degree trajectories, simulates both UAVs with one MPC each and writes "
-                    "DIR/path.json, trajectory.csv, sim.csv, rope.csv and figures. A flight "
-                    "whose dynamic rope leaves the certified body or touches an obstacle is "
+                    "DIR/path.json, trajectory.csv, trajectory_pieces.csv (the polynomial "
+                    "coefficients, for 'tetherplan export'), sim.csv, rope.csv and figures. A "
+                    "flight whose dynamic rope leaves the certified body or touches an obstacle is "
                     "flown again, slower, up to --max-repair-rounds "
                     "times; the summary line says whether it is certified (or why not), the "
                     "speed factor and the rounds. Exit status: 0 flown without collision (and "

@@ -56,6 +56,8 @@ TP_PLAN_OPTIONS_VERSION = 2
 TP_MPC_OPTIONS_VERSION = 1
 TP_FLY_OPTIONS_VERSION = 3
 TP_LOAD_OPTIONS_VERSION = 1
+#: Doubles per row of tp_trajectory_pieces: duration, x0..x7, y0..y7, z0..z7.
+TP_TRAJECTORY_PIECE_COLUMNS = 25
 
 _PACKAGE_DIR = pathlib.Path(__file__).resolve().parent
 _REPO_DIR = _PACKAGE_DIR.parent.parent
@@ -792,6 +794,8 @@ tp_trajectory_evaluate = _func("tp_trajectory_evaluate", _STATUS,
                                [TpTrajectory, _F64_IN, c_size_t, c_int, _F64_OUT])
 tp_trajectory_durations = _func("tp_trajectory_durations", _STATUS,
                                 [TpTrajectory, _F64_OUT, c_size_t, _SIZE_P])
+tp_trajectory_pieces = _func("tp_trajectory_pieces", _STATUS,
+                             [TpTrajectory, _F64_OUT, c_size_t, _SIZE_P])
 tp_trajectory_pair_create = _func("tp_trajectory_pair_create", _STATUS,
                                   [_HANDLE_OUT, _HANDLE_OUT, _F64_IN, _F64_IN, c_size_t,
                                    c_double, c_double])

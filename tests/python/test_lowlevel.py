@@ -432,3 +432,4 @@ def test_mirrored_enums_and_option_versions_are_the_headers():
     versions = {k: v for k, v in header_defines("TP_").items()
                 if k.endswith("_OPTIONS_VERSION")}
     assert versions and versions == {k: getattr(ll, k) for k in versions}
+    assert ll.TP_TRAJECTORY_PIECE_COLUMNS == header_defines("TP_")["TP_TRAJECTORY_PIECE_COLUMNS"]
