@@ -216,8 +216,12 @@ def write_rosbag(flight_dir, bag_dir, storage: str = "mcap", distro: str = "humb
     trajectory as ``trajectory_msgs/msg/MultiDOFJointTrajectory`` on /uavN/trajectory, one
     message each, all stamped 0 (the plan has no wall-clock time: ``time_from_start`` carries
     the timing). Returns ``[(topic, msgtype)]``."""
-    from rosbags.rosbag2 import StoragePlugin, Writer
-    from rosbags.typesys import Stores, get_typestore
+    try:
+        from rosbags.rosbag2 import StoragePlugin, Writer
+        from rosbags.typesys import Stores, get_typestore
+    except ImportError as error:
+        raise ValueError(f"writing a rosbag needs the rosbags package (pip install "
+                         f"'tetherplan[rosbag]' or rosbags): {error}") from None
 
     typestore = get_typestore(getattr(Stores, ROS_DISTROS[distro]))
     messages = _messages(typestore, flight_dir, frame_id)
