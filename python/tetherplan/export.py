@@ -58,12 +58,10 @@ class CrazyflieTable:
         coefficients (as the firmware does) and in double from the same rows (m)."""
         tau = np.linspace(0.0, 1.0, samples_per_piece)[None, :] * self.rows[:, :1]  # (P, S)
         c = _pieces.coefficients(self.rows[:, :_pieces.COLUMNS])  # (P, 3, 8)
-        exact = _pieces.horner(c[:, :, None, :], tau[:, None, :])
-        c32, tau32 = c.astype(np.float32), tau.astype(np.float32)
-        value = np.zeros(exact.shape, dtype=np.float32)
-        for i in range(_pieces.ORDER - 1, -1, -1):
-            value = value * tau32[:, None, :] + c32[:, :, None, i]
-        return float(np.linalg.norm(value - exact, axis=1).max())
+        exact = _pieces.horner(c[:, :, None, :], tau[:, None, :])  # (P, 3, S)
+        rounded = _pieces.horner(c[:, :, None, :].astype(np.float32),
+                                 tau[:, None, :].astype(np.float32))
+        return float(np.linalg.norm(rounded - exact, axis=1).max())
 
 
 def crazyflie_table(pieces, max_piece_duration_s: float = MAX_PIECE_DURATION_S) -> CrazyflieTable:

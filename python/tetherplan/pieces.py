@@ -55,12 +55,15 @@ def _derivative_factors(derivative: int) -> np.ndarray:
 
 def horner(c: np.ndarray, tau, derivative: int = 0) -> np.ndarray:
     """Derivative ``derivative`` (0..7) of Σ_i c[..., i] τ^i at ``tau`` by Horner's rule (c's
-    last axis holds the 8 coefficients; c and tau broadcast)."""
+    last axis holds the 8 coefficients; c and tau broadcast), in c's floating-point type
+    (float32 coefficients evaluate as the Crazyflie firmware does)."""
     if not 0 <= derivative < ORDER:
         raise ValueError(f"derivative must be within 0..{ORDER - 1}, got {derivative}")
-    d = _derivative_factors(derivative) * c
-    tau = np.asarray(tau, dtype=np.float64)
-    value = np.zeros(np.broadcast_shapes(d.shape[:-1], tau.shape))
+    c = np.asarray(c)
+    dtype = c.dtype if c.dtype == np.float32 else np.float64
+    d = (_derivative_factors(derivative) * c).astype(dtype)
+    tau = np.asarray(tau, dtype=dtype)
+    value = np.zeros(np.broadcast_shapes(d.shape[:-1], tau.shape), dtype=dtype)
     for i in range(ORDER - 1, derivative - 1, -1):
         value = value * tau + d[..., i]
     return value

@@ -122,6 +122,9 @@ def test_crazyflie_csvs_reproduce_trajectory_csv(flight_dir, tmp_path):
         assert np.abs(got - want).max() <= 1e-9
         assert f"uav{uav}: {len(rows)} pieces" in line
         assert f"{132 * len(rows)} of 4096 bytes" in line, line
+        # the firmware's float32 arithmetic costs micrometres, not nothing
+        deviation_mm = float(line.split("float32 evaluation within ")[1].split(" mm")[0])
+        assert 0 < deviation_mm < 0.1, line
     assert sorted(p.name for p in out.iterdir()) == ["uav1.csv", "uav2.csv"]
 
 
