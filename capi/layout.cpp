@@ -96,6 +96,14 @@ constexpr FieldLayout kPlanStats[] = {
     TP_FIELD(tp_plan_stats, uav2_length),
 };
 
+constexpr FieldLayout kPathProvenance[] = {
+    TP_FIELD(tp_path_provenance, version),           TP_FIELD(tp_path_provenance, planned),
+    TP_FIELD(tp_path_provenance, algorithm),         TP_FIELD(tp_path_provenance, seed),
+    TP_FIELD(tp_path_provenance, time_limit),        TP_FIELD(tp_path_provenance, simplify),
+    TP_FIELD(tp_path_provenance, simplify_time),     TP_FIELD(tp_path_provenance, max_checks),
+    TP_FIELD(tp_path_provenance, motion_resolution),
+};
+
 constexpr FieldLayout kMpcOptions[] = {
     TP_FIELD(tp_mpc_options, version),
     TP_FIELD(tp_mpc_options, horizon_steps),
@@ -225,6 +233,7 @@ constexpr StructLayout kStructs[] = {
     TP_STRUCT(tp_obstacle_report, kObstacleReport),
     TP_STRUCT(tp_plan_options, kPlanOptions),
     TP_STRUCT(tp_plan_stats, kPlanStats),
+    TP_STRUCT(tp_path_provenance, kPathProvenance),
     TP_STRUCT(tp_mpc_options, kMpcOptions),
     TP_STRUCT(tp_mpc_solution, kMpcSolution),
     TP_STRUCT(tp_fly_options, kFlyOptions),

@@ -2,6 +2,7 @@
 
 #include "capi/firewall.h"
 #include "capi/handles.h"
+#include "capi/plan_options.h"
 #include "core/planning/formation_planner.h"
 #include "core/planning/path_json.h"
 
@@ -16,6 +17,7 @@ using tetherplan::capi::NewPath;
 using tetherplan::capi::RequireCapacity;
 using tetherplan::capi::RequireFinite;
 using tetherplan::capi::RequireNonNull;
+using tetherplan::capi::RequireVersion;
 using tetherplan::capi::SceneOf;
 
 extern "C" {
@@ -100,6 +102,27 @@ TP_API int tp_path_save_json(const tp_path* path, const char* file) {
     } catch (const std::runtime_error& e) {
       throw Error(TP_ERR_IO, e.what());
     }
+    return TP_OK;
+  });
+}
+
+TP_API int tp_path_provenance_get(const tp_path* path, tp_path_provenance* out) {
+  return Guard(__func__, [&] {
+    RequireNonNull(path, "path");
+    RequireNonNull(out, "out");
+    RequireVersion(out->version, TP_PATH_PROVENANCE_VERSION, "tp_path_provenance");
+    const tetherplan::PathProvenance& p = path->result.provenance;
+    tp_path_provenance answer{out->version, 0, nullptr, 0, 0, 0, 0, 0, p.motion_resolution_m};
+    if (const auto& request = p.request) {
+      answer.planned = 1;
+      answer.algorithm = tetherplan::capi::StoredAlgorithmName(request->algorithm);
+      answer.seed = request->seed;
+      answer.time_limit = request->time_limit_s;
+      answer.simplify = request->simplify ? 1 : 0;
+      answer.simplify_time = request->simplify_time_s;
+      answer.max_checks = request->max_checks;
+    }
+    *out = answer;
     return TP_OK;
   });
 }

@@ -17,6 +17,7 @@ using tetherplan::capi::RequireFinite;
 using tetherplan::capi::RequireNonNull;
 using tetherplan::capi::RequirePlanOptionsVersion;
 using tetherplan::capi::SceneOf;
+using tetherplan::capi::StoredAlgorithmName;
 
 namespace tetherplan::capi {
 
@@ -49,17 +50,17 @@ void RequirePlanOptionsVersion(unsigned int version) {
   RequireVersion(version, 1, TP_PLAN_OPTIONS_VERSION, "tp_plan_options");
 }
 
-}  // namespace tetherplan::capi
-
-namespace {
-
 // Algorithm names live in static storage so option structs can point at them.
 const char* StoredAlgorithmName(const std::string& name) {
-  for (const std::string& known : tetherplan::PlannerNames()) {
+  for (const std::string& known : PlannerNames()) {
     if (known == name) return known.c_str();
   }
   throw Error(TP_ERR_INVALID_ARGUMENT, "unknown planner '" + name + "'");
 }
+
+}  // namespace tetherplan::capi
+
+namespace {
 
 // Every field of opts->version's struct; the token (version 2) is NULL.
 void FillOptions(const tetherplan::PlanRequest& request, tp_plan_options* opts) {

@@ -6,6 +6,8 @@
 #include "core/planning/formation_planner.h"
 #include "core/world/scene.h"
 
+#include <string>
+
 namespace tetherplan::capi {
 
 /// The request `opts` asks for on `scene` (opts NULL: the scenario's request). Throws Error
@@ -20,5 +22,9 @@ const CancelToken* PlanCancelOf(const tp_plan_options* opts);
 /// Throws Error(TP_ERR_VERSION) unless `version` is a tp_plan_options version this library
 /// reads (1 or TP_PLAN_OPTIONS_VERSION).
 void RequirePlanOptionsVersion(unsigned int version);
+
+/// The name of a known planner in static storage (C structs may point at it); throws
+/// Error(TP_ERR_INVALID_ARGUMENT) for an unknown one.
+const char* StoredAlgorithmName(const std::string& name);
 
 }  // namespace tetherplan::capi

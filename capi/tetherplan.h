@@ -345,8 +345,29 @@ TP_API int tp_path_stats(const tp_path* path, tp_plan_stats* out);
 TP_API int tp_path_formation(const tp_path* path, double* out, size_t capacity, size_t* count);
 /** Waypoints of UAV 1 or 2 into out[capacity][3]. */
 TP_API int tp_path_uav(const tp_path* path, int uav, double* out, size_t capacity, size_t* count);
-/** Writes the path JSON atomically (the file appears complete or not at all). */
+/** Writes the path JSON atomically (the file appears complete or not at all). Its keys, units
+ *  and provenance (tp_path_provenance_get, tp_version) are listed in docs/outputs.md. */
 TP_API int tp_path_save_json(const tp_path* path, const char* file);
+
+#define TP_PATH_PROVENANCE_VERSION 1
+
+/** How a path came to be: what its path JSON records under "provenance" (with tp_version()). */
+typedef struct tp_path_provenance {
+  unsigned int version; /**< TP_PATH_PROVENANCE_VERSION, set by the caller */
+  /** 1: planned (tp_plan, tp_plan_with_budget, tp_fly_plan); 0: made from given waypoints
+   *  (tp_path_from_formation), whose planning fields below are unknown: NULL and 0. */
+  int planned;
+  const char* algorithm; /**< the planner's name (static storage); NULL unless planned */
+  unsigned int seed;
+  double time_limit;        /**< s */
+  int simplify;             /**< 1 when simplification was asked for */
+  double simplify_time;     /**< s */
+  long long max_checks;     /**< the search's check budget (tp_plan_with_budget); 0: unlimited */
+  double motion_resolution; /**< m (known for every path); the dense re-check ran at half of it */
+} tp_path_provenance;
+
+/** Fills *out (whose version the caller sets) with how `path` came to be. */
+TP_API int tp_path_provenance_get(const tp_path* path, tp_path_provenance* out);
 
 /* ---- trajectories and synchronized execution ------------------------------------------------ */
 

@@ -291,6 +291,7 @@ PlanResult PlanFormationPath(const Scene& scene, const PlanRequest& request,
   const FormationState goal = request.override_endpoints ? request.goal : scenario.goal;
 
   PlanResult result;
+  result.provenance = {request, request.motion_resolution_m};
   CollisionScratch scratch(scene);  // endpoints and the dense re-check
   if (!EndpointsValid(scene, start, goal, &scratch, &result)) return result;
   QuietOmplOnce();
@@ -354,6 +355,7 @@ PlanResult CheckedPath(const Scene& scene, const std::vector<FormationState>& fo
   CollisionScratch scratch(scene);
   MotionChecker dense(scene, 0.5 * resolution_m);
   PlanResult result;
+  result.provenance.motion_resolution_m = resolution_m;
   std::string problem;
   if (!DenseCheck(scene, formation, &dense, &scratch, &result.stats.uav1_path_length_m,
                   &result.stats.uav2_path_length_m, &problem)) {

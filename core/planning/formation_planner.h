@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -68,12 +69,23 @@ struct PlanStats {
   double uav2_path_length_m = 0;
 };
 
+/// How a result came to be: what its path JSON records as "provenance".
+struct PathProvenance {
+  /// The request it was planned with (PlanFormationPath); empty for CheckedPath's given
+  /// waypoints, whose planner, seed and limits are unknown.
+  std::optional<PlanRequest> request;
+  /// The motion resolution (m) its motions were checked at; the dense re-check ran at half of
+  /// it. Known for every result.
+  double motion_resolution_m = 0;
+};
+
 struct PlanResult {
   PlanStatus status = PlanStatus::kTimeout;
   StateRule failed_rule = StateRule::kValid;  ///< for kInvalidStart / kInvalidGoal
   std::vector<FormationState> formation;      ///< [start, ..., goal] when solved
   std::vector<Eigen::Vector3d> uav1, uav2;    ///< Decompose(formation[i])
   PlanStats stats;
+  PathProvenance provenance;
 };
 
 /// Plans a collision-free formation path. Tree motions are sampled at motion_resolution_m and

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <stdexcept>
 #include <utility>
 #include <vector>
@@ -52,6 +53,20 @@ class JsonWriter {
   void String(const char* key, const std::string& value) {
     Key(key);
     AppendString(value);
+  }
+  void Null(const char* key) {
+    Key(key);
+    out_ += "null";
+  }
+  /// An array of strings, on one line.
+  void Strings(const char* key, const std::vector<const char*>& values) {
+    Key(key);
+    out_ += "[";
+    for (size_t i = 0; i < values.size(); ++i) {
+      if (i) out_ += ", ";
+      AppendString(values[i]);
+    }
+    out_ += "]";
   }
   /// An array of rows, one line each.
   template <class V>
@@ -134,6 +149,45 @@ class JsonWriter {
   std::vector<Level> levels_;
 };
 
+// What made the path; null for what a path checked from given waypoints does not know.
+void WriteProvenance(const PathProvenance& provenance, JsonWriter* w) {
+  const std::optional<PlanRequest>& request = provenance.request;
+  w->Open("provenance", "", ", ");
+  w->String("library_version", TETHERPLAN_VERSION_STRING);
+  w->String("origin", request ? "planned" : "given_waypoints");
+  if (request) {
+    w->String("planner", request->algorithm);
+    w->Integer("seed", static_cast<long>(request->seed));
+    w->Number("time_limit_s", request->time_limit_s);
+    w->Bool("simplify", request->simplify);
+    w->Number("simplify_time_s", request->simplify_time_s);
+    w->Integer("max_checks", request->max_checks);
+  } else {
+    for (const char* key :
+         {"planner", "seed", "time_limit_s", "simplify", "simplify_time_s", "max_checks"}) {
+      w->Null(key);
+    }
+  }
+  w->Number("motion_resolution_m", provenance.motion_resolution_m);
+  w->Close("");
+}
+
+// The units and columns of the arrays (the convention of the whole core and C ABI).
+void WriteUnits(JsonWriter* w) {
+  w->Open("units", "", ", ");
+  w->String("length", "m");
+  w->String("angle", "rad");
+  w->String("time", "s");
+  w->String("frame", "world: the scenario's frame, z up");
+  w->Strings("formation_columns", {"x", "y", "z", "yaw", "d", "theta"});
+  w->String("formation",
+            "x, y, z: midpoint of the two UAVs (m); yaw: heading of UAV1 seen from UAV2, "
+            "atan2(y1 - y2, x1 - x2) (rad); d: UAV distance (m); theta: elevation of UAV1 over "
+            "UAV2, asin((z1 - z2) / d) (rad)");
+  w->Strings("uav_columns", {"x", "y", "z"});
+  w->Close("");
+}
+
 }  // namespace
 
 void WritePathJson(const std::string& path, const std::string& scenario_name, double rope_length_m,
@@ -160,6 +214,8 @@ void WritePathJson(const std::string& path, const std::string& scenario_name, do
   w.Number("uav1_path_length_m", s.uav1_path_length_m);
   w.Number("uav2_path_length_m", s.uav2_path_length_m);
   w.Close("");
+  WriteProvenance(result.provenance, &w);
+  WriteUnits(&w);
   w.Close("\n");
   WriteFileAtomically(path, [&](std::ostream& out) { out << w.text() << "\n"; });
 }

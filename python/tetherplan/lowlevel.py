@@ -56,6 +56,7 @@ TP_PLAN_OPTIONS_VERSION = 2
 TP_MPC_OPTIONS_VERSION = 1
 TP_FLY_OPTIONS_VERSION = 3
 TP_LOAD_OPTIONS_VERSION = 1
+TP_PATH_PROVENANCE_VERSION = 1
 
 _PACKAGE_DIR = pathlib.Path(__file__).resolve().parent
 _REPO_DIR = _PACKAGE_DIR.parent.parent
@@ -345,6 +346,22 @@ class TpPlanStats(Structure):
         ("simplification_reverted", c_int),
         ("uav1_length", c_double),
         ("uav2_length", c_double),
+    ]
+
+
+class TpPathProvenance(Structure):
+    """``tp_path_provenance``: how a path came to be (times in s, resolution in m)."""
+
+    _fields_ = [
+        ("version", c_uint),
+        ("planned", c_int),
+        ("algorithm", c_char_p),
+        ("seed", c_uint32),
+        ("time_limit", c_double),
+        ("simplify", c_int),
+        ("simplify_time", c_double),
+        ("max_checks", c_longlong),
+        ("motion_resolution", c_double),
     ]
 
 
@@ -781,6 +798,8 @@ tp_path_stats = _func("tp_path_stats", _STATUS, [TpPath, POINTER(TpPlanStats)])
 tp_path_formation = _func("tp_path_formation", _STATUS, [TpPath, _F64_OUT, c_size_t, _SIZE_P])
 tp_path_uav = _func("tp_path_uav", _STATUS, [TpPath, c_int, _F64_OUT, c_size_t, _SIZE_P])
 tp_path_save_json = _func("tp_path_save_json", _STATUS, [TpPath, c_char_p])
+tp_path_provenance_get = _func("tp_path_provenance_get", _STATUS,
+                               [TpPath, POINTER(TpPathProvenance)])
 
 # Trajectories and synchronized execution.
 tp_trajectory_create = _func("tp_trajectory_create", _STATUS,

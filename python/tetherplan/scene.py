@@ -266,6 +266,25 @@ class Path(_ll.TpPath):
                          raw.raw_waypoints, bool(raw.simplification_reverted), raw.uav1_length,
                          raw.uav2_length)
 
+    @property
+    def provenance(self) -> dict:
+        """How the path came to be, as its path JSON's ``provenance`` (docs/outputs.md):
+        ``library_version``, ``origin`` ("planned" or "given_waypoints"), ``planner``,
+        ``seed``, ``time_limit_s``, ``simplify``, ``simplify_time_s``, ``max_checks`` (None
+        unless planned) and ``motion_resolution_m``."""
+        raw = _ll.TpPathProvenance()
+        raw.version = _ll.TP_PATH_PROVENANCE_VERSION
+        _ll.tp_path_provenance_get(self, byref(raw))
+        planned = bool(raw.planned)
+        known = {"planner": raw.algorithm.decode("ascii") if planned else None,
+                 "seed": raw.seed, "time_limit_s": raw.time_limit,
+                 "simplify": bool(raw.simplify), "simplify_time_s": raw.simplify_time,
+                 "max_checks": raw.max_checks}
+        return {"library_version": _ll.tp_version().decode("ascii"),
+                "origin": "planned" if planned else "given_waypoints",
+                **{key: value if planned else None for key, value in known.items()},
+                "motion_resolution_m": raw.motion_resolution}
+
     def save(self, path) -> None:
         """Writes the path JSON atomically (complete or not at all)."""
         _ll.tp_path_save_json(self, os.fsencode(os.fspath(path)))

@@ -845,6 +845,24 @@ void Paths() {
     Run("tp_path_save_json", std::string("file=") + file, Want::kIo,
         [&](Outs&) { return tp_path_save_json(path, file); });
   }
+
+  Run("tp_path_provenance_get", "path=NULL", Want::kNull, [](Outs& o) {
+    o.As<tp_path_provenance>()->version = TP_PATH_PROVENANCE_VERSION;
+    o.Ready();
+    return tp_path_provenance_get(nullptr, o.As<tp_path_provenance>());
+  });
+  Run("tp_path_provenance_get", "out=NULL", Want::kNull,
+      [&](Outs&) { return tp_path_provenance_get(path, nullptr); });
+  Run("tp_path_provenance_get", "version=garbage", Want::kVersion,
+      [&](Outs& o) { return tp_path_provenance_get(path, o.As<tp_path_provenance>()); });
+  for (unsigned int version : {0u, TP_PATH_PROVENANCE_VERSION + 1u}) {
+    Run("tp_path_provenance_get", "version=" + std::to_string(version), Want::kVersion,
+        [&](Outs& o) {
+          o.As<tp_path_provenance>()->version = version;
+          o.Ready();
+          return tp_path_provenance_get(path, o.As<tp_path_provenance>());
+        });
+  }
 }
 
 void Trajectories() {
