@@ -46,6 +46,7 @@ PlanResult SolvedResult() {
   r.stats.simplification_reverted = true;
   r.stats.uav1_path_length_m = 3.5;
   r.stats.uav2_path_length_m = 1.0 / 3;
+  r.provenance.motion_resolution_m = 1.0 / 64;
   return r;
 }
 
@@ -73,8 +74,44 @@ TEST(WritePathJson, WritesTheDocumentedLayoutExactly) {
             "  ],\n"
             "  \"stats\": {\"planning_time_s\": 0.25, \"simplification_time_s\": 0.125, "
             "\"validity_checks\": 1234, \"raw_waypoints\": 7, \"simplification_reverted\": true, "
-            "\"uav1_path_length_m\": 3.5, \"uav2_path_length_m\": 0.33333333333333331}\n"
+            "\"uav1_path_length_m\": 3.5, \"uav2_path_length_m\": 0.33333333333333331},\n"
+            // Appended after the recorded keys, which are unchanged: made from given waypoints.
+            "  \"provenance\": {\"library_version\": \"" TETHERPLAN_VERSION_STRING
+            "\", "
+            "\"origin\": \"given_waypoints\", \"planner\": null, \"seed\": null, "
+            "\"time_limit_s\": null, \"simplify\": null, \"simplify_time_s\": null, "
+            "\"max_checks\": null, \"motion_resolution_m\": 0.015625},\n"
+            "  \"units\": {\"length\": \"m\", \"angle\": \"rad\", \"time\": \"s\", "
+            "\"frame\": \"world: the scenario's frame, z up\", "
+            "\"formation_columns\": [\"x\", \"y\", \"z\", \"yaw\", \"d\", \"theta\"], "
+            "\"formation\": \"x, y, z: midpoint of the two UAVs (m); yaw: heading of UAV1 seen "
+            "from UAV2, atan2(y1 - y2, x1 - x2) (rad); d: UAV distance (m); theta: elevation of "
+            "UAV1 over UAV2, asin((z1 - z2) / d) (rad)\", \"uav_columns\": [\"x\", \"y\", "
+            "\"z\"]}\n"
             "}\n");
+}
+
+TEST(WritePathJson, APlannedPathRecordsItsRequest) {
+  const TempDir dir("tetherplan_path_json_");
+  const fs::path file = dir.path() / "planned.json";
+  PlanResult r = SolvedResult();
+  PlanRequest request;
+  request.algorithm = "rrtconnect";
+  request.seed = 4000000000u;  // beyond int: written as the unsigned seed
+  request.time_limit_s = 2.5;
+  request.simplify = false;
+  request.simplify_time_s = 0.75;
+  request.max_checks = 5000;
+  request.motion_resolution_m = 0.03125;
+  r.provenance = {request, request.motion_resolution_m};
+  WritePathJson(file.string(), "x", 1.2, r);
+  EXPECT_NE(ReadFile(file).find(
+                "  \"provenance\": {\"library_version\": \"" TETHERPLAN_VERSION_STRING "\", "
+                "\"origin\": \"planned\", \"planner\": \"rrtconnect\", \"seed\": 4000000000, "
+                "\"time_limit_s\": 2.5, \"simplify\": false, \"simplify_time_s\": 0.75, "
+                "\"max_checks\": 5000, \"motion_resolution_m\": 0.03125},\n"),
+            std::string::npos)
+      << ReadFile(file);
 }
 
 TEST(WritePathJson, NumbersReadBackBitForBit) {
