@@ -365,6 +365,27 @@ def test_path_save_and_load(tmp_path, tunnel_path):
     assert not (tmp_path / "missing").exists()
 
 
+def test_path_provenance_is_what_the_json_records(tmp_path, tunnel, tunnel_path):
+    planned = tunnel_path.provenance
+    assert planned == {"library_version": tp.version(), "origin": "planned", "planner": "rrt",
+                       "seed": 3, "time_limit_s": tunnel.plan_options().time_limit,
+                       "simplify": True, "simplify_time_s": tunnel.plan_options().simplify_time,
+                       "max_checks": 0,
+                       "motion_resolution_m": tunnel.plan_options().motion_resolution}
+    budgeted = tunnel.plan(planner="rrtconnect", seed=5, simplify=False, max_checks=10**6)
+    assert (budgeted.provenance["planner"], budgeted.provenance["seed"],
+            budgeted.provenance["simplify"], budgeted.provenance["max_checks"]) == \
+        ("rrtconnect", 5, False, 10**6)
+    given = tp.Path.from_formation(tunnel, tunnel_path.formation, motion_resolution=0.0625)
+    assert given.provenance == {"library_version": tp.version(), "origin": "given_waypoints",
+                                **dict.fromkeys(("planner", "seed", "time_limit_s", "simplify",
+                                                 "simplify_time_s", "max_checks")),
+                                "motion_resolution_m": 0.0625}
+    for path in (tunnel_path, budgeted, given):
+        path.save(tmp_path / "path.json")
+        assert tp.load_path_json(tmp_path / "path.json")["provenance"] == path.provenance
+
+
 def test_invalid_endpoints_are_outcomes(tunnel):
     path = tunnel.plan(start=[10.0, 0.0, 1.0, 0.0, 0.7, 0.0])
     assert path.status == "invalid_start" and not path.solved
