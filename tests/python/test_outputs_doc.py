@@ -20,7 +20,7 @@ import tetherplan as tp
 REPO = pathlib.Path(__file__).resolve().parents[2]
 DOC = REPO / "docs" / "outputs.md"
 TUNNEL = REPO / "scenarios" / "tunnel" / "scenario.yaml"
-CSV_FILES = ("trajectory.csv", "sim.csv", "rope.csv")
+CSV_FILES = ("trajectory.csv", "sim.csv", "rope.csv", "trajectory_pieces.csv")
 
 
 def doc_tables() -> dict:
