@@ -66,16 +66,20 @@ def remove_stale_temporaries(target) -> None:
                     entry.unlink()
 
 
-def save_figure_atomically(figure, out, dpi: int = 110, **savefig_options) -> None:
-    """Saves a matplotlib figure as PNG ``out``: written to a temporary file in its directory
-    (created if missing), flushed to disk, then renamed over ``out``. The file gets the usual
-    permissions (0666 less the umask), not mkstemp's 0600."""
+def write_atomically(out, write) -> None:
+    """Writes file ``out`` with ``write(stream)`` (a binary stream): into a temporary file in
+    its directory (created if missing), flushed to disk, then renamed over ``out``. The file
+    gets the usual permissions (0666 less the umask), not mkstemp's 0600. ``write`` may be
+    bytes instead of a function."""
     out = pathlib.Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     descriptor, temporary = tempfile.mkstemp(prefix=temporary_prefix(out), dir=out.parent)
     try:
         with os.fdopen(descriptor, "wb") as stream:
-            figure.savefig(stream, format="png", dpi=dpi, **savefig_options)
+            if isinstance(write, bytes):
+                stream.write(write)
+            else:
+                write(stream)
             stream.flush()
             os.fsync(stream.fileno())
         os.chmod(temporary, file_mode())
@@ -84,6 +88,12 @@ def save_figure_atomically(figure, out, dpi: int = 110, **savefig_options) -> No
         with contextlib.suppress(FileNotFoundError):
             os.unlink(temporary)
         raise
+
+
+def save_figure_atomically(figure, out, dpi: int = 110, **savefig_options) -> None:
+    """Saves a matplotlib figure as PNG ``out`` atomically (:func:`write_atomically`)."""
+    write_atomically(out, lambda stream: figure.savefig(stream, format="png", dpi=dpi,
+                                                        **savefig_options))
 
 
 class OutputDirectory:

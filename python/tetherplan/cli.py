@@ -46,16 +46,29 @@ def cmd_plan(args, interrupts: Interrupts) -> int:
 
 
 def cmd_view(args, _interrupts: Interrupts) -> int:
-    from . import plots  # matplotlib: only when drawing
+    from . import html_view  # plotly (imported by what writes HTML) and matplotlib: when drawing
 
     scene = Scene.load(args.scenario)
-    path_data = load_path_json(args.path) if args.path else None
+    source = pathlib.Path(args.path) if args.path else None
+    path_file = source / "path.json" if source is not None and source.is_dir() else source
+    if path_file is not None and (path_file.exists() or path_file == source):
+        path_data = load_path_json(path_file)  # a missing path JSON is an error, not a dir's
+    else:
+        path_data = None
     if path_data is not None and path_data.get("formation") is not None:
         if np.asarray(path_data["formation"]).ndim != 2:
-            return _fail(f"{args.path}: 'formation' must be a list of [x, y, z, yaw, d, theta]")
-    figure = plots.scene_figure(scene, path_data)
-    save_figure_atomically(figure, args.png)
-    print(f"wrote {args.png}")
+            return _fail(f"{path_file}: 'formation' must be a list of [x, y, z, yaw, d, theta]")
+    note = html_view.scenario_note(scene, path_data)
+    if note:
+        print(f"tetherplan: warning: {path_file}: {note}", file=sys.stderr)
+    if args.png:
+        from . import plots
+
+        save_figure_atomically(plots.scene_figure(scene, path_data), args.png)
+        print(f"wrote {args.png}")
+    if args.html:
+        html_view.write_view_html(scene, source, args.html)
+        print(f"wrote {args.html}")
     return 0
 
 
@@ -102,12 +115,18 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("--no-simplify", action="store_true", help="skip path simplification")
     plan.set_defaults(run=cmd_plan)
 
-    view = sub.add_parser("view", help="draw a scenario and optionally a path",
+    view = sub.add_parser("view", help="draw a scenario and optionally a path or a flight",
                           description="Draw the obstacles, the formation path, the rope and V "
-                                      "body at the waypoints and the two UAV paths.")
+                                      "body at the waypoints and the two UAV paths, as a PNG "
+                                      "and/or an interactive HTML file (one self-contained "
+                                      "file, opens offline). Given a flight directory ('fly "
+                                      "--out'), the HTML animates the flight. Warns when the "
+                                      "path was planned for another scenario.")
     view.add_argument("scenario", help="scenario YAML file")
-    view.add_argument("path", nargs="?", help="path JSON from 'tetherplan plan'")
-    view.add_argument("--png", required=True, help="output PNG")
+    view.add_argument("path", nargs="?", help="path JSON from 'tetherplan plan', or a flight "
+                                              "directory from 'tetherplan fly'")
+    view.add_argument("--png", help="output PNG (of a flight directory: its path.json)")
+    view.add_argument("--html", help="output interactive HTML (plotly)")
     view.set_defaults(run=cmd_view)
 
     check = sub.add_parser("check", help="load a scenario and check its start and goal",
@@ -126,6 +145,8 @@ def build_parser() -> argparse.ArgumentParser:
 def _run(argv, interrupts: Interrupts) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    if args.command == "view" and not (args.png or args.html):
+        parser.error("view: give --png, --html or both")
     import matplotlib
 
     matplotlib.use("Agg")

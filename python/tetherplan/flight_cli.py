@@ -216,6 +216,10 @@ def _fly_into(args, interrupts, scene, wind, outputs: OutputDirectory) -> int:
     flight.save_rope_csv(staging / "rope.csv")
     flight_figures(scene, flight, staging)
     rope_figure(scene, flight, staging)
+    if not args.no_html:
+        from .html_view import write_flight_html  # plotly: only when writing it
+
+        write_flight_html(scene, staging, staging / "flight.html")
     with interrupts.deferred():
         outputs.commit()
     s, r, c = flight.summary, flight.rope_summary, flight.certification
@@ -251,7 +255,8 @@ def add_parser(sub) -> None:
         "fly", help="plan, build trajectories, fly in closed loop, write CSVs and figures",
         description="Plans the scenario (unless --path is given), builds synchronized "
                     "7th-degree trajectories, simulates both UAVs with one MPC each and writes "
-                    "DIR/path.json, trajectory.csv, sim.csv, rope.csv and figures. A flight "
+                    "DIR/path.json, trajectory.csv, sim.csv, rope.csv, figures and flight.html "
+                    "(an interactive animation). A flight "
                     "whose dynamic rope leaves the certified body or touches an obstacle is "
                     "flown again, slower, up to --max-repair-rounds "
                     "times; the summary line says whether it is certified (or why not), the "
@@ -278,4 +283,6 @@ def add_parser(sub) -> None:
     fly.add_argument("--max-repair-rounds", type=int, metavar="N",
                      help="slower flights tried after the first to certify the dynamic rope "
                           "(0 to 50; default: the library's, tp_fly_options_init)")
+    fly.add_argument("--no-html", action="store_true",
+                     help="do not write DIR/flight.html (the interactive animation)")
     fly.set_defaults(run=cmd_fly)

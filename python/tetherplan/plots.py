@@ -18,7 +18,7 @@ def _obstacle_polys(meshes, max_triangles=6000):
     return polys
 
 
-def _snapshot_indices(formation, count=8):
+def snapshot_indices(formation, count=8):
     if len(formation) <= count:
         return list(range(len(formation)))
     return sorted(set(np.linspace(0, len(formation) - 1, count).round().astype(int)))
@@ -86,7 +86,7 @@ def scene_figure(scene, path_data=None, snapshots=8):
             top.plot(points[:, 0], points[:, 1], color=colour, lw=1.2, label=label)
             side.plot(points[:, 0], points[:, 2], color=colour, lw=1.2, label=label)
         states += [(None, formation[i], "tab:purple")
-                   for i in _snapshot_indices(formation, snapshots)]
+                   for i in snapshot_indices(formation, snapshots)]
 
     length = info.rope_length
     for label, state, colour in states:
