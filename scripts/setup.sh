@@ -3,15 +3,19 @@
 # project-local .venv), then configures and builds. Re-running it only rebuilds what changed.
 #   --no-build    stop after the dependencies (scripts/lint.sh uses this)
 #   --target T    build only target T and what it needs (scripts/demo.sh: the library)
+#   --with-browser  also install Debian's chromium for the browser tests (scripts/test.sh);
+#                 if it cannot be installed, a warning: tests/python/test_browser.py skips
 # The build prints a line per compiled file ([NN%] Building ...); the full log is build/build.log.
 # Under CI (CI=true) warnings are errors. ccache, when installed, caches the compilations.
 set -euo pipefail
 build=1
+browser=0
 targets=()
 what=everything
 while [ $# -gt 0 ]; do
   case "$1" in
     --no-build) build=0 ;;
+    --with-browser) browser=1 ;;
     --target) targets+=(--target "$2"); what="$2"; shift ;;
     *) echo "setup: unknown argument $1" >&2; exit 1 ;;
   esac
@@ -38,19 +42,36 @@ if [ ${#missing[@]} -gt 0 ] && command -v python3 >/dev/null && python3 -c 'impo
   done
   missing=("${filtered[@]+"${filtered[@]}"}")
 fi
+# apt-get as root or through sudo; status 2 when neither is available.
+apt_install() {
+  if [ "$(id -u)" -eq 0 ]; then
+    apt-get update -qq &&
+      DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "$@"
+  elif command -v sudo >/dev/null && sudo -n true 2>/dev/null; then
+    sudo apt-get update -qq &&
+      sudo DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "$@"
+  else
+    return 2
+  fi
+}
 if [ ${#missing[@]} -gt 0 ]; then
   echo "setup: installing Debian packages: ${missing[*]}"
-  if [ "$(id -u)" -eq 0 ]; then
-    apt-get update -qq
-    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"
-  elif command -v sudo >/dev/null && sudo -n true 2>/dev/null; then
-    sudo apt-get update -qq
-    sudo DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"
-  else
+  set +e
+  apt_install "${missing[@]}"
+  status=$?
+  set -e
+  if [ $status -eq 2 ]; then
     echo "setup: missing packages and no root or sudo. Install them with:" >&2
     echo "  sudo apt-get install ${missing[*]}" >&2
-    exit 1
   fi
+  [ $status -eq 0 ] || exit 1
+fi
+# The browser of the browser tests only: without it they skip, so a failure is a warning.
+if [ $browser -eq 1 ] && ! dpkg-query -W -f='${Status}' chromium 2>/dev/null |
+    grep -q "install ok installed"; then
+  echo "setup: installing Debian package chromium (browser tests)"
+  apt_install chromium ||
+    echo "setup: warning: could not install chromium; the browser tests will be skipped" >&2
 fi
 
 # Python: a project-local .venv, reinstalled only when the requirements change.

@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# Sets everything up (see setup.sh), then runs every test: ctest for C++ and C, pytest for
+# Sets everything up (see setup.sh; with chromium for the browser tests, which skip if it
+# cannot be installed), then runs every test: ctest for C++ and C, pytest for
 # Python. Exits non-zero if anything fails or nothing ran.
 set -euo pipefail
 root=$(cd "$(dirname "$(readlink -f "${BASH_SOURCE[0]}")")/.." && pwd)
-"$root/scripts/setup.sh"
+"$root/scripts/setup.sh" --with-browser
 cd "$root"
 
 echo "== C++ and C tests (ctest)"

@@ -57,7 +57,7 @@ def _obstacle_traces(scene) -> list:
         kind = "floor" if vertices[:, 2].max() <= floor_z else "obstacles"
         traces.append(_mesh(vertices, triangles, name=kind, flatshading=True,
                             color=FLOOR_COLOUR if kind == "floor" else OBSTACLE_COLOUR,
-                            opacity=1.0 if kind == "floor" else 0.35, legendgroup=kind,
+                            opacity=1.0 if kind == "floor" else 0.25, legendgroup=kind,
                             showlegend=kind not in shown,
                             lighting={"ambient": 0.6, "diffuse": 0.6, "specular": 0.1}))
         shown.add(kind)
@@ -99,32 +99,32 @@ def _formation_traces(scene, state, colour: str, label: Optional[str],
     return traces
 
 
-def _path_traces(scene, path_data: Optional[dict], flown: bool = False) -> list:
-    """The planned centre line and UAV paths of a path JSON, and V bodies at its waypoints
-    (the flight view animates them instead: ``flown``)."""
+def _path_traces(scene, path_data: Optional[dict]) -> list:
+    """The planned centre line and UAV paths of a path JSON, and V bodies at its waypoints."""
     if path_data is None or not len(path_data.get("formation", [])):
         return []
     formation = np.asarray(path_data["formation"])
-    planned = " (planned path)" if flown else ""
-    traces = [_line(points, name=name + planned, line={"color": colour, "width": 3, "dash": dash})
+    traces = [_line(points, name=name, line={"color": colour, "width": 3, "dash": dash})
               for points, name, colour, dash in (
                   (formation[:, :3], "centre", "black", "dot"),
                   (np.asarray(path_data["uav1"]), "UAV1", UAV1_COLOUR, "solid"),
                   (np.asarray(path_data["uav2"]), "UAV2", UAV2_COLOUR, "solid"))]
-    if not flown:
-        for number, index in enumerate(snapshot_indices(formation)):
-            traces += _formation_traces(scene, formation[index], ROPE_COLOUR, None,
-                                        legend=number == 0)
+    for number, index in enumerate(snapshot_indices(formation)):
+        traces += _formation_traces(scene, formation[index], ROPE_COLOUR, None,
+                                    legend=number == 0)
     return traces
 
 
-def _scene_layout(scene) -> dict:
+def _scene_layout(scene, distance: float = 1.0) -> dict:
+    """The 3-D scene: true proportions ('data'), the scene's bounds, a camera from the start's
+    side, ``distance`` times the default's."""
     lo, hi = np.array(scene.info.bounds_min[:]), np.array(scene.info.bounds_max[:])
     axes = {f"{name}axis": {"range": [lo[i], hi[i]], "title": f"{name} [m]",
                             "backgroundcolor": "#f4f6fa"}
             for i, name in enumerate("xyz")}
-    return {"aspectmode": "data", "camera": {"eye": {"x": -0.75, "y": -1.15, "z": 0.55},
-                                             "center": {"x": 0.0, "y": 0.0, "z": -0.1}},
+    eye = {axis: distance * value for axis, value in zip("xyz", (-1.05, -1.45, 0.75))}
+    return {"aspectmode": "data", "camera": {"eye": eye,
+                                             "center": {"x": 0.0, "y": 0.0, "z": -0.2}},
             **axes}
 
 
@@ -242,7 +242,7 @@ def flight_figure(scene, flight_dir):
         horizontal_spacing=0.06, vertical_spacing=0.03,
         specs=[[{"type": "scene", "rowspan": rows}, {"type": "xy"}]]
         + [[None, {"type": "xy"}] for _ in range(rows - 1)])
-    for trace in _obstacle_traces(scene) + _path_traces(scene, path_data, flown=True):
+    for trace in _obstacle_traces(scene):
         figure.add_trace(trace, row=1, col=1)
     for points, name, colour in ((r1, "UAV1 planned", UAV1_COLOUR),
                                  (r2, "UAV2 planned", UAV2_COLOUR)):
@@ -305,15 +305,16 @@ def flight_figure(scene, flight_dir):
     note = scenario_note(scene, path_data)
     figure.update_layout(
         title=_title(scene, path_data, note).replace(scene.name, f"{scene.name}: flight", 1),
-        scene=_scene_layout(scene), height=820, margin={"l": 10, "r": 20, "t": 50, "b": 40},
-        legend={"x": 0.0, "y": 1.0, "bgcolor": "rgba(255,255,255,0.7)", "font": {"size": 10}},
+        scene=_scene_layout(scene, distance=1.15), margin={"l": 10, "r": 20, "t": 80, "b": 40},
+        legend={"orientation": "h", "x": 0.0, "y": 1.0, "yanchor": "bottom",
+                "font": {"size": 10}},
         paper_bgcolor="white",
-        updatemenus=[{"type": "buttons", "direction": "left", "x": 0.0, "y": -0.02,
+        updatemenus=[{"type": "buttons", "direction": "left", "x": 0.0, "y": -0.06,
                       "xanchor": "left", "yanchor": "top", "showactive": False,
                       "buttons": [{"label": "▶ play", "method": "animate", "args": [None, play]},
                                   {"label": "❚❚ pause", "method": "animate",
                                    "args": [[None], step]}]}],
-        sliders=[{"active": 0, "x": 0.12, "len": 0.45, "y": -0.02, "yanchor": "top",
+        sliders=[{"active": 0, "x": 0.17, "len": 0.4, "y": 0.0, "yanchor": "top",
                   "currentvalue": {"prefix": "t = ", "suffix": " s"},
                   "steps": [{"label": name, "method": "animate", "args": [[name], step]}
                             for name in names]}])

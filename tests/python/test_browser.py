@@ -292,7 +292,7 @@ class Page:
             return
         from PIL import Image
 
-        image = Image.fromarray(self.screenshot()).quantize(colors=128, dither=Image.NONE)
+        image = Image.fromarray(self.screenshot()).quantize(colors=256)
         image.save(pathlib.Path(SCREENSHOTS) / name, optimize=True)
 
 
@@ -328,11 +328,11 @@ WAIT_FOR_PLOT = """new Promise((resolve, reject) => {
   })();
 })"""
 
-#: Steps the animation to its last frame, then reads back the UAV markers and the slider.
-ANIMATE_TO_LAST = """(async () => {
+#: Steps the animation to a frame (-1: the last), then reads back the UAV markers and the slider.
+ANIMATE_TO = """(async () => {
   const gd = document.querySelector('.js-plotly-plot');
   const frames = gd._transitionData._frames;
-  const last = frames[frames.length - 1].name;
+  const last = frames.at(%d).name;
   await Plotly.animate(gd, [last], {mode: 'immediate', frame: {duration: 0, redraw: true},
                                     transition: {duration: 0}});
   const uavs = gd.data.find(trace => trace.name === 'UAVs');
@@ -361,7 +361,7 @@ def test_view_html_renders_without_errors(browser, view_html):
 
 def test_flight_html_renders_and_animates_to_the_last_frame(browser, flown):
     page = open_and_check(browser, flown / "flight.html", animated=True)
-    state = page.evaluate(ANIMATE_TO_LAST)
+    state = page.evaluate(ANIMATE_TO % -1)
     assert page.errors() == [], page.errors()
     sim = np.genfromtxt(flown / "sim.csv", delimiter=",", names=True)
     last = sim[-1]
@@ -369,4 +369,6 @@ def test_flight_html_renders_and_animates_to_the_last_frame(browser, flown):
     assert state["slider"] == state["frames"] - 1, state
     expected = [[last["x1"], last["x2"]], [last["y1"], last["y2"]], [last["z1"], last["z2"]]]
     assert np.allclose([state["x"], state["y"], state["z"]], expected, atol=1e-9), state
-    page.save_screenshot("viewer_flight.png")
+    if SCREENSHOTS:  # the README's: the formation in the tunnel
+        page.evaluate(ANIMATE_TO % (state["frames"] // 2))
+        page.save_screenshot("viewer_flight.png")
