@@ -122,7 +122,7 @@ def _scene_layout(scene, distance: float = 1.0) -> dict:
     axes = {f"{name}axis": {"range": [lo[i], hi[i]], "title": f"{name} [m]",
                             "backgroundcolor": "#f4f6fa"}
             for i, name in enumerate("xyz")}
-    eye = {axis: distance * value for axis, value in zip("xyz", (-1.05, -1.45, 0.75))}
+    eye = {axis: distance * value for axis, value in zip("xyz", (-1.05, -1.45, 0.75), strict=True)}
     return {"aspectmode": "data", "camera": {"eye": eye,
                                              "center": {"x": 0.0, "y": 0.0, "z": -0.2}},
             **axes}
