@@ -447,7 +447,7 @@ def test_cli_bad_scenario_exits_1_without_traceback(tmp_path, kind):
 
 @pytest.mark.parametrize("command,options", [("plan", ["--out", "--planner", "--time-limit",
                                                         "--seed", "--no-simplify"]),
-                                              ("view", ["--png"])])
+                                              ("view", ["--png", "--html"])])
 def test_cli_help(tmp_path, command, options):
     done = run_cli(tmp_path, command, "--help")
     assert done.returncode == 0, done.stderr
