@@ -38,16 +38,17 @@ CHROMIUM = os.environ.get("TETHERPLAN_CHROMIUM", "/usr/bin/chromium")
 #: Seconds a browser call may take before the test fails (swiftshader renders WebGL on the CPU,
 #: slowly on a loaded machine); the browser is killed then, never left hanging.
 BROWSER_TIMEOUT_S = 120
-#: CSS pixels; swiftshader's time grows with them (a 1400 × 860 page takes twice as long).
-VIEWPORT = {"width": 1000, "height": 640}
+#: A directory to save each page's screenshot into (README's docs/images/viewer_*.png).
+SCREENSHOTS = os.environ.get("TETHERPLAN_SCREENSHOTS")
+#: CSS pixels; swiftshader's time grows with them (a 1400 × 860 page takes twice as long as
+#: 1000 × 640), so the screenshots alone are taken larger.
+VIEWPORT = {"width": 1000, "height": 640} if SCREENSHOTS else {"width": 800, "height": 520}
 #: A pixel is background when every channel is within this of white (the scene's axis
 #: background, #f4f6fa, and its grid lines are).
 BACKGROUND_TOLERANCE = 40
 #: The least share of the 3-D scene's pixels that must be drawn: the obstacles and floor cover
 #: far more (about 40 %); a scene whose WebGL failed has none.
 MIN_DRAWN_SHARE = 0.05
-#: A directory to save each page's screenshot into (README's docs/images/viewer_*.png).
-SCREENSHOTS = os.environ.get("TETHERPLAN_SCREENSHOTS")
 
 
 def run_cli(*args):
