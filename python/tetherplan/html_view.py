@@ -9,6 +9,8 @@ the commands that write HTML: plotly takes a while to import.
 from __future__ import annotations
 
 import pathlib
+import re
+from html import escape
 from typing import Optional
 
 import numpy as np
@@ -321,11 +323,32 @@ def flight_figure(scene, flight_dir):
     return figure
 
 
+#: Links the time plots to the animation: a click on a plot shows the frame nearest its time.
+#: (A point of the 3-D scene has no ``xaxis``: clicking the scene does nothing.)
+SEEK_ON_CLICK = """
+var gd = document.getElementById('{plot_id}');
+gd.on('plotly_click', function (event) {
+  var point = event.points && event.points[0];
+  var frames = gd._transitionData ? gd._transitionData._frames : [];
+  if (!point || !point.xaxis || !frames.length) return;
+  var best = frames.reduce(function (a, b) {
+    return Math.abs(b.name - point.x) < Math.abs(a.name - point.x) ? b : a;
+  });
+  Plotly.animate(gd, [best.name], {mode: 'immediate', frame: {duration: 0, redraw: true},
+                                   transition: {duration: 0}});
+});
+"""
+
+
 def write_html(figure, out) -> pathlib.Path:
-    """Writes ``figure`` as one self-contained HTML file (plotly.js embedded), atomically."""
+    """Writes ``figure`` as one self-contained HTML file (plotly.js embedded), atomically; the
+    page's title is the figure's."""
     out = pathlib.Path(out)
     html = figure.to_html(include_plotlyjs=True, full_html=True, auto_play=False,
+                          post_script=SEEK_ON_CLICK if figure.frames else None,
                           config={"displaylogo": False, "responsive": True})
+    title = re.sub(r"<[^>]+>", "", figure.layout.title.text or "")
+    html = html.replace("<head>", f"<head><title>{escape(title)}</title>", 1)
     write_atomically(out, html.encode("utf-8"))
     return out
 

@@ -126,7 +126,8 @@ def test_view_warns_of_a_path_planned_for_another_scenario(flown, tmp_path, caps
     assert status == 0, err
     note = "path planned for scenario 'sag_gap', not 'tunnel'"
     assert note in err and "warning" in err
-    assert note in (tmp_path / "v.html").read_text()
+    title = re.search(r"<title>(.*?)</title>", (tmp_path / "v.html").read_text())[1]
+    assert title.startswith("tunnel") and f"warning: {note}".replace("'", "&#x27;") in title
     del data["scenario"]  # a path file from before the key: no warning
     (tmp_path / "path.json").write_text(json.dumps(data))
     status, _, err = cli(capsys, "view", TUNNEL, tmp_path / "path.json", "--html",
@@ -342,6 +343,22 @@ ANIMATE_TO = """(async () => {
 })()"""
 
 
+#: Clicks the yaw plot at the time of a frame, then waits for the slider to show that frame.
+CLICK_AT = """new Promise((resolve, reject) => {
+  const gd = document.querySelector('.js-plotly-plot');
+  const index = %d, frame = gd._transitionData._frames[index];
+  gd.emit('plotly_click', {points: [{x: Number(frame.name) + 0.001,
+                                     xaxis: gd._fullLayout.xaxis}]});
+  const started = Date.now();
+  (function poll() {
+    const active = gd._fullLayout.sliders[0].active;
+    if (active === index) resolve(active);
+    else if (Date.now() - started > 20000) resolve(active);
+    else setTimeout(poll, 50);
+  })();
+})"""
+
+
 def open_and_check(browser: Browser, file: pathlib.Path, animated: bool) -> Page:
     """Opens ``file``, waits for the plot, checks that the 3-D scene is drawn, that no error
     was logged and that nothing but the file itself was requested."""
@@ -370,6 +387,7 @@ def test_flight_html_renders_and_animates_to_the_last_frame(browser, flown):
     assert state["slider"] == state["frames"] - 1, state
     expected = [[last["x1"], last["x2"]], [last["y1"], last["y2"]], [last["z1"], last["z2"]]]
     assert np.allclose([state["x"], state["y"], state["z"]], expected, atol=1e-9), state
-    if SCREENSHOTS:  # the README's: the formation in the tunnel
-        page.evaluate(ANIMATE_TO % (state["frames"] // 2))
-        page.save_screenshot("viewer_flight.png")
+    # A click on a time plot shows the frame nearest its time (the README's screenshot).
+    middle = state["frames"] // 2
+    assert page.evaluate(CLICK_AT % middle) == middle
+    page.save_screenshot("viewer_flight.png")
