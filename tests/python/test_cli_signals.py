@@ -30,7 +30,7 @@ TUNNEL = ROOT / "scenarios" / "tunnel" / "scenario.yaml"
 UMASK = 0o027
 FLY_FILES = {"path.json", "sim.csv", "trajectory.csv", "rope.csv", "formation.png",
              "flight3d.png", "tracking_error.png", "mpc_solve_time.png", "rope_dynamics.png",
-             "flight.html"}
+             "flight.html", "trajectory_pieces.csv"}
 EXIT_STATUS = {signal.SIGINT: 130, signal.SIGTERM: 143}
 HIDDEN_TEMPORARY = r"^\.{name}\.tmp-\d+-"
 
