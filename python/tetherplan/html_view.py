@@ -217,11 +217,12 @@ def _uav(sim: dict, prefix: str, uav: int) -> np.ndarray:
     return np.stack([sim[f"{prefix}{axis}{uav}"] for axis in "xyz"], axis=1)
 
 
-def flight_figure(scene, flight_dir):
-    """An animation of a flight directory (``tetherplan fly``'s: path.json, sim.csv and
-    rope.csv): both UAVs, the rope (rope.csv's nodes, else the catenary) and the reference's V
-    body, planned vs flown paths, and the formation features, tracking errors and clearances
-    over time with a moving time marker; play/pause and a time slider."""
+def flight_figure(scene, flight_dir) -> dict:
+    """A plotly figure dict (its frames are plain, unvalidated dicts) animating a flight
+    directory (``tetherplan fly``'s: path.json, sim.csv and rope.csv): both UAVs, the rope
+    (rope.csv's nodes, else the catenary) and the reference's V body, planned vs flown paths,
+    and the formation features, tracking errors and clearances over time with a moving time
+    marker; play/pause and a time slider."""
     import plotly.graph_objects as go
     from plotly.subplots import make_subplots
 
@@ -285,20 +286,22 @@ def flight_figure(scene, flight_dir):
                                     hoverinfo="skip", name="time"), row=row, col=2)
     animated = list(range(first, len(figure.data)))
 
+    # Frames as plain dicts: plotly's per-object validation would cost seconds for 200 frames
+    # (the traces they update were validated above).
     frame_list, names = [], []
     for index in frames:
         body = _body_at(scene, r1[index], r2[index], body)
         rope = _rope_at(scene, rope_nodes, index, p1[index], p2[index])
         uavs = np.array([p1[index], p2[index]])
-        data = [go.Mesh3d(x=body[0][:, 0], y=body[0][:, 1], z=body[0][:, 2]),
-                go.Scatter3d(x=rope[:, 0], y=rope[:, 1], z=rope[:, 2]),
+        data = [{"type": "mesh3d", "x": body[0][:, 0], "y": body[0][:, 1], "z": body[0][:, 2]},
+                {"type": "scatter3d", "x": rope[:, 0], "y": rope[:, 1], "z": rope[:, 2]},
                 # Plain lists, which the page reads back as they are (tests/python/test_browser.py).
-                go.Scatter3d(x=uavs[:, 0].tolist(), y=uavs[:, 1].tolist(),
-                             z=uavs[:, 2].tolist())]
-        data += [go.Scatter(x=[t[index], t[index]], y=[low, high]) for _, (low, high) in markers]
+                {"type": "scatter3d", "x": uavs[:, 0].tolist(), "y": uavs[:, 1].tolist(),
+                 "z": uavs[:, 2].tolist()}]
+        data += [{"type": "scatter", "x": [t[index], t[index]], "y": [low, high]}
+                 for _, (low, high) in markers]
         names.append(f"{t[index]:.2f}")
-        frame_list.append(go.Frame(data=data, traces=animated, name=names[-1]))
-    figure.frames = frame_list
+        frame_list.append({"data": data, "traces": animated, "name": names[-1]})
 
     step = {"frame": {"duration": 0, "redraw": True}, "mode": "immediate",
             "transition": {"duration": 0}}
@@ -320,7 +323,7 @@ def flight_figure(scene, flight_dir):
                   "currentvalue": {"prefix": "t = ", "suffix": " s"},
                   "steps": [{"label": name, "method": "animate", "args": [[name], step]}
                             for name in names]}])
-    return figure
+    return {**figure.to_dict(), "frames": frame_list}
 
 
 #: Links the time plots to the animation: a click on a plot shows the frame nearest its time.
@@ -341,13 +344,16 @@ gd.on('plotly_click', function (event) {
 
 
 def write_html(figure, out) -> pathlib.Path:
-    """Writes ``figure`` as one self-contained HTML file (plotly.js embedded), atomically; the
-    page's title is the figure's."""
+    """Writes ``figure`` (a plotly figure or figure dict) as one self-contained HTML file
+    (plotly.js embedded), atomically; the page's title is the figure's."""
+    import plotly.io as pio
+
     out = pathlib.Path(out)
-    html = figure.to_html(include_plotlyjs=True, full_html=True, auto_play=False,
-                          post_script=SEEK_ON_CLICK if figure.frames else None,
-                          config={"displaylogo": False, "responsive": True})
-    title = re.sub(r"<[^>]+>", "", figure.layout.title.text or "")
+    spec = figure if isinstance(figure, dict) else figure.to_dict()
+    html = pio.to_html(spec, validate=False, include_plotlyjs=True, full_html=True,
+                       auto_play=False, post_script=SEEK_ON_CLICK if spec.get("frames") else None,
+                       config={"displaylogo": False, "responsive": True})
+    title = re.sub(r"<[^>]+>", "", spec.get("layout", {}).get("title", {}).get("text") or "")
     html = html.replace("<head>", f"<head><title>{escape(title)}</title>", 1)
     write_atomically(out, html.encode("utf-8"))
     return out
