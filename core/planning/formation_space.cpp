@@ -196,10 +196,8 @@ double FormationSpace::distance(const ob::State* a, const ob::State* b) const {
   const double* pb = bb.centre_values;
   const double* sa = ba.shape_values;
   const double* sb = bb.shape_values;
-  const double dx = pb[0] - pa[0], dy = pb[1] - pa[1], dz = pb[2] - pa[2];
-  const double yaw = AngleDistance(ba.yaw.value, bb.yaw.value);
-  return std::sqrt(dx * dx + dy * dy + dz * dz) + HalfDmax() * (yaw + std::abs(sb[1] - sa[1])) +
-         p_.distance_weight * std::abs(sb[0] - sa[0]);
+  return metric().Distance(pb[0] - pa[0], pb[1] - pa[1], pb[2] - pa[2],
+                           AngleDistance(ba.yaw.value, bb.yaw.value), sb[0] - sa[0], sb[1] - sa[1]);
 }
 
 // One allocation per state instead of OMPL's seven (the compound, its component array, and each

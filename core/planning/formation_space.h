@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 
 #include <atomic>
+#include <cmath>
 #include <cstdint>
 
 namespace tetherplan {
@@ -38,6 +39,19 @@ double DistanceWeight(const FormationLimits& limits, double rope_length_m);
 /// every random stream of one request is seeded locally and apart from the others.
 std::uint32_t MixSeed(std::uint32_t seed, std::uint32_t stream);
 
+/// The metric of FormationSpace from the differences of two states' components (m, rad):
+///   |Δc| + half_dmax (|Δψ| + |Δθ|) + distance_weight |Δd|,
+/// `turn` being the shorter-arc |Δψ| (AngleDistance). The one formula of the metric, inline so
+/// that every caller (FormationSpace::distance, FlatNearest's scan) rounds alike.
+struct FormationMetric {
+  double half_dmax = 0.5;        ///< d_max / 2 (m per rad)
+  double distance_weight = 0.5;  ///< SpaceParams::distance_weight
+  double Distance(double dx, double dy, double dz, double turn, double dd, double dtheta) const {
+    return std::sqrt(dx * dx + dy * dy + dz * dz) + half_dmax * (turn + std::abs(dtheta)) +
+           distance_weight * std::abs(dd);
+  }
+};
+
 /// A state of FormationSpace as [x, y, z, yaw, d, theta] (yaw as OMPL stores it, in [−π, π]).
 FormationState FromOmpl(const ompl::base::State* state);
 /// Writes `s` into a state of FormationSpace (yaw wrapped to (−π, π]).
@@ -63,6 +77,8 @@ class FormationSpace : public ompl::base::CompoundStateSpace {
                                  const ompl::base::State* b) const override;
   ompl::base::StateSamplerPtr allocDefaultStateSampler() const override;
   void registerProjections() override;
+  /// The weights of distance().
+  FormationMetric metric() const { return {HalfDmax(), p_.distance_weight}; }
 
  private:
   struct StateBlock;

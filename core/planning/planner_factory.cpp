@@ -1,5 +1,6 @@
 #include "core/planning/planner_factory.h"
 
+#include "core/planning/flat_nearest.h"
 #include "core/planning/formation_space.h"
 
 #include <ompl/base/PlannerTerminationCondition.h>
@@ -18,6 +19,7 @@
 #include <memory>
 #include <mutex>
 #include <stdexcept>
+#include <type_traits>
 #include <utility>
 
 namespace tetherplan {
@@ -99,10 +101,29 @@ class FormationObjective : public ob::PathLengthOptimizationObjective {
   }
 };
 
-/// A seeded planner with the extension step kRangeM.
+/// A seeded tree planner whose nearest-neighbour structures are FlatNearest (OMPL's default is
+/// GNAT; both exact, see flat_nearest.h). Setting the planner's own members, not calling
+/// setNearestNeighbors<>(), because FlatNearest needs the metric and that call runs setup().
 template <class P>
-std::shared_ptr<Seeded<P>> Ranged(std::uint32_t seed, const ob::SpaceInformationPtr& si) {
-  auto p = std::make_shared<Seeded<P>>(seed, si);
+class FlatTree : public Seeded<P> {
+ public:
+  FlatTree(std::uint32_t seed, const ob::SpaceInformationPtr& si, const FormationMetric& metric)
+      : Seeded<P>(seed, si) {
+    using Nearest = FlatNearest<typename P::Motion*>;
+    if constexpr (std::is_same_v<P, og::RRTConnect>) {
+      this->tStart_ = std::make_shared<Nearest>(metric);
+      this->tGoal_ = std::make_shared<Nearest>(metric);
+    } else {
+      this->nn_ = std::make_shared<Nearest>(metric);
+    }
+  }
+};
+
+/// A seeded tree planner with FlatNearest and the extension step kRangeM.
+template <class P>
+std::shared_ptr<FlatTree<P>> Ranged(std::uint32_t seed, const ob::SpaceInformationPtr& si) {
+  const auto& space = static_cast<const FormationSpace&>(*si->getStateSpace());
+  auto p = std::make_shared<FlatTree<P>>(seed, si, space.metric());
   p->setRange(kRangeM);
   return p;
 }
@@ -139,7 +160,11 @@ PlannerHandle MakePlanner(const std::string& name, const ob::SpaceInformationPtr
   // connection range (a fifth of the extent) did as well as 1.0–2.5 m on the window.
   if (name == "lazyprm") return Plain(std::make_shared<og::LazyPRM>(si));
   // KPIECE1's Discretization holds a private RNG that cannot be reseeded.
-  if (name == "kpiece") return Plain(Ranged<og::KPIECE1>(planner_seed, si));
+  if (name == "kpiece") {
+    auto kpiece = std::make_shared<Seeded<og::KPIECE1>>(planner_seed, si);
+    kpiece->setRange(kRangeM);
+    return Plain(kpiece);
+  }
   throw std::invalid_argument("MakePlanner: unknown algorithm '" + name + "'");
 }
 

@@ -40,7 +40,8 @@ struct PlannerHandle {
   std::function<double()> best_cost;
 };
 
-/// The planner `name` (one of PlannerNames()) on `si`, its RNG seeded from `seed`. Throws
+/// The planner `name` (one of PlannerNames()) on `si` (over a FormationSpace), its RNG seeded
+/// from `seed`; the tree planners search neighbours with FlatNearest. Throws
 /// std::invalid_argument for another name.
 PlannerHandle MakePlanner(const std::string& name, const ompl::base::SpaceInformationPtr& si,
                           std::uint32_t seed);
