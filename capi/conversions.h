@@ -9,6 +9,7 @@
 #include "core/execution/sim.h"
 #include "core/geometry/formation.h"
 #include "core/planning/formation_planner.h"
+#include "core/world/scenario.h"
 #include "core/world/state_rule.h"
 
 namespace tetherplan::capi {
@@ -46,6 +47,10 @@ static_assert(TP_PLAN_TIMEOUT == ToC(PlanStatus::kTimeout));
 static_assert(TP_PLAN_INVALID_START == ToC(PlanStatus::kInvalidStart));
 static_assert(TP_PLAN_INVALID_GOAL == ToC(PlanStatus::kInvalidGoal));
 
+// tp_checker <-> Checker (TP_CHECKER_SCENARIO: no override)
+static_assert(TP_CHECKER_SAT == ToC(Checker::kSat));
+static_assert(TP_CHECKER_FCL == ToC(Checker::kFcl));
+
 // tp_mpc_algorithm <-> MpcAlgorithm
 static_assert(TP_MPC_LBFGS == ToC(MpcAlgorithm::kLbfgs));
 static_assert(TP_MPC_TNEWTON == ToC(MpcAlgorithm::kTruncatedNewton));
@@ -70,6 +75,13 @@ inline bool StateRuleFromC(int rule, StateRule* out) {
 inline bool PlanStatusFromC(int status, PlanStatus* out) {
   if (status < TP_PLAN_SOLVED || status > TP_PLAN_INVALID_GOAL) return false;
   *out = static_cast<PlanStatus>(status);
+  return true;
+}
+
+/// A C tp_checker other than TP_CHECKER_SCENARIO as Checker; false for a number outside it.
+inline bool CheckerFromC(int checker, Checker* out) {
+  if (checker < TP_CHECKER_SAT || checker > TP_CHECKER_FCL) return false;
+  *out = static_cast<Checker>(checker);
   return true;
 }
 

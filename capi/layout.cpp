@@ -68,6 +68,7 @@ constexpr FieldLayout kLoadOptions[] = {
     TP_FIELD(tp_load_options, max_obstacles),
     TP_FIELD(tp_load_options, max_scene_triangles),
     TP_FIELD(tp_load_options, max_mesh_file_bytes),
+    TP_FIELD(tp_load_options, checker),
 };
 
 constexpr FieldLayout kObstacleReport[] = {
@@ -84,6 +85,7 @@ constexpr FieldLayout kPlanOptions[] = {
     TP_FIELD(tp_plan_options, simplify_time), TP_FIELD(tp_plan_options, override_endpoints),
     TP_FIELD(tp_plan_options, start),         TP_FIELD(tp_plan_options, goal),
     TP_FIELD(tp_plan_options, cancel),  // NOLINT(bugprone-sizeof-expression): a pointer field
+    TP_FIELD(tp_plan_options, threads),
 };
 
 constexpr FieldLayout kPlanStats[] = {

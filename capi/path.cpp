@@ -62,6 +62,15 @@ TP_API int tp_path_stats(const tp_path* path, tp_plan_stats* out) {
   });
 }
 
+TP_API int tp_path_seed(const tp_path* path, uint32_t* out_seed) {
+  return Guard(__func__, [&] {
+    RequireNonNull(path, "path");
+    RequireNonNull(out_seed, "out_seed");
+    *out_seed = path->result.stats.seed;
+    return TP_OK;
+  });
+}
+
 TP_API int tp_path_formation(const tp_path* path, double* out, size_t capacity, size_t* count) {
   return Guard(__func__, [&] {
     RequireNonNull(path, "path");

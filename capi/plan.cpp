@@ -32,6 +32,7 @@ PlanRequest ToPlanRequest(const Scene& scene, const tp_plan_options* opts) {
   request.motion_resolution_m = opts->motion_resolution;
   request.simplify_time_s = opts->simplify_time;
   request.override_endpoints = opts->override_endpoints != 0;
+  if (opts->version >= 3) request.threads = opts->threads;
   if (request.override_endpoints) {
     RequireFinite(opts->start, 6, "opts->start");
     RequireFinite(opts->goal, 6, "opts->goal");
@@ -73,6 +74,7 @@ void FillOptions(const tetherplan::PlanRequest& request, tp_plan_options* opts) 
   Eigen::Map<tetherplan::FormationState>(opts->start) = request.start;
   Eigen::Map<tetherplan::FormationState>(opts->goal) = request.goal;
   if (opts->version >= 2) opts->cancel = nullptr;
+  if (opts->version >= 3) opts->threads = request.threads;
 }
 
 /// tp_plan and tp_plan_with_budget: a new path in *out_path (NULL on failure).

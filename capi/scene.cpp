@@ -38,14 +38,22 @@ static_assert(sizeof(std::uintmax_t) == sizeof(uint64_t) &&
                   sizeof(tetherplan::LoadLimits::max_obstacles) == sizeof(size_t),
               "tp_load_options and LoadLimits differ");
 
-// The body of tp_scene_load*: sets *out to the loaded scene, NULL on failure.
-int LoadScene(tp_scene** out, const char* path, const tetherplan::LoadLimits& limits) {
+// The body of tp_scene_load*: sets *out to the loaded scene, NULL on failure. `checker`: a
+// tp_checker (TP_CHECKER_SCENARIO: the scenario's).
+int LoadScene(tp_scene** out, const char* path, const tetherplan::LoadLimits& limits,
+              int checker = TP_CHECKER_SCENARIO) {
   RequireNonNull(out, "out");
   *out = nullptr;
   RequireNonNull(path, "path");
+  tetherplan::Checker chosen = tetherplan::Checker::kSat;
+  if (checker != TP_CHECKER_SCENARIO && !tetherplan::capi::CheckerFromC(checker, &chosen)) {
+    throw Error(TP_ERR_INVALID_ARGUMENT,
+                "opts->checker must be a tp_checker, got " + std::to_string(checker));
+  }
   try {
     auto handle = std::make_unique<tp_scene>();
-    handle->scene = tetherplan::Scene::Load(path, limits);
+    handle->scene = checker == TP_CHECKER_SCENARIO ? tetherplan::Scene::Load(path, limits)
+                                                   : tetherplan::Scene::Load(path, limits, chosen);
     *out = handle.release();
   } catch (const tetherplan::ScenarioError& e) {
     throw Error(StatusOf(e.kind()), e.what());
@@ -74,15 +82,15 @@ TP_API int tp_scene_load(tp_scene** out, const char* path) {
 TP_API int tp_load_options_init(tp_load_options* opts, unsigned int version) {
   return Guard(__func__, [&] {
     RequireNonNull(opts, "opts");
-    RequireVersion(version, TP_LOAD_OPTIONS_VERSION, "tp_load_options");
+    RequireVersion(version, 1, TP_LOAD_OPTIONS_VERSION, "tp_load_options");
     const tetherplan::LoadLimits defaults;
-    tp_load_options o{};
-    o.version = version;
-    o.max_file_bytes = defaults.max_file_bytes;
-    o.max_obstacles = defaults.max_obstacles;
-    o.max_scene_triangles = defaults.max_scene_triangles;
-    o.max_mesh_file_bytes = defaults.max_mesh_file_bytes;
-    *opts = o;
+    // Field by field: a version-1 struct has no room for the fields after them.
+    opts->version = version;
+    opts->max_file_bytes = defaults.max_file_bytes;
+    opts->max_obstacles = defaults.max_obstacles;
+    opts->max_scene_triangles = defaults.max_scene_triangles;
+    opts->max_mesh_file_bytes = defaults.max_mesh_file_bytes;
+    if (version >= 2) opts->checker = TP_CHECKER_SCENARIO;
     return TP_OK;
   });
 }
@@ -92,14 +100,16 @@ TP_API int tp_scene_load_with_options(tp_scene** out, const char* path,
   return Guard(__func__, [&] {
     if (out != nullptr) *out = nullptr;
     tetherplan::LoadLimits limits;
+    int checker = TP_CHECKER_SCENARIO;
     if (opts != nullptr) {
-      RequireVersion(opts->version, TP_LOAD_OPTIONS_VERSION, "tp_load_options");
+      RequireVersion(opts->version, 1, TP_LOAD_OPTIONS_VERSION, "tp_load_options");
       limits.max_file_bytes = opts->max_file_bytes;
       limits.max_obstacles = opts->max_obstacles;
       limits.max_scene_triangles = opts->max_scene_triangles;
       limits.max_mesh_file_bytes = opts->max_mesh_file_bytes;
+      if (opts->version >= 2) checker = opts->checker;
     }
-    return LoadScene(out, path, limits);
+    return LoadScene(out, path, limits, checker);
   });
 }
 

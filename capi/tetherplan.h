@@ -172,7 +172,17 @@ typedef struct tp_scene tp_scene;
  *  the key and the value). */
 TP_API int tp_scene_load(tp_scene** out, const char* path);
 
-#define TP_LOAD_OPTIONS_VERSION 1
+/** Version 2 appends `checker`; version-1 structs (without it) are still accepted. */
+#define TP_LOAD_OPTIONS_VERSION 2
+
+/** The narrowphase of the validity check (the scenario key `checker`): TP_CHECKER_SAT, the
+ *  separating-axis test made for the V body, or TP_CHECKER_FCL, FCL's GJK/MPR through libccd,
+ *  the reference. TP_CHECKER_SCENARIO keeps the scenario file's choice. */
+typedef enum tp_checker {
+  TP_CHECKER_SCENARIO = -1,
+  TP_CHECKER_SAT = 0,
+  TP_CHECKER_FCL = 1
+} tp_checker;
 
 /** Resource caps of tp_scene_load_with_options, so that a hostile file is refused quickly
  *  instead of exhausting memory or time; tp_scene_load uses the defaults. A scenario beyond a cap
@@ -180,15 +190,18 @@ TP_API int tp_scene_load(tp_scene** out, const char* path);
  *  ("LoadLimits::max_obstacles": the field of the same name) and the value found. Every value of
  *  a field's type is accepted (0 refuses every obstacle, triangle or non-empty file). */
 typedef struct tp_load_options {
-  unsigned int version;         /**< TP_LOAD_OPTIONS_VERSION */
+  unsigned int version;         /**< TP_LOAD_OPTIONS_VERSION (or 1) */
   uint64_t max_file_bytes;      /**< bytes of the scenario YAML file; default 1048576 (1 MiB) */
   size_t max_obstacles;         /**< obstacles, a YAML alias counting once per use; default 1000 */
   size_t max_scene_triangles;   /**< triangles of all obstacles together, a mesh file named twice
                                      counting twice; default 5000000 */
   uint64_t max_mesh_file_bytes; /**< bytes of each mesh file; default 536870912 (512 MiB) */
+  int checker; /**< version 2: a tp_checker overriding the scenario's `checker` key; default
+                    TP_CHECKER_SCENARIO (another value: TP_ERR_INVALID_ARGUMENT) */
 } tp_load_options;
 
-/** Fills *opts with the defaults of `version` (those tp_scene_load uses). */
+/** Fills *opts with the defaults of `version` 1 or 2 (those tp_scene_load uses), writing only the
+ *  fields of that version. */
 TP_API int tp_load_options_init(tp_load_options* opts, unsigned int version);
 /** tp_scene_load with the caps of *opts (NULL: the defaults). Errors as tp_scene_load's; a cap
  *  exceeded is TP_ERR_INVALID_ARGUMENT (see tp_load_options). On failure *out is NULL. */
@@ -268,11 +281,12 @@ TP_API int tp_scene_obstacle_report(const tp_scene* scene, size_t index, tp_obst
 
 /* ---- planning ------------------------------------------------------------------------------- */
 
-/** Version 2 appends `cancel`; version-1 structs (without it) are still accepted everywhere. */
-#define TP_PLAN_OPTIONS_VERSION 2
+/** Version 2 appends `cancel`, version 3 `threads`; older structs (without them) are still
+ *  accepted everywhere. */
+#define TP_PLAN_OPTIONS_VERSION 3
 
 typedef struct tp_plan_options {
-  unsigned int version;     /**< TP_PLAN_OPTIONS_VERSION (or 1) */
+  unsigned int version;     /**< TP_PLAN_OPTIONS_VERSION (or 1, 2) */
   const char* algorithm;    /**< "rrt" (default), "rrtconnect", "rrtstar", "informed_rrtstar",
                                  "bitstar", "prm", "lazyprm", "kpiece"; copied during tp_plan */
   double time_limit;        /**< s, > 0; default 10 */
@@ -283,13 +297,19 @@ typedef struct tp_plan_options {
   int override_endpoints;   /**< non-zero: plan from start to goal below, not the scenario's */
   double start[6], goal[6];
   tp_cancel* cancel; /**< version 2; may be NULL: stops the call once requested */
+  int threads;       /**< version 3: planners raced, in [0, 256]; 0: one per hardware thread;
+                          default 1. Planner i draws from seed + i (wrapping); the path is that of
+                          the planner that solved with the fewest collision queries, ties to the
+                          lowest i (timing-independent unless the time limit ends a planner that
+                          would have won); none solved: planner 0's outcome. With 1 the result is
+                          that of `seed` alone. tp_path_seed tells the winner's seed. */
 } tp_plan_options;
 
-/** Fills *opts with the library defaults (cancel NULL) for `version` 1 or 2, writing only the
- *  fields of that version. */
+/** Fills *opts with the library defaults (cancel NULL, threads 1) for `version` 1, 2 or 3,
+ *  writing only the fields of that version. */
 TP_API int tp_plan_options_init(tp_plan_options* opts, unsigned int version);
 /** Fills *opts with what the scene's scenario file asks for (opts->version must be set; a
- *  version-2 struct gets cancel NULL). */
+ *  version-2 struct gets cancel NULL, a version-3 one threads 1). */
 TP_API int tp_scene_plan_options(const tp_scene* scene, tp_plan_options* opts);
 
 /** Planning outcomes, reported apart from errors (as OMPL's PlannerStatus). */
@@ -341,6 +361,9 @@ typedef struct tp_plan_stats {
 } tp_plan_stats;
 
 TP_API int tp_path_stats(const tp_path* path, tp_plan_stats* out);
+/** The seed of the search whose path this is: tp_plan_options.seed + the winner's index when
+ *  threads raced, else the seed itself (also for tp_path_from_formation: 0). */
+TP_API int tp_path_seed(const tp_path* path, uint32_t* out_seed);
 /** Waypoints: formation states into out[capacity][6]; *count gets the number of waypoints. */
 TP_API int tp_path_formation(const tp_path* path, double* out, size_t capacity, size_t* count);
 /** Waypoints of UAV 1 or 2 into out[capacity][3]. */

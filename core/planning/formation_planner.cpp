@@ -1,9 +1,10 @@
 // The planning pipeline: validate the request, check the endpoints, search (TreeSearch), simplify
 // and re-check densely.
 //
-// Threads: each call builds its own space, checkers (each with its own CollisionScratch) and
-// planner, and every planner here runs in the calling thread, so concurrent calls on one Scene
-// are safe. The only process-wide effect is QuietOmplOnce() (OMPL's log level).
+// Threads: each search builds its own space, checkers (each with its own CollisionScratch) and
+// planner; every planner runs in one thread (the calling one, or with PlanRequest::threads > 1
+// one thread per search, joined before the call returns), so concurrent calls on one Scene are
+// safe. The only process-wide effect is QuietOmplOnce() (OMPL's log level).
 
 #include "core/planning/formation_planner.h"
 
@@ -11,6 +12,7 @@
 #include "core/planning/formation_space.h"
 #include "core/planning/formation_validity.h"
 #include "core/planning/planner_factory.h"
+#include "core/planning/search_race.h"
 #include "core/util/cancel_token.h"
 #include "core/util/validation.h"
 #include "core/world/scenario.h"
@@ -24,10 +26,12 @@
 
 #include <algorithm>
 #include <chrono>
+#include <exception>
 #include <limits>
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <utility>
 
 namespace tetherplan {
@@ -67,6 +71,7 @@ void ValidateRequest(const PlanRequest& r) {
   v.InRange(r.simplify_time_s, 0, sr::kMaxTimeS, "simplify_time_s");
   v.Require(r.max_checks >= 0, "max_checks", ">= 0 (0: unlimited)",
             static_cast<double>(r.max_checks));
+  v.IntInRange(r.threads, 0, SearchRace::kMaxEntrants, "threads");
 }
 
 /// The waypoints and their decomposition into UAV positions.
@@ -175,19 +180,22 @@ class TreeSearch {
     handle_.planner->setup();
   }
 
-  /// Searches until the deadline, `cancel` is requested, or `checks_before` + checks() reaches
-  /// max_checks (> 0).
+  /// Searches until the deadline, `cancel` is requested, `checks_before` + checks() reaches
+  /// max_checks (> 0), or (with a `race`) search `index` of the race is beaten; an exact
+  /// solution found unbeaten is entered in the race.
   /// rrt, rrtconnect, kpiece, prm and lazyprm return at their first exact solution. The
   /// optimising planners run to the end, or stop early once their best cost has stalled for
   /// max(kMinRefineIterations, checks-to-first-solution) termination checks: counting checks,
   /// not time, keeps them reproducible whenever the early stop (not the clock) ends them.
   void Solve(Clock::time_point deadline, long max_checks, long checks_before,
-             const CancelToken* cancel) {
+             const CancelToken* cancel, SearchRace* race = nullptr, int index = 0) {
     long evaluations = 0, first_solution_at = -1, improved_at = -1;
     double best = std::numeric_limits<double>::infinity();
+    bool beaten = false;
     const ob::PlannerTerminationCondition ptc([&] {
       if (Clock::now() >= deadline || IsCancelled(cancel)) return true;
       if (max_checks > 0 && checks_before + checks() >= max_checks) return true;
+      if (race != nullptr && race->Beaten(checks(), index)) return beaten = true;
       if (!handle_.optimizing) return false;
       ++evaluations;
       const double cost = handle_.best_cost();  // NaN before setup: never "better"
@@ -205,6 +213,7 @@ class TreeSearch {
                    (status == ob::PlannerStatus::EXACT_SOLUTION ||
                     status == ob::PlannerStatus::APPROXIMATE_SOLUTION) &&
                    problem_->hasSolution();
+    if (race != nullptr && exact_ && !beaten) race->Solved(checks(), index);
   }
 
   bool exact() const { return exact_; }
@@ -251,6 +260,59 @@ std::vector<FormationState> WithEndpoints(std::vector<FormationState> states, bo
   return states;
 }
 
+/// A search of a request and the seed it drew from.
+struct Entrant {
+  std::unique_ptr<TreeSearch> search;
+  std::uint32_t seed = 0;
+};
+
+int ThreadCount(int requested) {
+  if (requested > 0) return requested;
+  const unsigned int hardware = std::thread::hardware_concurrency();
+  return static_cast<int>(std::clamp(hardware, 1u, unsigned{SearchRace::kMaxEntrants}));
+}
+
+/// The search of `request` until `deadline`: with one thread, in this one; with n, n searches
+/// each in its own thread (this one runs search 0), search i seeded with seed + i (wrapping),
+/// raced by SearchRace's rule. Returns the winner, or search 0 when none solved. Each search
+/// builds its own space, checkers and planner; the scene is shared read-only.
+Entrant SearchFor(const Scene& scene, const PlanRequest& request, const FormationState& start,
+                  const FormationState& goal, Clock::time_point deadline, long checks_before,
+                  const CancelToken* cancel) {
+  const int n = ThreadCount(request.threads);
+  SearchRace race;
+  auto run = [&](int i) {
+    Entrant e;
+    e.seed = request.seed + static_cast<std::uint32_t>(i);
+    e.search = std::make_unique<TreeSearch>(
+        scene, SpaceParamsFor(scene.scenario(), request.motion_resolution_m, e.seed), start, goal,
+        request.algorithm, e.seed);
+    e.search->Solve(deadline, request.max_checks, checks_before, cancel, n > 1 ? &race : nullptr,
+                    i);
+    return e;
+  };
+  if (n == 1) return run(0);
+  std::vector<Entrant> entrants(n);
+  std::vector<std::exception_ptr> errors(n);
+  auto guarded = [&](int i) {
+    try {
+      entrants[i] = run(i);
+    } catch (...) {
+      errors[i] = std::current_exception();
+      race.Abandon();
+    }
+  };
+  std::vector<std::thread> threads;
+  threads.reserve(n - 1);
+  for (int i = 1; i < n; ++i) threads.emplace_back(guarded, i);
+  guarded(0);
+  for (std::thread& thread : threads) thread.join();
+  for (const std::exception_ptr& error : errors) {
+    if (error) std::rethrow_exception(error);
+  }
+  return std::move(entrants[std::max(race.Winner(), 0)]);
+}
+
 }  // namespace
 
 const char* ToString(PlanStatus status) {
@@ -291,15 +353,17 @@ PlanResult PlanFormationPath(const Scene& scene, const PlanRequest& request,
   const FormationState goal = request.override_endpoints ? request.goal : scenario.goal;
 
   PlanResult result;
+  result.stats.seed = request.seed;
   CollisionScratch scratch(scene);  // endpoints and the dense re-check
   if (!EndpointsValid(scene, start, goal, &scratch, &result)) return result;
   QuietOmplOnce();
 
   const Clock::time_point t0 = Clock::now();
-  TreeSearch search(scene, SpaceParamsFor(scenario, request.motion_resolution_m, request.seed),
-                    start, goal, request.algorithm, request.seed);
-  search.Solve(t0 + Duration(request.time_limit_s), request.max_checks, scratch.checks(), cancel);
+  const Entrant entrant = SearchFor(scene, request, start, goal,
+                                    t0 + Duration(request.time_limit_s), scratch.checks(), cancel);
+  const TreeSearch& search = *entrant.search;
   ThrowIfCancelled(cancel, "planning");
+  result.stats.seed = entrant.seed;
   result.stats.planning_time_s = Seconds(Clock::now() - t0);
   result.stats.search_checks = scratch.checks() + search.checks();
   MotionChecker dense(scene, 0.5 * request.motion_resolution_m);
@@ -321,7 +385,7 @@ PlanResult PlanFormationPath(const Scene& scene, const PlanRequest& request,
   bool ok = false;
   if (request.simplify && raw.getStateCount() > 2) {
     og::PathGeometric simplified(raw);
-    Simplify(search.si(), request.seed, request.simplify_time_s, cancel, &simplified);
+    Simplify(search.si(), entrant.seed, request.simplify_time_s, cancel, &simplified);
     ThrowIfCancelled(cancel, "planning");
     chosen = WithEndpoints(ToStates(simplified), exact, start, goal);
     ok = DenseCheck(scene, chosen, &dense, &scratch, &length1, &length2);

@@ -47,6 +47,10 @@ struct PlanRequest {
   /// for lazyprm, whose roadmap grows without collision queries, so that on an unreachable goal
   /// only the clock ends it.
   long max_checks = 0;
+  /// Planners raced (0: one per hardware thread), planner i seeded with seed + i; the result is
+  /// the solution found with the fewest collision queries, ties to the lower index (see
+  /// PlanFormationPath). 1: one planner in the calling thread, as before threads existed.
+  int threads = 1;
 };
 
 /// The request the scenario file asks for (no check budget).
@@ -66,6 +70,9 @@ struct PlanStats {
   /// Lengths of the UAV paths (m), summed over the dense re-check's samples.
   double uav1_path_length_m = 0;
   double uav2_path_length_m = 0;
+  /// The seed of the search whose path this is: PlanRequest::seed + its index in the race (the
+  /// request's seed with one thread, or when no search solved).
+  std::uint32_t seed = 0;
 };
 
 struct PlanResult {
@@ -82,7 +89,17 @@ struct PlanResult {
 /// passed a dense re-check of plain validity at half the resolution. A simplified path that
 /// fails it falls back to the raw one. Throws std::invalid_argument naming the field of an
 /// invalid request (an unknown algorithm, a time or resolution not finite and > 0, a negative
-/// simplify_time_s or max_checks). Thread-safe: concurrent calls on one Scene are allowed.
+/// simplify_time_s or max_checks, threads outside [0, 256]). Thread-safe: concurrent calls on
+/// one Scene are allowed.
+///
+/// With threads n > 1 it races n searches, search i seeded with seed + i (unsigned, wrapping),
+/// each with the time limit and the check budget: the path is that of the search that solved
+/// with the fewest search queries, ties to the lowest index (a search is stopped once it has
+/// made more queries than the best solution so far), simplified with that search's seed
+/// (PlanStats::seed). Queries at a solution depend on the seed only, so the result does not
+/// depend on thread timing unless the time limit ends a search that would have won; with one
+/// thread the result is that of seed alone, as before. When no search solves, search 0's
+/// outcome is returned (kApproximate or kTimeout).
 /// `cancel` (may be null) is polled at every planner termination check and between
 /// simplification steps; once it is requested the call throws Cancelled (within about one
 /// planner iteration or simplification step) and returns nothing.

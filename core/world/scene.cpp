@@ -337,6 +337,13 @@ std::shared_ptr<const Scene> Scene::Load(const std::string& path, const LoadLimi
       new Scene(Validated{}, LoadScenario(path, limits), nullptr, limits));
 }
 
+std::shared_ptr<const Scene> Scene::Load(const std::string& path, const LoadLimits& limits,
+                                         Checker checker) {
+  Scenario scenario = LoadScenario(path, limits);
+  scenario.checker = checker;  // one of the enum's values: nothing to validate
+  return std::shared_ptr<const Scene>(new Scene(Validated{}, std::move(scenario), nullptr, limits));
+}
+
 std::shared_ptr<const Scene> Scene::WithMargin(double margin_m) const {
   // The body builder validates the grown margins; nothing else changed.
   return std::shared_ptr<const Scene>(

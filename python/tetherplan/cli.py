@@ -9,6 +9,7 @@ import sys
 import numpy as np
 
 from . import flight_cli
+from ._planning_args import add_planning_arguments
 from ._cli_version import add_version_option
 from ._files import remove_stale_temporaries, save_figure_atomically
 from ._interrupts import Interrupted, Interrupts
@@ -24,11 +25,12 @@ def _fail(message: str) -> int:
 
 
 def cmd_plan(args, interrupts: Interrupts) -> int:
-    scene = Scene.load(args.scenario)
+    scene = Scene.load(args.scenario, checker=args.checker)
     path = interrupts.run(scene.plan, planner=args.planner, time_limit=args.time_limit,
-                          seed=args.seed, simplify=False if args.no_simplify else None)
+                          seed=args.seed, simplify=False if args.no_simplify else None,
+                          threads=args.threads)
     stats = path.stats
-    summary = f"{scene.name}: {path.status}"
+    summary = f"{scene.name}: {path.status} (seed {path.seed})"
     if path.status in ("invalid_start", "invalid_goal"):
         summary += f" ({path.failed_rule})"
     summary += (f", {len(path.formation)} waypoints, planning {stats.planning_time * 1e3:.1f} ms"
@@ -100,6 +102,7 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("--time-limit", type=float, help="planning time limit, s")
     plan.add_argument("--seed", type=int, help="random seed")
     plan.add_argument("--no-simplify", action="store_true", help="skip path simplification")
+    add_planning_arguments(plan)
     plan.set_defaults(run=cmd_plan)
 
     view = sub.add_parser("view", help="draw a scenario and optionally a path",

@@ -8,6 +8,7 @@ import sys
 import numpy as np
 
 from ._files import OutputDirectory, save_figure_atomically
+from ._planning_args import add_planning_arguments
 from .flight import ROPE_MODELS, plan_and_fly, simulate
 from .geometry import rope_points
 from .scene import Path, Scene, load_path_json
@@ -175,7 +176,7 @@ def cmd_fly(args, interrupts) -> int:
     once complete (_files.OutputDirectory): an interrupted or failed run leaves the old outputs
     as they were."""
     wind = _parse_wind(args.wind)
-    scene = Scene.load(args.scenario)
+    scene = Scene.load(args.scenario, checker=args.checker)
     with OutputDirectory(args.out) as outputs:
         return _fly_into(args, interrupts, scene, wind, outputs)
 
@@ -199,7 +200,8 @@ def _fly_into(args, interrupts, scene, wind, outputs: OutputDirectory) -> int:
     else:
         # One call: plan with the body grown by the tracking margin, then fly.
         path, flight = interrupts.run(plan_and_fly, scene,
-                                      {"planner": args.planner, "seed": args.seed},
+                                      {"planner": args.planner, "seed": args.seed,
+                                       "threads": args.threads},
                                       disturbance=disturbance, progress=progress, **options)
         if flight is None:
             print(f"tetherplan: planning did not solve the scenario: {path.status}"
@@ -263,6 +265,7 @@ def add_parser(sub) -> None:
     fly.add_argument("--path", help="fly this path JSON instead of planning")
     fly.add_argument("--planner", help="planner name (see 'tetherplan plan --help')")
     fly.add_argument("--seed", type=int, help="planner and disturbance seed")
+    add_planning_arguments(fly)
     fly.add_argument("--wind", help="'default' (0.3 m/s² wind, gusts, 5 mm noise) or 'wx,wy,wz'"
                                     " constant wind in m/s²")
     fly.add_argument("--rope", choices=ROPES, default="dynamic",

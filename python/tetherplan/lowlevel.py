@@ -52,10 +52,10 @@ from ._version import __version__
 
 # The TP_*_OPTIONS_VERSION of the header these bindings mirror.
 TP_BODY_OPTIONS_VERSION = 1
-TP_PLAN_OPTIONS_VERSION = 2
+TP_PLAN_OPTIONS_VERSION = 3
 TP_MPC_OPTIONS_VERSION = 1
 TP_FLY_OPTIONS_VERSION = 3
-TP_LOAD_OPTIONS_VERSION = 1
+TP_LOAD_OPTIONS_VERSION = 2
 
 _PACKAGE_DIR = pathlib.Path(__file__).resolve().parent
 _REPO_DIR = _PACKAGE_DIR.parent.parent
@@ -298,6 +298,7 @@ class TpLoadOptions(Structure):
         ("max_obstacles", c_size_t),
         ("max_scene_triangles", c_size_t),
         ("max_mesh_file_bytes", c_uint64),
+        ("checker", c_int),  # tp_checker (version 2)
     ]
 
 
@@ -331,6 +332,7 @@ class TpPlanOptions(Structure):
         ("start", c_double * 6),
         ("goal", c_double * 6),
         ("cancel", c_void_p),  # tp_cancel* (version 2)
+        ("threads", c_int),  # version 3
     ]
 
 
@@ -429,6 +431,18 @@ class TpFlyOptions(Structure):
         ("certify_max_rounds", c_int),
         ("certify_speed_step", c_double),
     ]
+
+
+class Checker(enum.IntEnum):
+    """``tp_checker``; the scenario key ``checker`` spells them ``sat`` and ``fcl``."""
+
+    TP_CHECKER_SCENARIO = -1
+    TP_CHECKER_SAT = 0
+    TP_CHECKER_FCL = 1
+
+
+#: The scenario key's names of ``tp_checker`` (``checker: sat|fcl``, ``--checker``).
+CHECKERS = {"sat": Checker.TP_CHECKER_SAT, "fcl": Checker.TP_CHECKER_FCL}
 
 
 class RopeModel(enum.IntEnum):
@@ -778,6 +792,7 @@ tp_path_from_formation = _func("tp_path_from_formation", _STATUS,
                                [TpScene, _F64_IN, c_size_t, c_double, _HANDLE_OUT])
 tp_path_outcome = _func("tp_path_outcome", _STATUS, [TpPath, _INT_P, _INT_P])
 tp_path_stats = _func("tp_path_stats", _STATUS, [TpPath, POINTER(TpPlanStats)])
+tp_path_seed = _func("tp_path_seed", _STATUS, [TpPath, POINTER(c_uint32)])
 tp_path_formation = _func("tp_path_formation", _STATUS, [TpPath, _F64_OUT, c_size_t, _SIZE_P])
 tp_path_uav = _func("tp_path_uav", _STATUS, [TpPath, c_int, _F64_OUT, c_size_t, _SIZE_P])
 tp_path_save_json = _func("tp_path_save_json", _STATUS, [TpPath, c_char_p])
@@ -931,12 +946,17 @@ def body_options(**fields) -> TpBodyOptions:
     return options
 
 
-def load_options(**caps) -> TpLoadOptions:
+def load_options(checker: Optional[str] = None, **caps) -> TpLoadOptions:
     """A ``tp_load_options`` filled by ``tp_load_options_init`` (the defaults of
     TP_LOAD_OPTIONS_VERSION), with the given caps overridden: max_file_bytes, max_obstacles,
-    max_scene_triangles, max_mesh_file_bytes (non-negative integers)."""
+    max_scene_triangles, max_mesh_file_bytes (non-negative integers); ``checker`` ("sat" or
+    "fcl", see :data:`CHECKERS`) overrides the scenario's narrowphase."""
     options = TpLoadOptions()
     tp_load_options_init(byref(options), TP_LOAD_OPTIONS_VERSION)
+    if checker is not None:
+        if checker not in CHECKERS:
+            raise ValueError(f"checker must be one of {', '.join(CHECKERS)}, got {checker!r}")
+        options.checker = CHECKERS[checker]
     for key, value in caps.items():
         if key not in LOAD_CAPS:
             raise TypeError(f"unknown load option {key!r} (one of {', '.join(LOAD_CAPS)})")
@@ -944,8 +964,8 @@ def load_options(**caps) -> TpLoadOptions:
     return options
 
 
-#: The fields of ``tp_load_options`` that are caps (all but ``version``).
-LOAD_CAPS = tuple(name for name, _ in TpLoadOptions._fields_ if name != "version")
+#: The fields of ``tp_load_options`` that are caps (all but ``version`` and ``checker``).
+LOAD_CAPS = tuple(name for name, _ in TpLoadOptions._fields_ if name not in ("version", "checker"))
 
 
 def query_sizes(call: Callable[[], object]) -> None:

@@ -7,7 +7,7 @@ import functools
 import json
 import os
 import pathlib
-from ctypes import byref, c_int, c_void_p
+from ctypes import byref, c_int, c_uint32, c_void_p
 from typing import Optional
 
 import numpy as np
@@ -44,15 +44,17 @@ class Scene(_ll.TpScene):
     """
 
     @classmethod
-    def load(cls, path, **caps) -> "Scene":
+    def load(cls, path, checker: Optional[str] = None, **caps) -> "Scene":
         """Loads a scenario file. Keyword arguments set the resource caps of ``tp_load_options``
         (``max_file_bytes``, ``max_obstacles``, ``max_scene_triangles``, ``max_mesh_file_bytes``;
         the others keep the library's defaults, listed in the header and the README); a file
-        beyond a cap raises InvalidArgumentError naming the cap and the value."""
+        beyond a cap raises InvalidArgumentError naming the cap and the value. ``checker``
+        ("sat" or "fcl") overrides the scenario's ``checker`` key (the narrowphase)."""
         handle = c_void_p()
         file = os.fsencode(os.fspath(path))
-        if caps:
-            _ll.tp_scene_load_with_options(byref(handle), file, byref(_ll.load_options(**caps)))
+        if caps or checker is not None:
+            options = _ll.load_options(checker=checker, **caps)
+            _ll.tp_scene_load_with_options(byref(handle), file, byref(options))
         else:
             _ll.tp_scene_load(byref(handle), file)
         scene = cls(handle)
@@ -144,7 +146,8 @@ class Scene(_ll.TpScene):
 
     def plan_options(self, **overrides) -> _ll.TpPlanOptions:
         """The scenario's planner settings with keyword overrides: planner, time_limit (s),
-        seed, simplify, motion_resolution (m), simplify_time (s), start, goal."""
+        seed, simplify, motion_resolution (m), simplify_time (s), start, goal, threads (planners
+        raced, 0: one per hardware thread; the library's default is 1, see ``tp_plan_options``)."""
         options = _ll.TpPlanOptions()
         options.version = _ll.TP_PLAN_OPTIONS_VERSION
         _ll.tp_scene_plan_options(self, byref(options))
@@ -161,6 +164,8 @@ class Scene(_ll.TpScene):
                 options.seed = _ll.as_count(value, "seed", bits=32)
             elif key == "simplify":
                 options.simplify = 1 if value else 0
+            elif key == "threads":
+                options.threads = _ll.as_count(value, "threads", bits=31)
             elif key in ("start", "goal"):
                 options.override_endpoints = 1
                 getattr(options, key)[:] = list(_ll.as_float64(value, (6,), key))
@@ -265,6 +270,14 @@ class Path(_ll.TpPath):
         return PlanStats(raw.planning_time, raw.simplification_time, raw.validity_checks,
                          raw.raw_waypoints, bool(raw.simplification_reverted), raw.uav1_length,
                          raw.uav2_length)
+
+    @property
+    def seed(self) -> int:
+        """The seed of the search whose path this is (the request's seed + the winner's index
+        when ``threads`` raced planners)."""
+        seed = c_uint32()
+        _ll.tp_path_seed(self, byref(seed))
+        return seed.value
 
     def save(self, path) -> None:
         """Writes the path JSON atomically (complete or not at all)."""

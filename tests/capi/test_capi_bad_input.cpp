@@ -699,7 +699,7 @@ void Planning() {
   const tp_scene* scene = fixture_->scene;
   Run("tp_plan_options_init", "opts=NULL", Want::kNull,
       [](Outs&) { return tp_plan_options_init(nullptr, TP_PLAN_OPTIONS_VERSION); });
-  for (unsigned version : {0u, 3u, UINT_MAX}) {
+  for (unsigned version : {0u, 4u, UINT_MAX}) {
     Run("tp_plan_options_init", "version=" + std::to_string(version), Want::kVersion,
         [version](Outs& o) { return tp_plan_options_init(o.As<tp_plan_options>(), version); });
   }
@@ -730,7 +730,7 @@ void Planning() {
     };
     Run(fn, "scene=NULL", Want::kNull, [&](Outs& o) { return call(o, nullptr, &base, true); });
     Run(fn, "out_path=NULL", Want::kNull, [&](Outs& o) { return call(o, scene, &base, false); });
-    for (unsigned version : {0u, 3u}) {
+    for (unsigned version : {0u, 4u}) {
       Run(fn, "opts->version=" + std::to_string(version), Want::kVersion, [&](Outs& o) {
         tp_plan_options p = base;
         p.version = version;
@@ -1459,6 +1459,16 @@ void Cancel() {
     EXPECT_EQ(*o.As<unsigned char>(offsetof(tp_plan_options, cancel)), 0xA5);
     return status;
   });
+  Run("tp_plan_options_init", "version 2 writes no threads", Want::kOk, [](Outs& o) {
+    const int status = tp_plan_options_init(o.As<tp_plan_options>(), 2);
+    EXPECT_EQ(*o.As<unsigned char>(offsetof(tp_plan_options, threads)), 0xA5);
+    return status;
+  });
+  Run("tp_load_options_init", "version 1 writes no checker", Want::kOk, [](Outs& o) {
+    const int status = tp_load_options_init(o.As<tp_load_options>(), 1);
+    EXPECT_EQ(*o.As<unsigned char>(offsetof(tp_load_options, checker)), 0xA5);
+    return status;
+  });
   Run("tp_fly_options_init", "version 1 writes no cancel", Want::kOk, [](Outs& o) {
     const int status = tp_fly_options_init(o.As<tp_fly_options>(), 1);
     EXPECT_EQ(*o.As<unsigned char>(offsetof(tp_fly_options, cancel)), 0xA5);
@@ -1492,7 +1502,7 @@ void LoadOptions() {
   const std::string init = "tp_load_options_init";
   Run(init, "opts=NULL", Want::kNull,
       [](Outs&) { return tp_load_options_init(nullptr, TP_LOAD_OPTIONS_VERSION); });
-  for (unsigned version : {0u, 2u, UINT_MAX}) {
+  for (unsigned version : {0u, 3u, UINT_MAX}) {
     Run(init, "version=" + std::to_string(version), Want::kVersion,
         [version](Outs& o) { return tp_load_options_init(o.As<tp_load_options>(), version); });
   }
@@ -1511,7 +1521,7 @@ void LoadOptions() {
       [&](Outs&) { return tp_scene_load_with_options(nullptr, file.c_str(), &defaults); });
   Run(fn, "path=NULL", Want::kNull, [&](Outs& o) { return load(o, nullptr, &defaults); });
   Run(fn, "opts=NULL", Want::kOk, [&](Outs& o) { return load(o, file.c_str(), nullptr); });
-  for (unsigned version : {0u, 2u, UINT_MAX}) {
+  for (unsigned version : {0u, 3u, UINT_MAX}) {
     tp_load_options opts = defaults;
     opts.version = version;
     Run(fn, "version=" + std::to_string(version), Want::kVersion,

@@ -57,6 +57,7 @@ static void test_defaults(void) {
   CHECK(opts.max_obstacles == 1000u);
   CHECK(opts.max_scene_triangles == 5000000u);
   CHECK(opts.max_mesh_file_bytes == 536870912u);
+  CHECK(opts.checker == TP_CHECKER_SCENARIO);
 
   CHECK_ERROR(tp_load_options_init(NULL, TP_LOAD_OPTIONS_VERSION), TP_ERR_NULL_POINTER,
               "tp_load_options_init", "opts", "NULL");
@@ -65,7 +66,7 @@ static void test_defaults(void) {
     memset(&untouched, 0x5A, sizeof untouched);
     opts = untouched;
     CHECK_ERROR(tp_load_options_init(&opts, TP_LOAD_OPTIONS_VERSION + 1), TP_ERR_VERSION,
-                "tp_load_options_init", "tp_load_options", "version 2");
+                "tp_load_options_init", "tp_load_options", "version 3");
     CHECK_ERROR(tp_load_options_init(&opts, 0), TP_ERR_VERSION, "tp_load_options_init", "version 0",
                 NULL);
     CHECK(memcmp(&opts, &untouched, sizeof opts) == 0); /* nothing written on failure */
@@ -84,7 +85,7 @@ static void test_load_arguments(void) {
   opts.version = TP_LOAD_OPTIONS_VERSION + 1;
   scene = DUMMY(tp_scene);
   CHECK_ERROR(tp_scene_load_with_options(&scene, g_tunnel, &opts), TP_ERR_VERSION,
-              "tp_scene_load_with_options", "tp_load_options", "version 2");
+              "tp_scene_load_with_options", "tp_load_options", "version 3");
   CHECK(scene == NULL);
   scene = DUMMY(tp_scene);
   CHECK_ERROR(tp_scene_load_with_options(&scene, "/nonexistent/tetherplan.yaml", NULL), TP_ERR_IO,
@@ -92,6 +93,22 @@ static void test_load_arguments(void) {
   CHECK(scene == NULL);
   /* NULL options are the defaults: the same scene as tp_scene_load */
   check_load(NULL, TP_OK, "defaults", 0);
+  /* a checker override: either narrowphase loads; another number is refused */
+  CHECK(tp_load_options_init(&opts, TP_LOAD_OPTIONS_VERSION) == TP_OK);
+  opts.checker = TP_CHECKER_FCL;
+  scene = NULL;
+  CHECK(tp_scene_load_with_options(&scene, g_tunnel, &opts) == TP_OK && scene != NULL);
+  tp_scene_free(scene);
+  opts.checker = 2;
+  scene = DUMMY(tp_scene);
+  CHECK_ERROR(tp_scene_load_with_options(&scene, g_tunnel, &opts), TP_ERR_INVALID_ARGUMENT,
+              "tp_scene_load_with_options", "checker", "2");
+  CHECK(scene == NULL);
+  /* a version-1 struct has no checker field: the scenario's */
+  opts.version = 1;
+  scene = NULL;
+  CHECK(tp_scene_load_with_options(&scene, g_tunnel, &opts) == TP_OK && scene != NULL);
+  tp_scene_free(scene);
 }
 
 /* Each cap one below the tunnel's need refuses it; at its need the scene loads. */

@@ -505,8 +505,9 @@ static void test_plan_options(const tp_scene* scene) {
         opts.motion_resolution == 0.01 && opts.simplify_time == 1 && opts.override_endpoints == 0);
 
   CHECK(opts.cancel == NULL);
+  CHECK(opts.threads == 1);
   CHECK_ERROR(tp_plan_options_init(&opts, TP_PLAN_OPTIONS_VERSION + 1), TP_ERR_VERSION,
-              "tp_plan_options_init", "version 3", "expected 1 to 2");
+              "tp_plan_options_init", "version 4", "expected 1 to 3");
   CHECK_ERROR(tp_plan_options_init(&opts, 0), TP_ERR_VERSION, "tp_plan_options_init", "version 0",
               NULL);
   CHECK_ERROR(tp_plan_options_init(NULL, TP_PLAN_OPTIONS_VERSION), TP_ERR_NULL_POINTER,
@@ -550,8 +551,8 @@ static void test_plan_options(const tp_scene* scene) {
   CHECK_ERROR(tp_plan(scene, &opts, &path), TP_ERR_INVALID_ARGUMENT, "tp_plan", "start[3]",
               "not finite");
   CHECK(tp_plan_options_init(&opts, TP_PLAN_OPTIONS_VERSION) == TP_OK);
-  opts.version = 3;
-  CHECK_ERROR(tp_plan(scene, &opts, &path), TP_ERR_VERSION, "tp_plan", "version 3", NULL);
+  opts.version = 4;
+  CHECK_ERROR(tp_plan(scene, &opts, &path), TP_ERR_VERSION, "tp_plan", "version 4", NULL);
   CHECK_ERROR(tp_plan(NULL, NULL, &path), TP_ERR_NULL_POINTER, "tp_plan", "scene", NULL);
   CHECK_ERROR(tp_plan(scene, NULL, NULL), TP_ERR_NULL_POINTER, "tp_plan", "out_path", NULL);
   CHECK(path == NULL);
@@ -677,9 +678,9 @@ static void test_plan_with_budget(void) {
   CHECK_ERROR(tp_plan_with_budget(scene, &opts, -1, &path), TP_ERR_INVALID_ARGUMENT,
               "tp_plan_with_budget", "max_checks", "-1");
   CHECK(path == NULL);
-  opts.version = 3;
+  opts.version = 4;
   CHECK_ERROR(tp_plan_with_budget(scene, &opts, budget, &path), TP_ERR_VERSION,
-              "tp_plan_with_budget", "version 3", NULL);
+              "tp_plan_with_budget", "version 4", NULL);
   CHECK_ERROR(tp_plan_with_budget(NULL, NULL, budget, &path), TP_ERR_NULL_POINTER,
               "tp_plan_with_budget", "scene", NULL);
   CHECK_ERROR(tp_plan_with_budget(scene, NULL, budget, NULL), TP_ERR_NULL_POINTER,
@@ -689,6 +690,55 @@ static void test_plan_with_budget(void) {
 }
 
 /* Invalid endpoints are outcomes: TP_OK, a path with the status and the rule broken. */
+/* The formation of `path` into out[capacity][6]; the waypoint count. */
+static size_t formation_of(const tp_path* path, double* out, size_t capacity) {
+  size_t count = 0;
+  CHECK(tp_path_formation(path, out, capacity, &count) == TP_OK);
+  return count;
+}
+
+/* threads = 2 races the searches of seeds 7 and 8: the same path on every run, and the path
+ * the winner's seed gives alone. */
+static void test_plan_threads(const tp_scene* scene) {
+  enum { kMax = 256 };
+  static double raced[2][kMax * 6], alone[kMax * 6];
+  tp_plan_options opts;
+  tp_path* path = NULL;
+  uint32_t seeds[2] = {0, 0};
+  size_t counts[2] = {0, 0}, count = 0;
+  int run;
+  CHECK(tp_plan_options_init(&opts, TP_PLAN_OPTIONS_VERSION) == TP_OK);
+  opts.time_limit = kNeverReachedS;
+  opts.simplify_time = kNeverReachedS;
+  opts.seed = 7;
+  opts.threads = 2;
+  for (run = 0; run < 2; ++run) {
+    path = NULL;
+    CHECK(tp_plan_with_budget(scene, &opts, kCheckBudget, &path) == TP_OK && path != NULL);
+    if (path == NULL) return;
+    CHECK(tp_path_seed(path, &seeds[run]) == TP_OK);
+    counts[run] = formation_of(path, raced[run], kMax);
+    tp_path_free(path);
+  }
+  CHECK(seeds[0] == 7 || seeds[0] == 8);
+  CHECK(seeds[1] == seeds[0]);
+  CHECK(counts[0] >= 2 && counts[0] == counts[1]);
+  CHECK(memcmp(raced[0], raced[1], counts[0] * 6 * sizeof(double)) == 0);
+  opts.threads = 1;
+  opts.seed = seeds[0];
+  path = NULL;
+  CHECK(tp_plan_with_budget(scene, &opts, kCheckBudget, &path) == TP_OK && path != NULL);
+  if (path == NULL) return;
+  count = formation_of(path, alone, kMax);
+  CHECK(count == counts[0] && memcmp(alone, raced[0], count * 6 * sizeof(double)) == 0);
+  tp_path_free(path);
+  opts.threads = -1;
+  path = DUMMY(tp_path);
+  CHECK_ERROR(tp_plan(scene, &opts, &path), TP_ERR_INVALID_ARGUMENT, "tp_plan", "threads", "-1");
+  CHECK(path == NULL);
+  CHECK_ERROR(tp_path_seed(NULL, &seeds[0]), TP_ERR_NULL_POINTER, "tp_path_seed", "path", NULL);
+}
+
 static void test_invalid_endpoints(const tp_scene* scene, tp_path** out_unsolved) {
   tp_plan_options opts;
   tp_scene_info info;
@@ -1563,6 +1613,7 @@ int main(int argc, char** argv) {
     test_scene_queries(scene);
     test_with_margin(scene);
     test_plan_options(scene);
+    test_plan_threads(scene);
     test_invalid_endpoints(scene, &unsolved);
     test_fly_options(scene);
     /* plan with the body grown by the flight's tracking margin; fly in the real scene */

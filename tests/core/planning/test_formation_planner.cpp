@@ -270,6 +270,51 @@ TEST_F(PlannerTest, ConcurrentPlansOnOneSceneMatchSequentialOnes) {
   EXPECT_EQ(got6.formation, expected6.formation);
 }
 
+TEST_F(PlannerTest, ThreadedRaceReturnsTheSearchWithFewestQueriesReproducibly) {
+  // Searches i = 0, 1, 2 of a race are the single-threaded searches of seeds 40 + i: the race
+  // returns exactly the one that solved with the fewest search queries (ties: lowest index),
+  // whatever the threads' timing, and the same on every run.
+  for (const std::string algorithm : {"rrt", "rrtconnect"}) {
+    SCOPED_TRACE(algorithm);
+    std::vector<PlanResult> alone;
+    int winner = -1;
+    for (std::uint32_t i = 0; i < 3; ++i) {
+      alone.push_back(PlanFormationPath(*window_, Request(algorithm, 40 + i)));
+      ASSERT_EQ(alone.back().status, PlanStatus::kSolved);
+      EXPECT_EQ(alone.back().stats.seed, 40 + i);
+      if (winner < 0 || alone[i].stats.search_checks < alone[winner].stats.search_checks) {
+        winner = static_cast<int>(i);
+      }
+    }
+    PlanRequest request = Request(algorithm, 40);
+    request.threads = 3;
+    for (int run = 0; run < 2; ++run) {
+      const PlanResult raced = PlanFormationPath(*window_, request);
+      ASSERT_EQ(raced.status, PlanStatus::kSolved);
+      EXPECT_EQ(raced.stats.seed, 40u + static_cast<std::uint32_t>(winner));
+      EXPECT_EQ(raced.formation, alone[winner].formation);
+      EXPECT_EQ(raced.stats.search_checks, alone[winner].stats.search_checks);
+      EXPECT_EQ(raced.stats.validity_checks, alone[winner].stats.validity_checks);
+      ExpectConsistentResult(*window_, request, raced);
+    }
+  }
+}
+
+TEST_F(PlannerTest, ThreadedRaceThatNobodyWinsReturnsSearchZerosOutcome) {
+  // The sealed goal: every search ends on its own check budget; the outcome (rrt: an
+  // approximate path) is search 0's, i.e. that of the request's seed alone.
+  PlanRequest request = Request("rrt", 3);
+  request.max_checks = 3000;
+  const PlanResult alone = PlanFormationPath(*sealed_, request);
+  request.threads = 2;
+  const PlanResult raced = PlanFormationPath(*sealed_, request);
+  EXPECT_NE(alone.status, PlanStatus::kSolved);
+  EXPECT_EQ(raced.status, alone.status);
+  EXPECT_EQ(raced.stats.seed, 3u);
+  EXPECT_EQ(raced.formation, alone.formation);
+  EXPECT_EQ(raced.stats.search_checks, alone.stats.search_checks);
+}
+
 TEST_F(PlannerTest, CoarseResolutionPathsAreValidAtTheirResolution) {
   // A 1 cm plate with a window, planned at a coarse 0.2 m resolution: samples that far apart
   // would step over the plate (the body is 0.16 m thick) but for their clearance of half the
@@ -457,6 +502,10 @@ TEST_F(PlannerTest, UnknownAlgorithmAndBadSettingsThrowNamingTheField) {
        "PlanRequest::simplify_time_s must be in [0, 1e+05], got -1"},
       {[](PlanRequest* r) { r->max_checks = -1; },
        "PlanRequest::max_checks must be >= 0 (0: unlimited), got -1"},
+      {[](PlanRequest* r) { r->threads = -1; },
+       "PlanRequest::threads must be an integer in [0, 256], got -1"},
+      {[](PlanRequest* r) { r->threads = 257; },
+       "PlanRequest::threads must be an integer in [0, 256], got 257"},
   };
   for (const Case& c : cases) {
     PlanRequest request = Request("rrt", 1);

@@ -180,6 +180,18 @@ TEST(ShippedScenes, LoseNothingToSanitising) {
   }
 }
 
+// Load's checker overrides the scenario's key (`--checker`); the rest of the scene is the same.
+TEST(ShippedScenes, LoadWithACheckerOverridesTheKey) {
+  const std::string file = testing::ScenarioFile("tunnel");
+  const auto plain = Scene::Load(file);
+  ASSERT_EQ(plain->scenario().checker, Checker::kSat);
+  const auto fcl = Scene::Load(file, LoadLimits{}, Checker::kFcl);
+  EXPECT_EQ(fcl->scenario().checker, Checker::kFcl);
+  EXPECT_EQ(fcl->scenario().name, plain->scenario().name);
+  CollisionScratch a(*plain), b(*fcl);
+  EXPECT_EQ(fcl->Check(plain->scenario().start, &b), plain->Check(plain->scenario().start, &a));
+}
+
 TEST_F(SceneTest, EachRule) {
   CollisionScratch scratch(*scene_);
   auto check = [&](const FormationState& s) { return scene_->Check(s, &scratch); };
