@@ -69,7 +69,7 @@ void RunSeeds(benchmark::State& state, int threads, bool wall) {
   request.algorithm = "rrt";
   request.threads = threads;
   const int seeds = SeedCount();
-  std::vector<double> total, search;
+  std::vector<double> total, search, queries;
   long solved = 0;
   for (auto _ : state) {
     for (int seed = 1; seed <= seeds; ++seed) {
@@ -78,6 +78,7 @@ void RunSeeds(benchmark::State& state, int threads, bool wall) {
       const PlanResult result = PlanFormationPath(*scene, request);
       total.push_back((wall ? WallSeconds() : ThreadCpuSeconds()) - t0);
       search.push_back(result.stats.planning_time_s);
+      queries.push_back(static_cast<double>(result.stats.search_checks));
       solved += result.status == PlanStatus::kSolved;
     }
   }
@@ -85,6 +86,9 @@ void RunSeeds(benchmark::State& state, int threads, bool wall) {
   state.counters["p90_ms"] = QuantileMs(total, 0.9);
   state.counters["p90/median"] = QuantileMs(total, 0.9) / QuantileMs(total, 0.5);
   state.counters["search_median_ms"] = QuantileMs(search, 0.5);
+  // The search's queries (the winner's, when raced): the load-independent measure of its work.
+  state.counters["queries_median"] = 1e-3 * QuantileMs(queries, 0.5);
+  state.counters["queries_p90/median"] = QuantileMs(queries, 0.9) / QuantileMs(queries, 0.5);
   state.counters["solved"] = static_cast<double>(solved) / static_cast<double>(total.size());
 }
 
