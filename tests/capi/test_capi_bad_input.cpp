@@ -819,6 +819,12 @@ void Paths() {
       [](Outs& o) { return tp_path_stats(nullptr, o.As<tp_plan_stats>()); });
   Run("tp_path_stats", "out=NULL", Want::kNull,
       [&](Outs&) { return tp_path_stats(path, nullptr); });
+  Run("tp_path_seed", "path=NULL", Want::kNull,
+      [](Outs& o) { return tp_path_seed(nullptr, o.As<uint32_t>()); });
+  Run("tp_path_seed", "out_seed=NULL", Want::kNull,
+      [&](Outs&) { return tp_path_seed(path, nullptr); });
+  Run("tp_path_seed", "ok", Want::kOk,
+      [&](Outs& o) { return tp_path_seed(path, o.As<uint32_t>()); });
 
   Run("tp_path_formation", "path=NULL", Want::kNull,
       [](Outs& o) { return tp_path_formation(nullptr, o.Doubles(), 100, o.Size(0)); });
