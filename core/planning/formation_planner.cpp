@@ -304,7 +304,13 @@ Entrant SearchFor(const Scene& scene, const PlanRequest& request, const Formatio
   };
   std::vector<std::thread> threads;
   threads.reserve(n - 1);
-  for (int i = 1; i < n; ++i) threads.emplace_back(guarded, i);
+  try {
+    for (int i = 1; i < n; ++i) threads.emplace_back(guarded, i);
+  } catch (...) {  // no thread to be had: stop those started, then report it
+    race.Abandon();
+    for (std::thread& thread : threads) thread.join();
+    throw;
+  }
   guarded(0);
   for (std::thread& thread : threads) thread.join();
   for (const std::exception_ptr& error : errors) {
