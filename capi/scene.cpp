@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 using tetherplan::capi::Error;
 using tetherplan::capi::Guard;
@@ -39,13 +40,14 @@ static_assert(sizeof(std::uintmax_t) == sizeof(uint64_t) &&
               "tp_load_options and LoadLimits differ");
 
 // The body of tp_scene_load*: sets *out to the loaded scene, NULL on failure.
-int LoadScene(tp_scene** out, const char* path, const tetherplan::LoadLimits& limits) {
+int LoadScene(tp_scene** out, const char* path, const tetherplan::LoadLimits& limits,
+              const std::vector<tetherplan::ScenarioOverride>& overrides = {}) {
   RequireNonNull(out, "out");
   *out = nullptr;
   RequireNonNull(path, "path");
   try {
     auto handle = std::make_unique<tp_scene>();
-    handle->scene = tetherplan::Scene::Load(path, limits);
+    handle->scene = tetherplan::Scene::Load(path, limits, overrides);
     *out = handle.release();
   } catch (const tetherplan::ScenarioError& e) {
     throw Error(StatusOf(e.kind()), e.what());
@@ -61,6 +63,19 @@ void RequireObstacleIndex(const tetherplan::Scene& scene, size_t index) {
                                              " out of range (the scene has " +
                                              std::to_string(count) + ")");
   }
+}
+
+// The caps of *opts, the defaults when it is NULL.
+tetherplan::LoadLimits LimitsOf(const tp_load_options* opts) {
+  tetherplan::LoadLimits limits;
+  if (opts != nullptr) {
+    RequireVersion(opts->version, TP_LOAD_OPTIONS_VERSION, "tp_load_options");
+    limits.max_file_bytes = opts->max_file_bytes;
+    limits.max_obstacles = opts->max_obstacles;
+    limits.max_scene_triangles = opts->max_scene_triangles;
+    limits.max_mesh_file_bytes = opts->max_mesh_file_bytes;
+  }
+  return limits;
 }
 
 }  // namespace
@@ -91,15 +106,28 @@ TP_API int tp_scene_load_with_options(tp_scene** out, const char* path,
                                       const tp_load_options* opts) {
   return Guard(__func__, [&] {
     if (out != nullptr) *out = nullptr;
-    tetherplan::LoadLimits limits;
-    if (opts != nullptr) {
-      RequireVersion(opts->version, TP_LOAD_OPTIONS_VERSION, "tp_load_options");
-      limits.max_file_bytes = opts->max_file_bytes;
-      limits.max_obstacles = opts->max_obstacles;
-      limits.max_scene_triangles = opts->max_scene_triangles;
-      limits.max_mesh_file_bytes = opts->max_mesh_file_bytes;
+    return LoadScene(out, path, LimitsOf(opts));
+  });
+}
+
+TP_API int tp_scene_load_with_overrides(tp_scene** out, const char* path,
+                                        const tp_load_options* opts, const char* const* keys,
+                                        const char* const* values, size_t count) {
+  return Guard(__func__, [&] {
+    if (out != nullptr) *out = nullptr;
+    const tetherplan::LoadLimits limits = LimitsOf(opts);
+    std::vector<tetherplan::ScenarioOverride> overrides;
+    if (count > 0) {
+      RequireNonNull(keys, "keys");
+      RequireNonNull(values, "values");
     }
-    return LoadScene(out, path, limits);
+    for (size_t i = 0; i < count; ++i) {
+      const std::string index = "[" + std::to_string(i) + "]";
+      RequireNonNull(keys[i], ("keys" + index).c_str());
+      RequireNonNull(values[i], ("values" + index).c_str());
+      overrides.push_back({keys[i], values[i]});
+    }
+    return LoadScene(out, path, limits, overrides);
   });
 }
 

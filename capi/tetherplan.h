@@ -194,6 +194,17 @@ TP_API int tp_load_options_init(tp_load_options* opts, unsigned int version);
  *  exceeded is TP_ERR_INVALID_ARGUMENT (see tp_load_options). On failure *out is NULL. */
 TP_API int tp_scene_load_with_options(tp_scene** out, const char* path,
                                       const tp_load_options* opts);
+/** tp_scene_load_with_options with `count` overrides of the file's values: keys[i] (dotted,
+ *  list elements indexed: "rope_length", "body.thickness", "distance[1]",
+ *  "obstacles[0].position") is set to values[i], YAML text ("0.8", "[0.3, 0.7]", "rrtconnect"),
+ *  in order, before the file is read, so each is validated as the file's own values are and
+ *  errors name the key (an unknown key is TP_ERR_INVALID_ARGUMENT, a malformed key or value
+ *  TP_ERR_PARSE). Values that depend on an overridden one are not adjusted (a shorter
+ *  rope_length needs a `distance` below it): override them too; such an error lists the
+ *  overrides. keys and values may be NULL when count is 0. On failure *out is NULL. */
+TP_API int tp_scene_load_with_overrides(tp_scene** out, const char* path,
+                                        const tp_load_options* opts, const char* const* keys,
+                                        const char* const* values, size_t count);
 /** Frees a scene (NULL is a no-op). Paths, flights and tp_scene_with_margin scenes made from it
  *  stay valid (a grown scene shares the loaded obstacles, which live while either scene does). */
 TP_API void tp_scene_free(tp_scene* scene);

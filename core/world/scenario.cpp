@@ -2,6 +2,7 @@
 
 #include "core/util/readable_file.h"
 #include "core/util/validation.h"
+#include "core/world/scenario_override.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -446,21 +447,38 @@ Scenario LoadScenario(const std::string& path, const LoadLimits& limits) {
   return ParseScenario(ReadYamlText(path, limits.max_file_bytes), path, limits);
 }
 
+Scenario LoadScenario(const std::string& path, const LoadLimits& limits,
+                      const std::vector<ScenarioOverride>& overrides) {
+  return ParseScenario(ReadYamlText(path, limits.max_file_bytes), path, limits, overrides);
+}
+
 Scenario ParseScenario(const std::string& yaml_text, const std::string& path,
-                       const LoadLimits& limits) {
+                       const LoadLimits& limits, const std::vector<ScenarioOverride>& overrides) {
   RequireYamlSize(yaml_text, path, limits.max_file_bytes);
   const YAML::Node root = ParseYaml(yaml_text, path);
+  SpliceOverrides(root, overrides, path);
   const Reader in(path);
   Scenario s;
   try {
     s = ReadScenario(in, root, limits);
+    ValidateScenario(s, limits);
   } catch (const YAML::Exception& e) {
     // Every yaml-cpp call above is guarded; this names the file, key and line of any other.
     throw ScenarioError(ScenarioError::Kind::kParse,
                         in.Name(in.last_key()) + " cannot be read (line " +
                             std::to_string(e.mark.line + 1) + "): " + e.what());
+  } catch (const ScenarioError& e) {
+    // The value at fault may be the file's, made invalid by an override of another key.
+    const std::string message = e.what();
+    const bool names_an_override =
+        std::any_of(overrides.begin(), overrides.end(), [&](const ScenarioOverride& o) {
+          return message.find("key '" + o.key + "'") != std::string::npos;
+        });
+    if (overrides.empty() || e.kind() != ScenarioError::Kind::kInvalid || names_an_override) throw;
+    throw ScenarioError(e.kind(), message + " (with the overrides " + DescribeOverrides(overrides) +
+                                      "; values that depend on them are not adjusted: "
+                                      "override those too)");
   }
-  ValidateScenario(s, limits);
   return s;
 }
 

@@ -140,6 +140,17 @@ struct Scenario {
   Checker checker = Checker::kSat;  ///< key `checker`
 };
 
+/// A value given for a scenario key beside the file: `key` dotted (`body.thickness`), list
+/// elements indexed (`distance[1]`, `obstacles[0].position`); `value` YAML text, a scalar or flow
+/// collection ("0.8", "[0.3, 0.7]"). It replaces the file's value before the file is read, so
+/// it is validated as the file's values are. A value that depends on an overridden one is not
+/// adjusted: `distance` must stay below `rope_length`, `start` and `goal` inside `bounds`, and
+/// so on; override those keys too (the error's message lists the overrides).
+struct ScenarioOverride {
+  std::string key;
+  std::string value;
+};
+
 /// Reads and validates a scenario YAML file (degrees in the file, radians in the result; mesh
 /// paths resolved relative to the file). YAML is read strictly: duplicate or non-string keys are
 /// errors. Throws ScenarioError: kIo when the file cannot be read (saying why: it does not
@@ -147,13 +158,19 @@ struct Scenario {
 /// malformed YAML (naming the line), kInvalid for a bad value or a cap of `limits` exceeded.
 Scenario LoadScenario(const std::string& path, const LoadLimits& limits);
 Scenario LoadScenario(const std::string& path);
+/// LoadScenario with `overrides` applied to the document, in order (ScenarioOverride). Errors
+/// name the key as for the file's own values (an unknown key is an error), and a value made
+/// invalid by an override (distance above a shortened rope) says which overrides were applied.
+Scenario LoadScenario(const std::string& path, const LoadLimits& limits,
+                      const std::vector<ScenarioOverride>& overrides);
 
 /// LoadScenario of a document already in memory: `yaml_text` is read as if it were the file
 /// `path` (which names it in messages and resolves relative mesh paths; it need not exist). The
 /// size cap of `limits` applies to the text. Throws ScenarioError (kParse, kInvalid) as
 /// LoadScenario does, and kIo only for an unreadable mesh file.
 Scenario ParseScenario(const std::string& yaml_text, const std::string& path,
-                       const LoadLimits& limits = {});
+                       const LoadLimits& limits = {},
+                       const std::vector<ScenarioOverride>& overrides = {});
 
 /// `scenario` with every margin of its V body grown by `margin_m` (uav_radius,
 /// horizontal_offset and vertical_margin by margin_m, thickness by 2·margin_m). Planning the

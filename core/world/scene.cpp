@@ -337,6 +337,12 @@ std::shared_ptr<const Scene> Scene::Load(const std::string& path, const LoadLimi
       new Scene(Validated{}, LoadScenario(path, limits), nullptr, limits));
 }
 
+std::shared_ptr<const Scene> Scene::Load(const std::string& path, const LoadLimits& limits,
+                                         const std::vector<ScenarioOverride>& overrides) {
+  return std::shared_ptr<const Scene>(
+      new Scene(Validated{}, LoadScenario(path, limits, overrides), nullptr, limits));
+}
+
 std::shared_ptr<const Scene> Scene::WithMargin(double margin_m) const {
   // The body builder validates the grown margins; nothing else changed.
   return std::shared_ptr<const Scene>(

@@ -53,6 +53,9 @@ class Scene {
   explicit Scene(Scenario scenario, const LoadLimits& limits = {});
   /// LoadScenario(path, limits) then the scene (the scenario is validated once, at load).
   static std::shared_ptr<const Scene> Load(const std::string& path, const LoadLimits& limits = {});
+  /// Load with `overrides` of the file's values (LoadScenario, ScenarioOverride).
+  static std::shared_ptr<const Scene> Load(const std::string& path, const LoadLimits& limits,
+                                           const std::vector<ScenarioOverride>& overrides);
   ~Scene();
 
   /// This scene with every margin of its V body grown by `margin_m` (WithTrackingMargin), the

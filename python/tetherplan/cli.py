@@ -9,6 +9,7 @@ import sys
 import numpy as np
 
 from . import flight_cli
+from ._overrides import add_set_option, overrides_of
 from ._cli_version import add_version_option
 from ._files import remove_stale_temporaries, save_figure_atomically
 from ._interrupts import Interrupted, Interrupts
@@ -24,7 +25,7 @@ def _fail(message: str) -> int:
 
 
 def cmd_plan(args, interrupts: Interrupts) -> int:
-    scene = Scene.load(args.scenario)
+    scene = Scene.load(args.scenario, overrides_of(args))
     path = interrupts.run(scene.plan, planner=args.planner, time_limit=args.time_limit,
                           seed=args.seed, simplify=False if args.no_simplify else None)
     stats = path.stats
@@ -64,7 +65,7 @@ def _xyz(point) -> str:
 
 
 def cmd_check(args, _interrupts: Interrupts) -> int:
-    scene = Scene.load(args.scenario)
+    scene = Scene.load(args.scenario, overrides_of(args))
     reports = scene.obstacle_reports()
     print(f"{scene.name}: {len(reports)} obstacles, "
           f"{sum(report['triangles'] for report in reports)} triangles")
@@ -100,6 +101,7 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("--time-limit", type=float, help="planning time limit, s")
     plan.add_argument("--seed", type=int, help="random seed")
     plan.add_argument("--no-simplify", action="store_true", help="skip path simplification")
+    add_set_option(plan)
     plan.set_defaults(run=cmd_plan)
 
     view = sub.add_parser("view", help="draw a scenario and optionally a path",
@@ -117,6 +119,7 @@ def build_parser() -> argparse.ArgumentParser:
                                        "rule broken). Exit status: 0 both valid, 2 either "
                                        "invalid, 1 bad input.")
     check.add_argument("scenario", help="scenario YAML file")
+    add_set_option(check)
     check.set_defaults(run=cmd_check)
 
     flight_cli.add_parser(sub)

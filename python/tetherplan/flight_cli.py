@@ -8,6 +8,7 @@ import sys
 import numpy as np
 
 from ._files import OutputDirectory, save_figure_atomically
+from ._overrides import add_set_option, overrides_of
 from .flight import ROPE_MODELS, plan_and_fly, simulate
 from .geometry import rope_points
 from .scene import Path, Scene, load_path_json
@@ -175,7 +176,7 @@ def cmd_fly(args, interrupts) -> int:
     once complete (_files.OutputDirectory): an interrupted or failed run leaves the old outputs
     as they were."""
     wind = _parse_wind(args.wind)
-    scene = Scene.load(args.scenario)
+    scene = Scene.load(args.scenario, overrides_of(args))
     with OutputDirectory(args.out) as outputs:
         return _fly_into(args, interrupts, scene, wind, outputs)
 
@@ -259,6 +260,7 @@ def add_parser(sub) -> None:
                     "certified, for the dynamic rope), 2 not solved / collided / not certified, "
                     "1 bad input.")
     fly.add_argument("scenario", help="scenario YAML file")
+    add_set_option(fly)
     fly.add_argument("--out", required=True, help="output directory")
     fly.add_argument("--path", help="fly this path JSON instead of planning")
     fly.add_argument("--planner", help="planner name (see 'tetherplan plan --help')")

@@ -750,6 +750,10 @@ tp_scene_load = _func("tp_scene_load", _STATUS, [_HANDLE_OUT, c_char_p])
 tp_load_options_init = _func("tp_load_options_init", _STATUS, [POINTER(TpLoadOptions), c_uint])
 tp_scene_load_with_options = _func("tp_scene_load_with_options", _STATUS,
                                    [_HANDLE_OUT, c_char_p, POINTER(TpLoadOptions)])
+tp_scene_load_with_overrides = _func(
+    "tp_scene_load_with_overrides", _STATUS,
+    [_HANDLE_OUT, c_char_p, POINTER(TpLoadOptions), POINTER(c_char_p), POINTER(c_char_p),
+     c_size_t])
 tp_scene_free = _func("tp_scene_free", None, [TpScene])
 tp_state_rule_string = _func("tp_state_rule_string", c_char_p, [c_int])
 tp_state_rule_name = _func("tp_state_rule_name", c_char_p, [c_int])

@@ -7,7 +7,7 @@ import functools
 import json
 import os
 import pathlib
-from ctypes import byref, c_int, c_void_p
+from ctypes import byref, c_char_p, c_int, c_void_p
 from typing import Optional
 
 import numpy as np
@@ -36,6 +36,25 @@ PLAN_STATUSES = _names(_ll.tp_plan_status_string)
 STATE_RULES = _names(_ll.tp_state_rule_name)
 
 
+def yaml_text(value) -> str:
+    """``value`` as the YAML flow text of a scenario override: a str is passed as it is (YAML
+    text), numbers, bools, lists and dicts are written out (floats exactly, by repr)."""
+    if isinstance(value, str):
+        return value
+    if isinstance(value, (bool, np.bool_)):
+        return "true" if value else "false"
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    if isinstance(value, (float, np.floating)):
+        return repr(float(value))
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{key}: {yaml_text(item)}" for key, item in value.items()) + "}"
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return "[" + ", ".join(yaml_text(item) for item in value) + "]"
+    raise TypeError(f"an override value must be a number, bool, str, list or dict, got "
+                    f"{type(value).__name__}")
+
+
 class Scene(_ll.TpScene):
     """A loaded scenario: rope, margins, limits, obstacles, start and goal.
 
@@ -44,19 +63,34 @@ class Scene(_ll.TpScene):
     """
 
     @classmethod
-    def load(cls, path, **caps) -> "Scene":
+    def load(cls, path, overrides: Optional[dict] = None, **caps) -> "Scene":
         """Loads a scenario file. Keyword arguments set the resource caps of ``tp_load_options``
         (``max_file_bytes``, ``max_obstacles``, ``max_scene_triangles``, ``max_mesh_file_bytes``;
         the others keep the library's defaults, listed in the header and the README); a file
-        beyond a cap raises InvalidArgumentError naming the cap and the value."""
+        beyond a cap raises InvalidArgumentError naming the cap and the value.
+
+        ``overrides`` replaces values of the file before it is read, e.g. ``{"rope_length":
+        1.0, "body.vertical_margin": 0.05, "distance": [0.3, 0.9], "distance[1]": 0.9}``
+        (dotted keys, list elements indexed); each is validated as the file's values are and
+        errors name the key. A value is a number, bool, string, list or dict, or a str of YAML
+        text. Values that depend on an overridden one are not adjusted (a shorter
+        ``rope_length`` needs a ``distance`` below it): override them too."""
         handle = c_void_p()
         file = os.fsencode(os.fspath(path))
-        if caps:
-            _ll.tp_scene_load_with_options(byref(handle), file, byref(_ll.load_options(**caps)))
+        options = byref(_ll.load_options(**caps)) if caps else None
+        if overrides:
+            keys = [os.fsencode(str(key)) for key in overrides]
+            values = [yaml_text(value).encode() for value in overrides.values()]
+            _ll.tp_scene_load_with_overrides(byref(handle), file, options,
+                                             (c_char_p * len(keys))(*keys),
+                                             (c_char_p * len(values))(*values), len(keys))
+        elif caps:
+            _ll.tp_scene_load_with_options(byref(handle), file, options)
         else:
             _ll.tp_scene_load(byref(handle), file)
         scene = cls(handle)
         scene.path = pathlib.Path(path)
+        scene.overrides = dict(overrides or {})
         return scene
 
     @property

@@ -1543,6 +1543,58 @@ void LoadOptions() {
   }
 }
 
+// ---- overrides (tp_scene_load_with_overrides) -------------------------------------------------
+
+void LoadOverrides() {
+  const std::string fn = "tp_scene_load_with_overrides";
+  const std::string& file = fixture_->scenario_file;
+  const auto load = [&](Outs& o, const char* path, const tp_load_options* opts,
+                        std::vector<const char*> keys, std::vector<const char*> values) {
+    return tp_scene_load_with_overrides(o.Handle<tp_scene>(0, tp_scene_free), path, opts,
+                                        keys.data(), values.data(), keys.size());
+  };
+  const char* one_key[] = {"rope_length"};
+  const char* one_value[] = {"1.5"};
+  Run(fn, "out=NULL", Want::kNull, [&](Outs&) {
+    return tp_scene_load_with_overrides(nullptr, file.c_str(), nullptr, one_key, one_value, 1);
+  });
+  Run(fn, "path=NULL", Want::kNull, [&](Outs& o) { return load(o, nullptr, nullptr, {}, {}); });
+  Run(fn, "count=0,keys=NULL", Want::kOk, [&](Outs& o) {
+    return tp_scene_load_with_overrides(o.Handle<tp_scene>(0, tp_scene_free), file.c_str(), nullptr,
+                                        nullptr, nullptr, 0);
+  });
+  Run(fn, "keys=NULL", Want::kNull, [&](Outs& o) {
+    return tp_scene_load_with_overrides(o.Handle<tp_scene>(0, tp_scene_free), file.c_str(), nullptr,
+                                        nullptr, one_value, 1);
+  });
+  Run(fn, "values=NULL", Want::kNull, [&](Outs& o) {
+    return tp_scene_load_with_overrides(o.Handle<tp_scene>(0, tp_scene_free), file.c_str(), nullptr,
+                                        one_key, nullptr, 1);
+  });
+  Run(fn, "keys[0]=NULL", Want::kNull,
+      [&](Outs& o) { return load(o, file.c_str(), nullptr, {nullptr}, {"1"}); });
+  Run(fn, "values[0]=NULL", Want::kNull,
+      [&](Outs& o) { return load(o, file.c_str(), nullptr, {"rope_length"}, {nullptr}); });
+  tp_load_options opts;
+  tp_load_options_init(&opts, TP_LOAD_OPTIONS_VERSION);
+  opts.version = 0;
+  Run(fn, "version=0", Want::kVersion,
+      [&](Outs& o) { return load(o, file.c_str(), &opts, {}, {}); });
+  opts.version = TP_LOAD_OPTIONS_VERSION;
+  Run(fn, "ok", Want::kOk,
+      [&](Outs& o) { return load(o, file.c_str(), &opts, {"rope_length"}, {"1.5"}); });
+  Run(fn, "path=/nonexistent", Want::kIo,
+      [&](Outs& o) { return load(o, "/nonexistent/x.yaml", nullptr, {}, {}); });
+  const std::pair<const char*, const char*> bad[] = {
+      {"nope", "1"},       {"rope_length", "-1"},  {"rope_length", "x"},
+      {"", "1"},           {"body..x", "1"},       {"distance[9]", "1"},
+      {"distance", "[1,"}, {"rope_length", "0.5"}, {"rope_length.x", "1"}};
+  for (const auto& [key, value] : bad) {
+    Run(fn, std::string("override ") + key + "=" + value, Want::kError,
+        [&](Outs& o) { return load(o, file.c_str(), nullptr, {key}, {value}); });
+  }
+}
+
 // ---- obstacle files (tp_scene_obstacle_file) ---------------------------------------------------
 
 void ObstacleFile() {
@@ -1637,6 +1689,7 @@ TEST(CapiBadInput, EveryExportedFunction) {
       {"Formation", Formation},
       {"Body", Body},
       {"SceneLoad", SceneLoad},
+      {"LoadOverrides", LoadOverrides},
       {"SceneQueries", SceneQueries},
       {"Planning", Planning},
       {"Paths", Paths},

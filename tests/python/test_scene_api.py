@@ -425,3 +425,21 @@ def test_plan_option_validation(tunnel, kwargs, error, words):
         message = str(info.value)
     for word in words:
         assert word in message, message
+
+
+def test_overrides_replace_file_values_and_are_validated_by_key(tmp_path):
+    from tetherplan import Scene, TetherplanError
+
+    file = SCENARIOS / "tunnel" / "scenario.yaml"
+    scene = Scene.load(file, overrides={"rope_length": 1.5, "distance": [0.3, 1.3],
+                                        "body.vertical_margin": 0.05, "distance[0]": "0.4"})
+    assert scene.rope_length == 1.5
+    assert (scene.info.limits.distance_min, scene.info.limits.distance_max) == (0.4, 1.3)
+    assert scene.body_options["vertical_margin"] == 0.05
+    assert Scene.load(file, overrides={}).rope_length == 1.2
+    with pytest.raises(TetherplanError, match="key 'body.colour' unknown key"):
+        Scene.load(file, overrides={"body.colour": 1})
+    # The dependent-value rule: distance is not clamped below a shorter rope.
+    with pytest.raises(TetherplanError, match="key 'distance' must be below rope_length = 0.9"
+                                              r".*with the overrides rope_length=0.9"):
+        Scene.load(file, overrides={"rope_length": 0.9})

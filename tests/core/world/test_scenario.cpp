@@ -626,5 +626,82 @@ TEST_F(ScenarioTest, UnreadableFileSaysPermissionDenied) {
       {"'obstacles[0].mesh'", "secret.stl", "permission denied"});
 }
 
+// Overrides are spliced into the document, so they pass the same checks as the file's values.
+TEST_F(ScenarioTest, OverridesReplaceValuesAtDottedAndIndexedKeys) {
+  const std::string path = Write(BaseYaml(), "overridden.yaml");
+  const Scenario s = LoadScenario(path, {},
+                                  {{"rope_length", "1.5"},
+                                   {"body.thickness", "0.2"},
+                                   {"distance[1]", "1.3"},
+                                   {"obstacles[0].position", "[1, 0, 0]"},
+                                   {"planner", "{algorithm: prm}"},
+                                   {"planner.seed", "9"},
+                                   {"checker", "fcl"},
+                                   {"rope_length", "1.4"}});
+  EXPECT_EQ(s.rope_length_m, 1.4);  // the later override of a key wins
+  EXPECT_EQ(s.body.thickness_m, 0.2);
+  EXPECT_EQ(s.body.vertical_margin_m, 0.03);  // the rest of the mapping stays
+  EXPECT_EQ(s.limits.distance_min_m, 0.3);
+  EXPECT_EQ(s.limits.distance_max_m, 1.3);
+  EXPECT_EQ(s.obstacles[0].position_m, Vec3(1, 0, 0));
+  EXPECT_EQ(s.planner.algorithm, "prm");
+  EXPECT_EQ(s.planner.seed, 9u);
+  EXPECT_EQ(s.planner.time_limit_s, 10);  // `planner` was replaced whole, then seed set in it
+  EXPECT_EQ(s.checker, Checker::kFcl);
+  // Without overrides the file loads as it is.
+  EXPECT_EQ(LoadScenario(path, {}, {}).rope_length_m, 1.2);
+}
+
+TEST_F(ScenarioTest, OverridesAreValidatedAsTheFileIsAndNameTheKey) {
+  const std::string path = Write(BaseYaml(), "checked.yaml");
+  struct Case {
+    ScenarioOverride o;
+    Kind kind;
+    std::vector<std::string> parts;
+  };
+  const std::vector<Case> cases = {
+      {{"rope_length", "-1"}, Kind::kInvalid, {"checked.yaml", "'rope_length'", "-1"}},
+      {{"rope_length", "long"}, Kind::kInvalid, {"'rope_length'", "must be a number", "long"}},
+      {{"body.thickness", "[1, 2]"}, Kind::kInvalid, {"'body.thickness'", "must be a number"}},
+      {{"body.colour", "red"}, Kind::kInvalid, {"'body.colour'", "unknown key"}},
+      {{"rope_lenght", "1"}, Kind::kInvalid, {"'rope_lenght'", "unknown key"}},
+      {{"planner.algorithm", "astar"}, Kind::kInvalid, {"'planner.algorithm'", "astar"}},
+      {{"rope_length.x", "1"}, Kind::kInvalid, {"'rope_length.x'", "not a mapping"}},
+      {{"distance[2]", "1"}, Kind::kInvalid, {"'distance[2]'", "not a list with an element 2"}},
+      {{"body..thickness", "1"}, Kind::kParse, {"'body..thickness'", "is not a key"}},
+      {{"[0]", "1"}, Kind::kParse, {"'[0]'", "is not a key"}},
+      {{"distance[x]", "1"}, Kind::kParse, {"'distance[x]'", "is not a key"}},
+      {{"", "1"}, Kind::kParse, {"''", "is not a key"}},
+      {{"distance", "[0.3, "}, Kind::kParse, {"'distance'", "not valid YAML"}},
+  };
+  for (const Case& c : cases) {
+    try {
+      LoadScenario(path, {}, {c.o});
+      ADD_FAILURE() << c.o.key << "=" << c.o.value << " loaded";
+    } catch (const ScenarioError& e) {
+      EXPECT_EQ(e.kind(), c.kind) << e.what();
+      ExpectNames(e.what(), c.parts);
+      // A value from an override has no line of the file.
+      EXPECT_EQ(std::string(e.what()).find("(line"), std::string::npos) << e.what();
+    }
+  }
+}
+
+// The dependent-value rule: nothing is adjusted, the error says which overrides were applied.
+TEST_F(ScenarioTest, ADependentValueIsNotAdjustedAndTheErrorListsTheOverrides) {
+  const std::string path = Write(BaseYaml(), "dependent.yaml");
+  try {
+    LoadScenario(path, {}, {{"rope_length", "0.8"}});
+    ADD_FAILURE() << "a rope shorter than distance loaded";
+  } catch (const ScenarioError& e) {
+    ExpectNames(e.what(), {"'distance'", "below rope_length = 0.8",
+                           "with the overrides "
+                           "rope_length=0.8",
+                           "override those too"});
+  }
+  const Scenario s = LoadScenario(path, {}, {{"rope_length", "0.8"}, {"distance", "[0.3, 0.7]"}});
+  EXPECT_EQ(s.limits.distance_max_m, 0.7);
+}
+
 }  // namespace
 }  // namespace tetherplan
