@@ -9,10 +9,10 @@ import sys
 import numpy as np
 
 from . import flight_cli
-from ._overrides import add_set_option, overrides_of
 from ._cli_version import add_version_option
 from ._files import remove_stale_temporaries, save_figure_atomically
 from ._interrupts import Interrupted, Interrupts
+from ._overrides import add_set_option, overrides_of
 from .lowlevel import TetherplanError
 from .scene import Scene, load_path_json
 
