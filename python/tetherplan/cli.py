@@ -8,7 +8,7 @@ import sys
 
 import numpy as np
 
-from . import flight_cli
+from . import bench_cli, flight_cli
 from ._cli_version import add_version_option
 from ._files import remove_stale_temporaries, save_figure_atomically
 from ._interrupts import Interrupted, Interrupts
@@ -123,6 +123,7 @@ def build_parser() -> argparse.ArgumentParser:
     check.set_defaults(run=cmd_check)
 
     flight_cli.add_parser(sub)
+    bench_cli.add_parser(sub)
     return parser
 
 
