@@ -46,6 +46,9 @@ def add_parser(sub) -> None:
                        metavar="KEY=V1,V2,...", help="an override axis (repeatable)")
     bench.add_argument("--time-limit", type=float, help="planning time limit per run, s "
                                                         "(default: each scenario's)")
+    bench.add_argument("--planner-time-limit", action="append", default=[],
+                       metavar="PLANNER=S", help="the time limit of one planner, e.g. "
+                                                 "rrtstar=2 (repeatable)")
     bench.add_argument("--max-checks", type=int,
                        help="a budget of collision checks per run (timeout once spent): "
                             "unlike a time limit it ends a run at the same point whatever "
@@ -83,8 +86,15 @@ def runs_of(args) -> list:
         raise ValueError("--planners: no planner given")
     if args.jobs < 1:
         raise ValueError(f"--jobs must be >= 1, got {args.jobs}")
+    limits = {}
+    for text in args.planner_time_limit:
+        name, equals, value = text.partition("=")
+        if not equals or name not in planners:
+            raise ValueError(f"--planner-time-limit {text}: expected PLANNER=S for a planner "
+                             "of --planners")
+        limits[name] = float(value)
     return sweep.product(args.scenarios, axes, planners, sweep.parse_seeds(args.seeds),
-                         args.time_limit, args.max_checks, args.fly)
+                         args.time_limit, args.max_checks, args.fly, limits)
 
 
 def _progress_bar(disabled: bool):

@@ -76,10 +76,12 @@ def override_sets(axes: list) -> list:
 
 
 def product(scenarios, override_axes, planners, seeds, time_limit=None, max_checks=None,
-            fly=False) -> list:
-    """Every run of the sweep, scenario slowest, seed fastest."""
-    return [Run(str(pathlib.Path(scenario).resolve()), overrides, planner, seed, time_limit,
-                max_checks, fly)
+            fly=False, planner_time_limits: Optional[dict] = None) -> list:
+    """Every run of the sweep, scenario slowest, seed fastest; ``planner_time_limits`` gives
+    some planners their own time limit (an optimising planner runs until it)."""
+    limits = planner_time_limits or {}
+    return [Run(str(pathlib.Path(scenario).resolve()), overrides, planner, seed,
+                limits.get(planner, time_limit), max_checks, fly)
             for scenario in scenarios for overrides in override_sets(override_axes)
             for planner in planners for seed in seeds]
 

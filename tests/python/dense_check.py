@@ -433,7 +433,7 @@ def dense_check(scene, path, **kwargs) -> DenseReport:
     return DenseChecker.from_scene(scene).check(path, **kwargs)
 
 
-# ---- the shipped scenarios (shared by the tests and bench/plan_bench.py) ------------------------
+# ---- the shipped scenarios (shared by the tests) ------------------------------------------------
 
 SCENARIOS_ENV = "TETHERPLAN_SCENARIOS"
 
