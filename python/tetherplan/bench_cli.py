@@ -16,7 +16,6 @@ import pathlib
 import sys
 import time
 
-from . import sweep
 from ._overrides import parse_assignment, split_values
 
 EPILOG = """\
@@ -77,6 +76,8 @@ def add_parser(sub) -> None:
 
 def runs_of(args) -> list:
     """The runs of the parsed command line; ValueError for a malformed axis."""
+    from . import sweep  # only when benchmarking: keeps the CLI's start-up short
+
     axes = []
     for text in args.axes:
         key, values = parse_assignment(text)
@@ -113,6 +114,8 @@ def _progress_bar(disabled: bool):
 
 
 def cmd_bench(args, interrupts) -> int:
+    from . import sweep
+
     runs = runs_of(args)
     # Every scene once here, before any run: a bad override fails now, naming its key.
     for scenario, overrides in dict.fromkeys((run.scenario, run.overrides) for run in runs):
@@ -127,7 +130,10 @@ def cmd_bench(args, interrupts) -> int:
     else:
         executor = lambda todo: sweep.serial(todo, interrupts.run)  # noqa: E731
     update, close = _progress_bar(args.no_progress)
-    recorded = len(sweep.ResultsFile(args.out).done) if os.path.exists(args.out) else 0
+    recorded = 0
+    if os.path.exists(args.out):
+        with sweep.ResultsFile(args.out) as results:
+            recorded = len(results.done)
     print(f"bench: {len(runs)} runs -> {args.out} ({recorded} rows recorded already)",
           file=sys.stderr)
     try:

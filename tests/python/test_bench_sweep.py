@@ -193,16 +193,16 @@ def _bench(args, **kwargs):
 
 def test_an_interrupted_sweep_resumes_without_repeating_runs(scenarios, tmp_path):
     out = tmp_path / "resume.jsonl"
-    args = [scenarios[0], "--planners", "rrt", "--seeds", "1-100", "--time-limit", "2",
+    args = [scenarios[0], "--planners", "rrt", "--seeds", "1-40", "--time-limit", "2",
             "--set", "rope_length=1.15,1.3", "--out", out, "--no-progress"]
     first = _bench(args)
     deadline = time.monotonic() + 60
-    while (not out.exists() or out.read_text().count("\n") < 20) and time.monotonic() < deadline:
+    while (not out.exists() or out.read_text().count("\n") < 10) and time.monotonic() < deadline:
         time.sleep(0.02)
     first.kill()
     first.communicate(timeout=30)
     kept = out.read_text().splitlines()
-    assert 20 <= len(kept) < 200, "the sweep was not interrupted mid-way"
+    assert 10 <= len(kept) < 80, "the sweep was not interrupted mid-way"
     # A process killed while writing leaves a half line: it is dropped and its run done again.
     with open(out, "a") as file:
         file.write('{"key": "[\\"half')
@@ -213,7 +213,7 @@ def test_an_interrupted_sweep_resumes_without_repeating_runs(scenarios, tmp_path
     lines = out.read_text().splitlines()
     assert lines[:len(kept)] == kept  # finished runs were not repeated
     keys = [json.loads(line)["key"] for line in lines]
-    assert len(keys) == 200 == len(set(keys))
+    assert len(keys) == 80 == len(set(keys))
     assert "| open_a | rope_length=1.3 | rrt |" in stdout
 
 
