@@ -129,13 +129,13 @@ def cmd_bench(args, interrupts) -> int:
         executor = lambda todo: sweep.local_processes(todo, args.jobs)  # noqa: E731
     else:
         executor = lambda todo: sweep.serial(todo, interrupts.run)  # noqa: E731
-    update, close = _progress_bar(args.no_progress)
     recorded = 0
     if os.path.exists(args.out):
         with sweep.ResultsFile(args.out) as results:
-            recorded = len(results.done)
+            recorded = len(results.done & {run.key for run in runs})
     print(f"bench: {len(runs)} runs -> {args.out} ({recorded} rows recorded already)",
           file=sys.stderr)
+    update, close = _progress_bar(args.no_progress)
     try:
         rows = sweep.run_sweep(runs, args.out, executor, update)
     finally:
