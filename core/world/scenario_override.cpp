@@ -107,7 +107,7 @@ YAML::Node Child(YAML::Node node, const Step& step, const std::string& walked,
 
 }  // namespace
 
-void SpliceOverrides(YAML::Node root, const std::vector<ScenarioOverride>& overrides,
+void SpliceOverrides(const YAML::Node& root, const std::vector<ScenarioOverride>& overrides,
                      const std::string& path) {
   for (const ScenarioOverride& o : overrides) {
     const std::vector<Step> steps = ParseKey(o.key, path);
