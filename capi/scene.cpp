@@ -8,7 +8,9 @@
 #include <algorithm>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
+#include <vector>
 
 using tetherplan::capi::Error;
 using tetherplan::capi::Guard;
@@ -40,8 +42,8 @@ static_assert(sizeof(std::uintmax_t) == sizeof(uint64_t) &&
 
 // The body of tp_scene_load*: sets *out to the loaded scene, NULL on failure. `checker`: a
 // tp_checker (TP_CHECKER_SCENARIO: the scenario's).
-int LoadScene(tp_scene** out, const char* path, const tetherplan::LoadLimits& limits,
-              int checker = TP_CHECKER_SCENARIO) {
+int LoadScene(tp_scene** out, const char* path, const tetherplan::LoadLimits& limits, int checker,
+              const std::vector<tetherplan::ScenarioOverride>& overrides = {}) {
   RequireNonNull(out, "out");
   *out = nullptr;
   RequireNonNull(path, "path");
@@ -52,8 +54,9 @@ int LoadScene(tp_scene** out, const char* path, const tetherplan::LoadLimits& li
   }
   try {
     auto handle = std::make_unique<tp_scene>();
-    handle->scene = checker == TP_CHECKER_SCENARIO ? tetherplan::Scene::Load(path, limits)
-                                                   : tetherplan::Scene::Load(path, limits, chosen);
+    handle->scene = tetherplan::Scene::Load(
+        path, limits, overrides,
+        checker == TP_CHECKER_SCENARIO ? std::nullopt : std::optional<tetherplan::Checker>(chosen));
     *out = handle.release();
   } catch (const tetherplan::ScenarioError& e) {
     throw Error(StatusOf(e.kind()), e.what());
@@ -71,12 +74,32 @@ void RequireObstacleIndex(const tetherplan::Scene& scene, size_t index) {
   }
 }
 
+// What a tp_load_options says (NULL: the defaults).
+struct LoadSettings {
+  tetherplan::LoadLimits limits;
+  int checker = TP_CHECKER_SCENARIO;
+};
+
+LoadSettings SettingsOf(const tp_load_options* opts) {
+  LoadSettings settings;
+  if (opts != nullptr) {
+    RequireVersion(opts->version, 1, TP_LOAD_OPTIONS_VERSION, "tp_load_options");
+    settings.limits.max_file_bytes = opts->max_file_bytes;
+    settings.limits.max_obstacles = opts->max_obstacles;
+    settings.limits.max_scene_triangles = opts->max_scene_triangles;
+    settings.limits.max_mesh_file_bytes = opts->max_mesh_file_bytes;
+    if (opts->version >= 2) settings.checker = opts->checker;
+  }
+  return settings;
+}
+
 }  // namespace
 
 extern "C" {
 
 TP_API int tp_scene_load(tp_scene** out, const char* path) {
-  return Guard(__func__, [&] { return LoadScene(out, path, tetherplan::LoadLimits{}); });
+  return Guard(__func__,
+               [&] { return LoadScene(out, path, tetherplan::LoadLimits{}, TP_CHECKER_SCENARIO); });
 }
 
 TP_API int tp_load_options_init(tp_load_options* opts, unsigned int version) {
@@ -99,17 +122,29 @@ TP_API int tp_scene_load_with_options(tp_scene** out, const char* path,
                                       const tp_load_options* opts) {
   return Guard(__func__, [&] {
     if (out != nullptr) *out = nullptr;
-    tetherplan::LoadLimits limits;
-    int checker = TP_CHECKER_SCENARIO;
-    if (opts != nullptr) {
-      RequireVersion(opts->version, 1, TP_LOAD_OPTIONS_VERSION, "tp_load_options");
-      limits.max_file_bytes = opts->max_file_bytes;
-      limits.max_obstacles = opts->max_obstacles;
-      limits.max_scene_triangles = opts->max_scene_triangles;
-      limits.max_mesh_file_bytes = opts->max_mesh_file_bytes;
-      if (opts->version >= 2) checker = opts->checker;
+    const LoadSettings settings = SettingsOf(opts);
+    return LoadScene(out, path, settings.limits, settings.checker);
+  });
+}
+
+TP_API int tp_scene_load_with_overrides(tp_scene** out, const char* path,
+                                        const tp_load_options* opts, const char* const* keys,
+                                        const char* const* values, size_t count) {
+  return Guard(__func__, [&] {
+    if (out != nullptr) *out = nullptr;
+    const LoadSettings settings = SettingsOf(opts);
+    std::vector<tetherplan::ScenarioOverride> overrides;
+    if (count > 0) {
+      RequireNonNull(keys, "keys");
+      RequireNonNull(values, "values");
     }
-    return LoadScene(out, path, limits, checker);
+    for (size_t i = 0; i < count; ++i) {
+      const std::string index = "[" + std::to_string(i) + "]";
+      RequireNonNull(keys[i], ("keys" + index).c_str());
+      RequireNonNull(values[i], ("values" + index).c_str());
+      overrides.push_back({keys[i], values[i]});
+    }
+    return LoadScene(out, path, settings.limits, settings.checker, overrides);
   });
 }
 

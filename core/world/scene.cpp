@@ -338,10 +338,16 @@ std::shared_ptr<const Scene> Scene::Load(const std::string& path, const LoadLimi
 }
 
 std::shared_ptr<const Scene> Scene::Load(const std::string& path, const LoadLimits& limits,
-                                         Checker checker) {
-  Scenario scenario = LoadScenario(path, limits);
-  scenario.checker = checker;  // one of the enum's values: nothing to validate
+                                         const std::vector<ScenarioOverride>& overrides,
+                                         std::optional<Checker> checker) {
+  Scenario scenario = LoadScenario(path, limits, overrides);
+  if (checker) scenario.checker = *checker;  // one of the enum's values: nothing to validate
   return std::shared_ptr<const Scene>(new Scene(Validated{}, std::move(scenario), nullptr, limits));
+}
+
+std::shared_ptr<const Scene> Scene::Load(const std::string& path, const LoadLimits& limits,
+                                         Checker checker) {
+  return Load(path, limits, {}, checker);
 }
 
 std::shared_ptr<const Scene> Scene::WithMargin(double margin_m) const {

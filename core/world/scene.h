@@ -9,6 +9,7 @@
 
 #include <cstddef>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -53,6 +54,11 @@ class Scene {
   explicit Scene(Scenario scenario, const LoadLimits& limits = {});
   /// LoadScenario(path, limits) then the scene (the scenario is validated once, at load).
   static std::shared_ptr<const Scene> Load(const std::string& path, const LoadLimits& limits = {});
+  /// Load with `overrides` of the file's values (LoadScenario, ScenarioOverride) and, when
+  /// given, `checker` instead of the scenario's `checker` key.
+  static std::shared_ptr<const Scene> Load(const std::string& path, const LoadLimits& limits,
+                                           const std::vector<ScenarioOverride>& overrides,
+                                           std::optional<Checker> checker = std::nullopt);
   /// Load with `checker` instead of the scenario's `checker` key.
   static std::shared_ptr<const Scene> Load(const std::string& path, const LoadLimits& limits,
                                            Checker checker);

@@ -8,10 +8,11 @@ import sys
 
 import numpy as np
 
-from . import export_cli, flight_cli
+from . import bench_cli, export_cli, flight_cli
 from ._cli_version import add_version_option
 from ._files import remove_stale_temporaries, save_figure_atomically
 from ._interrupts import Interrupted, Interrupts
+from ._overrides import add_set_option, overrides_of
 from ._planning_args import add_planning_arguments
 from .lowlevel import TetherplanError
 from .scene import Scene, load_path_json
@@ -25,7 +26,7 @@ def _fail(message: str) -> int:
 
 
 def cmd_plan(args, interrupts: Interrupts) -> int:
-    scene = Scene.load(args.scenario, checker=args.checker)
+    scene = Scene.load(args.scenario, overrides_of(args), checker=args.checker)
     path = interrupts.run(scene.plan, planner=args.planner, time_limit=args.time_limit,
                           seed=args.seed, simplify=False if args.no_simplify else None,
                           threads=args.threads)
@@ -79,7 +80,7 @@ def _xyz(point) -> str:
 
 
 def cmd_check(args, _interrupts: Interrupts) -> int:
-    scene = Scene.load(args.scenario)
+    scene = Scene.load(args.scenario, overrides_of(args))
     reports = scene.obstacle_reports()
     print(f"{scene.name}: {len(reports)} obstacles, "
           f"{sum(report['triangles'] for report in reports)} triangles")
@@ -116,6 +117,7 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("--seed", type=int, help="random seed")
     plan.add_argument("--no-simplify", action="store_true", help="skip path simplification")
     add_planning_arguments(plan)
+    add_set_option(plan)
     plan.set_defaults(run=cmd_plan)
 
     view = sub.add_parser("view", help="draw a scenario and optionally a path or a flight",
@@ -139,10 +141,12 @@ def build_parser() -> argparse.ArgumentParser:
                                        "rule broken). Exit status: 0 both valid, 2 either "
                                        "invalid, 1 bad input.")
     check.add_argument("scenario", help="scenario YAML file")
+    add_set_option(check)
     check.set_defaults(run=cmd_check)
 
     flight_cli.add_parser(sub)
     export_cli.add_parser(sub)
+    bench_cli.add_parser(sub)
     return parser
 
 

@@ -9,6 +9,7 @@ import numpy as np
 
 from . import pieces
 from ._files import OutputDirectory, save_figure_atomically
+from ._overrides import add_set_option, overrides_of
 from ._planning_args import add_planning_arguments
 from .flight import ROPE_MODELS, plan_and_fly, simulate
 from .geometry import rope_points
@@ -177,7 +178,7 @@ def cmd_fly(args, interrupts) -> int:
     once complete (_files.OutputDirectory): an interrupted or failed run leaves the old outputs
     as they were."""
     wind = _parse_wind(args.wind)
-    scene = Scene.load(args.scenario, checker=args.checker)
+    scene = Scene.load(args.scenario, overrides_of(args), checker=args.checker)
     with OutputDirectory(args.out) as outputs:
         return _fly_into(args, interrupts, scene, wind, outputs)
 
@@ -270,6 +271,7 @@ def add_parser(sub) -> None:
                     "certified, for the dynamic rope), 2 not solved / collided / not certified, "
                     "1 bad input.")
     fly.add_argument("scenario", help="scenario YAML file")
+    add_set_option(fly)
     fly.add_argument("--out", required=True, help="output directory")
     fly.add_argument("--path", help="fly this path JSON instead of planning")
     fly.add_argument("--planner", help="planner name (see 'tetherplan plan --help')")
