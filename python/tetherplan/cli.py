@@ -126,9 +126,6 @@ def build_parser() -> argparse.ArgumentParser:
 def _run(argv, interrupts: Interrupts) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    import matplotlib
-
-    matplotlib.use("Agg")
     try:
         return args.run(args, interrupts)
     except TetherplanError as error:

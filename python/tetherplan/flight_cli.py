@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import functools
 import pathlib
 import sys
 
 import numpy as np
 
+from . import plots
 from ._files import OutputDirectory, save_figure_atomically
+from ._parallel import run_split
 from .flight import ROPE_MODELS, plan_and_fly, simulate
 from .geometry import rope_points
 from .scene import Path, Scene, load_path_json
@@ -52,18 +55,28 @@ def _parse_wind(text):
     return [float(p) for p in parts]
 
 
-def flight_figures(scene, flight, out_dir: pathlib.Path) -> list:
-    """The seed's desired-vs-measured formation plot, a 3-D view of the flown paths with rope
-    snapshots, tracking error over time and the MPC solve-time histogram."""
-    import matplotlib.pyplot as plt
-    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+#: Points per drawn time series at most (plots.sample_indices): more than the pixels across.
+SERIES_POINTS = 2000
 
-    log, columns = flight.log, flight.columns
-    col = {name: log[:, i] for i, name in enumerate(columns)}
+
+def _columns(flight, limit: int = SERIES_POINTS) -> dict:
+    """The flight log's columns by name, at most ``limit`` samples each, evenly spread."""
+    pick = plots.sample_indices(len(flight.log), limit)
+    return {name: flight.log[pick, i] for i, name in enumerate(flight.columns)}
+
+
+def _positions(col: dict) -> tuple:
+    """UAV1's and UAV2's flown, then planned positions (n x 3, m) from the log's columns."""
+    return tuple(np.stack([col[f"{p}x{i}"], col[f"{p}y{i}"], col[f"{p}z{i}"]], axis=1)
+                 for p, i in (("", 1), ("", 2), ("r", 1), ("r", 2)))
+
+
+def _formation_figure(scene, flight, out: pathlib.Path) -> None:
+    """formation.png: yaw, theta and d, desired vs measured."""
+    col = _columns(flight)
     t = col["t"]
-    written = []
-
-    figure, axes = plt.subplots(3, 1, figsize=(9, 7.5), sharex=True)
+    figure = plots.new_figure((9, 7.5))
+    axes = figure.subplots(3, 1, sharex=True)
     yaw_ref = np.unwrap(col["yaw_ref"])
     yaw = yaw_ref + np.angle(np.exp(1j * (col["yaw"] - yaw_ref)))
     for ax, measured, desired, label in (
@@ -77,25 +90,27 @@ def flight_figures(scene, flight, out_dir: pathlib.Path) -> list:
     axes[0].legend(loc="best", fontsize=8)
     axes[0].set_title(f"{scene.name}: formation, desired vs measured")
     axes[2].set_xlabel("t [s]")
-    figure.tight_layout()
-    written.append(out_dir / "formation.png")
-    save_figure_atomically(figure, written[-1])
-    plt.close(figure)
+    # Fixed margins instead of tight_layout, which draws the figure once more to measure it.
+    figure.subplots_adjust(left=0.1, right=0.97, bottom=0.07, top=0.95, hspace=0.1)
+    save_figure_atomically(figure, out)
 
-    figure = plt.figure(figsize=(9, 7))
+
+def _flight3d_figure(scene, flight, out: pathlib.Path) -> None:
+    """flight3d.png: the obstacles, the planned and flown UAV paths and ten rope snapshots."""
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    col = _columns(flight)
+    figure = plots.new_figure((9, 7))
     ax = figure.add_subplot(projection="3d")
     for vertices, triangles in scene.obstacle_meshes():
         ax.add_collection3d(Poly3DCollection(vertices[triangles], facecolor="0.6",
                                              edgecolor="0.45", linewidths=0.1, alpha=0.12))
-    p1 = np.stack([col["x1"], col["y1"], col["z1"]], axis=1)
-    p2 = np.stack([col["x2"], col["y2"], col["z2"]], axis=1)
-    r1 = np.stack([col["rx1"], col["ry1"], col["rz1"]], axis=1)
-    r2 = np.stack([col["rx2"], col["ry2"], col["rz2"]], axis=1)
+    p1, p2, r1, r2 = _positions(col)
     ax.plot(*r1.T, "--", color="tab:blue", lw=0.8, label="UAV1 planned")
     ax.plot(*r2.T, "--", color="tab:orange", lw=0.8, label="UAV2 planned")
     ax.plot(*p1.T, color="tab:blue", lw=1.4, label="UAV1 flown")
     ax.plot(*p2.T, color="tab:orange", lw=1.4, label="UAV2 flown")
-    for i in np.linspace(0, len(t) - 1, 10).round().astype(int):
+    for i in np.linspace(0, len(p1) - 1, 10).round().astype(int):
         if np.linalg.norm(p1[i] - p2[i]) < scene.rope_length:
             rope = rope_points(p1[i], p2[i], scene.rope_length, n=40)
             ax.plot(*rope.T, color="tab:purple", lw=0.9)
@@ -104,56 +119,60 @@ def flight_figures(scene, flight, out_dir: pathlib.Path) -> list:
     ax.set_xlabel("x [m]"), ax.set_ylabel("y [m]"), ax.set_zlabel("z [m]")
     ax.set_title(f"{scene.name}: flown paths and rope snapshots")
     ax.legend(loc="upper left", fontsize=8)
-    figure.tight_layout()
-    written.append(out_dir / "flight3d.png")
-    save_figure_atomically(figure, written[-1])
-    plt.close(figure)
+    figure.subplots_adjust(left=0.02, right=0.98, bottom=0.04, top=0.95)
+    save_figure_atomically(figure, out)
 
-    figure, ax = plt.subplots(figsize=(9, 4))
-    ax.plot(t, 100 * np.linalg.norm(p1 - r1, axis=1), label="UAV1")
-    ax.plot(t, 100 * np.linalg.norm(p2 - r2, axis=1), label="UAV2")
+
+def _tracking_error_figure(scene, flight, out: pathlib.Path) -> None:
+    """tracking_error.png: each UAV's distance from its planned position over time."""
+    col = _columns(flight)
+    figure = plots.new_figure((9, 4))
+    ax = figure.subplots()
+    p1, p2, r1, r2 = _positions(col)
+    ax.plot(col["t"], 100 * np.linalg.norm(p1 - r1, axis=1), label="UAV1")
+    ax.plot(col["t"], 100 * np.linalg.norm(p2 - r2, axis=1), label="UAV2")
     ax.set_xlabel("t [s]"), ax.set_ylabel("position error [cm]")
     ax.set_title(f"{scene.name}: tracking error")
     ax.grid(alpha=0.3), ax.legend(fontsize=8)
-    figure.tight_layout()
-    written.append(out_dir / "tracking_error.png")
-    save_figure_atomically(figure, written[-1])
-    plt.close(figure)
+    figure.subplots_adjust(left=0.09, right=0.97, bottom=0.13, top=0.91)
+    save_figure_atomically(figure, out)
 
-    figure, ax = plt.subplots(figsize=(7, 4))
+
+def _mpc_solve_time_figure(_scene, flight, out: pathlib.Path) -> None:
+    """mpc_solve_time.png: the histogram of both MPCs' logged solve times (every sample: a
+    histogram costs nothing per sample)."""
+    col = _columns(flight, limit=len(flight.log))
+    figure = plots.new_figure((7, 4))
+    ax = figure.subplots()
     times = np.concatenate([col["mpc_ms1"], col["mpc_ms2"]])
     times = times[np.isfinite(times) & (times > 0)]
     ax.hist(times, bins=60, color="tab:green")
     ax.set_xlabel("MPC solve time [ms]"), ax.set_ylabel("samples")
     ax.set_title("MPC solve time (logged at 100 Hz, both UAVs)")
-    figure.tight_layout()
-    written.append(out_dir / "mpc_solve_time.png")
-    save_figure_atomically(figure, written[-1])
-    plt.close(figure)
-    return written
+    figure.subplots_adjust(left=0.11, right=0.97, bottom=0.13, top=0.91)
+    save_figure_atomically(figure, out)
 
 
-def rope_figure(scene, flight, out_dir: pathlib.Path, points: int = 400) -> pathlib.Path:
+def _rope_dynamics_figure(scene, flight, out: pathlib.Path, points: int = 400) -> None:
     """rope_dynamics.png: the rope's deviation from the static catenary, its clearance and
     distance outside the certified body, and the tensions at both mounts over time (at most
     ``points`` samples per curve, so that it stays cheap for long flights)."""
-    import matplotlib.pyplot as plt
-
-    t = flight.log[:, 0]
-    rope = flight.rope_log
-    col = {name: rope[:, i] for i, name in enumerate(flight.rope_columns)}
-    pick = np.unique(np.linspace(0, len(t) - 1, min(points, len(t))).round().astype(int))
-    figure, axes = plt.subplots(3, 1, figsize=(9, 7.5), sharex=True)
-    axes[0].plot(t[pick], 100 * col["rope_deviation_m"][pick], color="tab:purple",
+    
+    pick = plots.sample_indices(len(flight.log), points)
+    t = flight.log[pick, 0]
+    col = {name: flight.rope_log[pick, i] for i, name in enumerate(flight.rope_columns)}
+    figure = plots.new_figure((9, 7.5))
+    axes = figure.subplots(3, 1, sharex=True)
+    axes[0].plot(t, 100 * col["rope_deviation_m"], color="tab:purple",
                  label="deviation from the static catenary")
-    axes[0].plot(t[pick], 100 * col["rope_outside_body_m"][pick], color="tab:red",
+    axes[0].plot(t, 100 * col["rope_outside_body_m"], color="tab:red",
                  label="outside the certified body")
     axes[0].set_ylabel("[cm]")
-    axes[1].plot(t[pick], 100 * col["rope_clearance_m"][pick], color="tab:green")
+    axes[1].plot(t, 100 * col["rope_clearance_m"], color="tab:green")
     axes[1].axhline(0, color="k", lw=0.6)
     axes[1].set_ylabel("rope clearance [cm]")
-    axes[2].plot(t[pick], col["tension1_n"][pick], label="UAV1")
-    axes[2].plot(t[pick], col["tension2_n"][pick], label="UAV2")
+    axes[2].plot(t, col["tension1_n"], label="UAV1")
+    axes[2].plot(t, col["tension2_n"], label="UAV2")
     axes[2].set_ylabel("rope force [N]")
     axes[2].set_xlabel("t [s]")
     for ax in axes:
@@ -163,11 +182,32 @@ def rope_figure(scene, flight, out_dir: pathlib.Path, points: int = 400) -> path
     summary = flight.rope_summary
     axes[0].set_title(f"{scene.name}: {summary['rope']} rope ({summary['nodes']} nodes), "
                       f"{summary['plant']} plant")
-    figure.tight_layout()
-    out = out_dir / "rope_dynamics.png"
+    figure.subplots_adjust(left=0.1, right=0.97, bottom=0.07, top=0.95, hspace=0.1)
     save_figure_atomically(figure, out)
-    plt.close(figure)
-    return out
+
+
+#: The figures of a flight: file name -> function(scene, flight, out path).
+FIGURES = {
+    "formation.png": _formation_figure,
+    "flight3d.png": _flight3d_figure,
+    "tracking_error.png": _tracking_error_figure,
+    "mpc_solve_time.png": _mpc_solve_time_figure,
+    "rope_dynamics.png": _rope_dynamics_figure,
+}
+#: Drawn by a forked child while this process draws the others (_parallel.run_split): about
+#: half of the drawing time each.
+CHILD_FIGURES = ("formation.png", "rope_dynamics.png")
+
+
+def flight_figures(scene, flight, out_dir: pathlib.Path) -> list:
+    """Writes :data:`FIGURES` into ``out_dir``, in two processes when two CPUs are usable;
+    returns their paths."""
+    jobs = {name: functools.partial(draw, scene, flight, out_dir / name)
+            for name, draw in FIGURES.items()}
+    plots.finish_preload()  # no thread may run across the fork
+    run_split([jobs[name] for name in CHILD_FIGURES],
+              [job for name, job in jobs.items() if name not in CHILD_FIGURES])
+    return [out_dir / name for name in FIGURES]
 
 
 def cmd_fly(args, interrupts) -> int:
@@ -189,7 +229,11 @@ def _fly_into(args, interrupts, scene, wind, outputs: OutputDirectory) -> int:
         options["certify_max_rounds"] = args.max_repair_rounds
     if isinstance(wind, list):
         options["wind"] = wind
-    disturbance, progress = wind == "default", ProgressBar("flying")
+    disturbance = wind == "default"
+    # A progress callback takes the GIL from C; none when there is no terminal to draw on.
+    progress = ProgressBar("flying") if sys.stderr.isatty() else None
+    if not args.no_figures:
+        plots.preload()  # overlaps the flight below
     if args.path:
         if args.planner or args.seed is not None:
             print("tetherplan: --planner/--seed are ignored with --path", file=sys.stderr)
@@ -214,8 +258,8 @@ def _fly_into(args, interrupts, scene, wind, outputs: OutputDirectory) -> int:
         return EXIT_FAILED
     flight.save_csv(staging / "sim.csv", staging / "trajectory.csv")
     flight.save_rope_csv(staging / "rope.csv")
-    flight_figures(scene, flight, staging)
-    rope_figure(scene, flight, staging)
+    if not args.no_figures:
+        flight_figures(scene, flight, staging)
     with interrupts.deferred():
         outputs.commit()
     s, r, c = flight.summary, flight.rope_summary, flight.certification
@@ -278,4 +322,6 @@ def add_parser(sub) -> None:
     fly.add_argument("--max-repair-rounds", type=int, metavar="N",
                      help="slower flights tried after the first to certify the dynamic rope "
                           "(0 to 50; default: the library's, tp_fly_options_init)")
+    fly.add_argument("--no-figures", action="store_true",
+                     help="write the CSVs and path.json only (no PNGs, no matplotlib)")
     fly.set_defaults(run=cmd_fly)

@@ -1,11 +1,63 @@
-"""Figures: scenes with formation paths, ropes and V bodies."""
+"""Figures: scenes with formation paths, ropes and V bodies.
+
+Figures are made without pyplot (:func:`new_figure`): no global figure list to close and no
+interactive backend to look for; Agg draws them.
+"""
 
 from __future__ import annotations
+
+import contextlib
+import threading
 
 import numpy as np
 
 from .geometry import body_mesh, decompose, rope_points
 from .lowlevel import TetherplanError
+
+_preloader = None
+
+
+def preload() -> None:
+    """Starts importing the matplotlib modules :func:`new_figure` needs in a background thread,
+    for a caller with something else to do meanwhile (a C call, which releases the GIL): about
+    half a second of ``fly`` that then overlaps the flight. A failed import is left to the
+    later one to report. :func:`finish_preload` waits for it."""
+    global _preloader
+
+    def work():
+        with contextlib.suppress(Exception):
+            import matplotlib.backends.backend_agg  # noqa: F401
+            import matplotlib.figure  # noqa: F401
+            import mpl_toolkits.mplot3d.art3d  # noqa: F401
+
+    if _preloader is None:
+        _preloader = threading.Thread(target=work, name="tetherplan-preload", daemon=True)
+        _preloader.start()
+
+
+def finish_preload() -> None:
+    """Returns once the :func:`preload` thread, if any, has ended (before a fork)."""
+    if _preloader is not None:
+        _preloader.join()
+
+
+def new_figure(figsize) -> "matplotlib.figure.Figure":  # noqa: F821
+    """A matplotlib Figure of ``figsize`` (inches) with an Agg canvas, outside pyplot's state
+    (nothing to close: it is freed with its last reference)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    figure = Figure(figsize=figsize)
+    FigureCanvasAgg(figure)
+    return figure
+
+
+def sample_indices(count: int, limit: int) -> np.ndarray:
+    """At most ``limit`` indices into ``count`` samples, evenly spread, first and last
+    included: a time series drawn with more points than pixels only costs time."""
+    if count <= limit:
+        return np.arange(count)
+    return np.unique(np.linspace(0, count - 1, limit).round().astype(int))
 
 
 def _obstacle_polys(meshes, max_triangles=6000):
@@ -46,7 +98,6 @@ def scene_figure(scene, path_data=None, snapshots=8):
     """Three views (3-D, top, side) of the obstacles and, if given, the formation path: the
     centre line, both UAV paths, and the rope and V body at up to ``snapshots`` waypoints. An
     invalid start or goal is marked with a red cross and "start invalid: <rule>"."""
-    import matplotlib.pyplot as plt
     from matplotlib.collections import PolyCollection
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
@@ -56,7 +107,7 @@ def scene_figure(scene, path_data=None, snapshots=8):
     # A floor under the bounds would hide everything in the top view.
     above_floor = _obstacle_polys(
         [m for m in meshes if m[0][:, 2].max() > info.bounds_min[2] + 0.01])
-    figure = plt.figure(figsize=(15, 5.5))
+    figure = new_figure((15, 5.5))
     ax3 = figure.add_subplot(1, 3, 1, projection="3d")
     top = figure.add_subplot(1, 3, 2)
     side = figure.add_subplot(1, 3, 3)
