@@ -61,13 +61,40 @@ if [ ! -x "$root/.venv/bin/python" ]; then
   python3 -m venv "$root/.venv"
 fi
 want=$(sha256sum "$requirements" | cut -d' ' -f1)
+# pip mostly downloads and unpacks while the build below mostly compiles: pip runs in the
+# background, beside the build (a fresh demo.sh waits for the longer of the two, not the sum).
+pip_pid=
+pip_log="$root/.venv/pip-install.log"
 if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
-  echo "setup: installing Python packages into .venv"
-  "$root/.venv/bin/python" -m pip install -q --disable-pip-version-check -r "$requirements"
-  echo "$want" > "$stamp"
+  echo "setup: installing Python packages into .venv (log: .venv/pip-install.log)"
+  "$root/.venv/bin/python" -m pip install -q --disable-pip-version-check -r "$requirements" \
+    > "$pip_log" 2>&1 &
+  pip_pid=$!
+  # Interrupted (a background job ignores SIGINT) or failed elsewhere: no pip left running.
+  trap '[ -z "$pip_pid" ] || kill "$pip_pid" 2>/dev/null || true' EXIT
 fi
+python_ready() {  # waits for pip, if it runs; then the package's byte-code
+  if [ -n "$pip_pid" ]; then
+    if ! wait "$pip_pid"; then
+      cat "$pip_log" >&2
+      echo "setup: installing the Python packages failed" >&2
+      exit 1
+    fi
+    pip_pid=
+    echo "$want" > "$stamp"
+    echo "setup: Python packages installed"
+  fi
+  # Byte-code of the package now, so that the CLI starts without compiling it (a tenth of a
+  # second), also where PYTHONDONTWRITEBYTECODE keeps Python from caching it; stale files only.
+  "$root/.venv/bin/python" -m compileall -q "$root/python/tetherplan" || true  # errors: at import
+}
 
-[ $build -eq 1 ] || exit 0
+pip_finish_quietly() {  # a failed set-up still lets pip end (a killed one can leave a half package)
+  [ -z "$pip_pid" ] || wait "$pip_pid" || true
+  pip_pid=
+}
+
+[ $build -eq 1 ] || { python_ready; exit 0; }
 
 # Build (Release by default). Two jobs: the machines have two cores.
 jobs=${TETHERPLAN_JOBS:-2}
@@ -83,7 +110,7 @@ if [ ! -f "$root/build/CMakeCache.txt" ]; then
   echo "setup: configuring build/ (log: build.configure.log)"
   cmake -S "$root" -B "$root/build" -DCMAKE_BUILD_TYPE=Release -DTETHERPLAN_WERROR=$werror \
     "${launcher[@]+"${launcher[@]}"}" > "$root/build.configure.log" 2>&1 ||
-    { cat "$root/build.configure.log" >&2; exit 1; }
+    { cat "$root/build.configure.log" >&2; pip_finish_quietly; exit 1; }
 fi
 echo "setup: building $what with $jobs jobs (log: build/build.log)"
 set +e
@@ -92,7 +119,9 @@ cmake --build "$root/build" -j"$jobs" "${targets[@]+"${targets[@]}"}" 2>&1 |
 status=${PIPESTATUS[0]}
 set -e
 if [ "$status" -ne 0 ]; then
+  pip_finish_quietly
   tail -n 60 "$root/build/build.log" >&2
   echo "setup: build failed" >&2
   exit 1
 fi
+python_ready
