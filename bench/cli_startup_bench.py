@@ -3,17 +3,19 @@
 
 Runs each command N times as a fresh process (``subprocess``, output discarded) after one
 untimed warm-up run (byte-code caches, page cache), and prints a Markdown table of the median
-and the minimum wall time per command, with the load average before and after (this machine is
-shared: the minimum is the least disturbed run). The commands, on the tunnel scenario:
-``--version``, ``plan``, ``check``, ``fly`` with its figures and ``fly --no-figures``.
+and the minimum wall time and the median CPU time (user + system, the command's children
+included) per command, with the load average before and after (this machine is shared: the
+minimum is the least disturbed run, and CPU time depends less on the others' load). The
+commands, on the tunnel scenario: ``--version``, ``plan``, ``check``, ``fly`` with its figures
+and ``fly --no-figures``.
 
 Usage::
 
     TETHERPLAN_LIB=build/libtetherplan.so python bench/cli_startup_bench.py --runs 10
 
 ``--cli`` times another launcher (e.g. the ``tetherplan`` console script of a ``pip
-install``); ``--only plan,check`` a subset. Progress goes to stderr, the table to stdout (and to
---out-md).
+install``; given twice, both, their runs alternating); ``--only plan,check`` a subset. Progress
+goes to stderr, the table to stdout (and to --out-md).
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ from __future__ import annotations
 import argparse
 import os
 import pathlib
+import resource
 import statistics
 import subprocess
 import sys
@@ -43,21 +46,19 @@ def commands(out_dir: pathlib.Path) -> dict:
     }
 
 
-def wall_times(argv: list, runs: int) -> list:
-    """Wall seconds of ``runs`` runs of ``argv`` (after one untimed warm-up run); a failing
-    run (exit status other than 0) stops the benchmark."""
-    times = []
-    for index in range(runs + 1):
-        start = time.perf_counter()
-        done = subprocess.run(argv, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                              text=True, check=False)
-        elapsed = time.perf_counter() - start
-        if done.returncode != 0:
-            sys.exit(f"cli_startup_bench: {' '.join(argv)} exited {done.returncode}:\n"
-                     f"{done.stderr}")
-        if index > 0:
-            times.append(elapsed)
-    return times
+def timed_run(argv: list) -> tuple:
+    """(wall s, CPU s) of one run of ``argv``: CPU is user + system of the process and of the
+    children it waited for (fly's figure process); a failing run stops the benchmark."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    start = time.perf_counter()
+    done = subprocess.run(argv, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                          check=False)
+    wall = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if done.returncode != 0:
+        sys.exit(f"cli_startup_bench: {' '.join(map(str, argv))} exited {done.returncode}:\n"
+                 f"{done.stderr}")
+    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
 
 
 def main() -> int:
@@ -65,31 +66,46 @@ def main() -> int:
     parser.add_argument("--runs", type=int, default=10, help="timed runs per command")
     parser.add_argument("--fly-runs", type=int, help="timed runs of the fly commands "
                                                      "(default: --runs)")
-    parser.add_argument("--cli", default=str(ROOT / "scripts" / "tetherplan"),
-                        help="the launcher to time (default: scripts/tetherplan)")
+    parser.add_argument("--cli", action="append",
+                        help="a launcher to time (default: scripts/tetherplan); given twice or "
+                             "more, their runs alternate (a fair comparison on a loaded "
+                             "machine)")
     parser.add_argument("--only", help="comma-separated subset of "
                                        "version,plan,check,fly,fly-no-figures")
     parser.add_argument("--out-md", help="also write the table here")
     args = parser.parse_args()
+    launchers = args.cli or [str(ROOT / "scripts" / "tetherplan")]
 
     rows = []
     load_before = os.getloadavg()[0]
     with tempfile.TemporaryDirectory(prefix="cli_startup_bench.") as tmp:
         table = commands(pathlib.Path(tmp))
-        names = args.only.split(",") if args.only else list(table)
-        for name in names:
+        for name in args.only.split(",") if args.only else list(table):
             runs = args.fly_runs if name.startswith("fly") and args.fly_runs else args.runs
             print(f"cli_startup_bench: {name} x {runs}", file=sys.stderr)
-            times = wall_times([args.cli, *table[name]], runs)
-            rows.append((name, " ".join(table[name]).replace(str(ROOT) + "/", ""), runs,
-                         statistics.median(times), min(times)))
+            samples = {cli: [] for cli in launchers}
+            for index in range(runs + 1):  # run 0: the untimed warm-up
+                for cli in launchers:
+                    sample = timed_run([cli, *table[name]])
+                    if index > 0:
+                        samples[cli].append(sample)
+            shown = " ".join(table[name]).replace(str(ROOT) + "/", "").replace(tmp, "DIR")
+            for cli in launchers:
+                walls = [wall for wall, _ in samples[cli]]
+                cpus = [cpu for _, cpu in samples[cli]]
+                rows.append((cli, shown, runs, statistics.median(walls), min(walls),
+                             statistics.median(cpus)))
     load_after = os.getloadavg()[0]
 
-    lines = [f"`{pathlib.Path(args.cli).name}`, {os.cpu_count()} cores, load average (1 min) "
-             f"{load_before:.2f} before / {load_after:.2f} after", "",
-             "| command | runs | median wall | min wall |", "| --- | --- | --- | --- |"]
-    lines += [f"| `tetherplan {command}` | {runs} | {median:.3f} s | {least:.3f} s |"
-              for _, command, runs, median, least in rows]
+    lines = [f"{os.cpu_count()} cores, load average (1 min) {load_before:.2f} before / "
+             f"{load_after:.2f} after", ""]
+    several = len(launchers) > 1
+    lines += ["| command |" + (" launcher |" if several else "") +
+              " runs | median wall | min wall | median CPU |",
+              "| --- |" + (" --- |" if several else "") + " --- | --- | --- | --- |"]
+    lines += [f"| `tetherplan {command}` |" + (f" `{cli}` |" if several else "") +
+              f" {runs} | {median:.3f} s | {least:.3f} s | {cpu:.3f} s |"
+              for cli, command, runs, median, least, cpu in rows]
     text = "\n".join(lines) + "\n"
     print(text, end="")
     if args.out_md:

@@ -106,10 +106,13 @@ def check_fly_output(out: pathlib.Path, finished: bool, label):
 
 
 # (command arguments, output check, delay range s, runs per signal): the delays spread over a
-# run's length on the development machine (plan ~2 s, fly ~6 s with Python's start-up).
+# run's length on the development machine, Python's start-up (~0.2 s) included. bitstar plans
+# for its whole time limit (rrt solves the tunnel in ~0.3 s, before most signals), which leaves
+# it time to solve on a loaded machine too.
 COMMANDS = {
-    "plan": (lambda out: ["plan", TUNNEL, "--out", out, "--time-limit", 5, "--seed", 1],
-             check_plan_output, (0.3, 2.5), 4),
+    "plan": (lambda out: ["plan", TUNNEL, "--out", out, "--planner", "bitstar", "--time-limit",
+                          3, "--seed", 1],
+             check_plan_output, (0.05, 3.3), 4),
     "fly": (lambda out: ["fly", TUNNEL, "--out", out, "--seed", 1],
             check_fly_output, (0.3, 7.0), 3),
 }
