@@ -61,8 +61,9 @@ SERIES_POINTS = 2000
 
 def _columns(flight, limit: int = SERIES_POINTS) -> dict:
     """The flight log's columns by name, at most ``limit`` samples each, evenly spread."""
-    pick = plots.sample_indices(len(flight.log), limit)
-    return {name: flight.log[pick, i] for i, name in enumerate(flight.columns)}
+    log = flight.log  # a copy out of the library at each access
+    pick = plots.sample_indices(len(log), limit)
+    return {name: log[pick, i] for i, name in enumerate(flight.columns)}
 
 
 def _positions(col: dict) -> tuple:
@@ -141,7 +142,7 @@ def _tracking_error_figure(scene, flight, out: pathlib.Path) -> None:
 def _mpc_solve_time_figure(_scene, flight, out: pathlib.Path) -> None:
     """mpc_solve_time.png: the histogram of both MPCs' logged solve times (every sample: a
     histogram costs nothing per sample)."""
-    col = _columns(flight, limit=len(flight.log))
+    col = _columns(flight, limit=sys.maxsize)
     figure = plots.new_figure((7, 4))
     ax = figure.subplots()
     times = np.concatenate([col["mpc_ms1"], col["mpc_ms2"]])
@@ -157,10 +158,10 @@ def _rope_dynamics_figure(scene, flight, out: pathlib.Path, points: int = 400) -
     """rope_dynamics.png: the rope's deviation from the static catenary, its clearance and
     distance outside the certified body, and the tensions at both mounts over time (at most
     ``points`` samples per curve, so that it stays cheap for long flights)."""
-    
-    pick = plots.sample_indices(len(flight.log), points)
-    t = flight.log[pick, 0]
-    col = {name: flight.rope_log[pick, i] for i, name in enumerate(flight.rope_columns)}
+    t, rope = flight.log[:, 0], flight.rope_log  # copies out of the library at each access
+    pick = plots.sample_indices(len(t), points)
+    t = t[pick]
+    col = {name: rope[pick, i] for i, name in enumerate(flight.rope_columns)}
     figure = plots.new_figure((9, 7.5))
     axes = figure.subplots(3, 1, sharex=True)
     axes[0].plot(t, 100 * col["rope_deviation_m"], color="tab:purple",
