@@ -91,7 +91,10 @@ def write_atomically(out, write) -> None:
 
 
 def save_figure_atomically(figure, out, dpi: int = 110, **savefig_options) -> None:
-    """Saves a matplotlib figure as PNG ``out`` atomically (:func:`write_atomically`)."""
+    """Saves a matplotlib figure as PNG ``out`` atomically (:func:`write_atomically`). zlib
+    level 3 unless ``pil_kwargs`` says otherwise: a third of the time of level 6 (Pillow's
+    default) per figure, files about 30 % larger."""
+    savefig_options.setdefault("pil_kwargs", {"compress_level": 3})
     write_atomically(out, lambda stream: figure.savefig(stream, format="png", dpi=dpi,
                                                         **savefig_options))
 

@@ -155,9 +155,6 @@ def _run(argv, interrupts: Interrupts) -> int:
     args = parser.parse_args(argv)
     if args.command == "view" and not (args.png or args.html):
         parser.error("view: give --png, --html or both")
-    import matplotlib
-
-    matplotlib.use("Agg")
     try:
         return args.run(args, interrupts)
     except TetherplanError as error:
