@@ -202,15 +202,27 @@ FIGURES = {
 CHILD_FIGURES = ("formation.png", "rope_dynamics.png")
 
 
-def flight_figures(scene, flight, out_dir: pathlib.Path) -> list:
-    """Writes :data:`FIGURES` into ``out_dir``, in two processes when two CPUs are usable;
-    returns their paths."""
+def flight_figures(scene, flight, out_dir: pathlib.Path, figures: bool = True,
+                   html: bool = False) -> list:
+    """Writes :data:`FIGURES` (``figures``) and flight.html (``html``) into ``out_dir``, in two
+    processes when two CPUs are usable: the page in the child when there is one, as it costs
+    about what the five figures do; else some of the figures. Returns their paths."""
     jobs = {name: functools.partial(draw, scene, flight, out_dir / name)
-            for name, draw in FIGURES.items()}
-    plots.finish_preload()  # no thread may run across the fork
-    run_split([jobs[name] for name in CHILD_FIGURES],
-              [job for name, job in jobs.items() if name not in CHILD_FIGURES])
-    return [out_dir / name for name in FIGURES]
+            for name, draw in FIGURES.items()} if figures else {}
+    if html:
+        jobs["flight.html"] = functools.partial(_write_flight_html, scene, out_dir)
+    child = ("flight.html",) if html and figures else CHILD_FIGURES
+    if figures:
+        plots.finish_preload()  # no thread may run across the fork
+    run_split([job for name, job in jobs.items() if name in child],
+              [job for name, job in jobs.items() if name not in child])
+    return [out_dir / name for name in jobs]
+
+
+def _write_flight_html(scene, out_dir: pathlib.Path) -> None:
+    from .html_view import write_flight_html  # plotly: only when writing it
+
+    write_flight_html(scene, out_dir, out_dir / "flight.html")
 
 
 def cmd_fly(args, interrupts) -> int:
@@ -264,12 +276,7 @@ def _fly_into(args, interrupts, scene, wind, outputs: OutputDirectory) -> int:
     # The exact pieces, for 'tetherplan export' (trajectory.csv holds only samples).
     pieces.save_csv(staging / pieces.PIECES_CSV, [flight.trajectory(uav).pieces for uav in (1, 2)])
     flight.save_rope_csv(staging / "rope.csv")
-    if not args.no_figures:
-        flight_figures(scene, flight, staging)
-    if not args.no_html:
-        from .html_view import write_flight_html  # plotly: only when writing it
-
-        write_flight_html(scene, staging, staging / "flight.html")
+    flight_figures(scene, flight, staging, figures=not args.no_figures, html=not args.no_html)
     with interrupts.deferred():
         outputs.commit()
     s, r, c = flight.summary, flight.rope_summary, flight.certification
@@ -337,7 +344,7 @@ def add_parser(sub) -> None:
                      help="slower flights tried after the first to certify the dynamic rope "
                           "(0 to 50; default: the library's, tp_fly_options_init)")
     fly.add_argument("--no-figures", action="store_true",
-                     help="write the CSVs and path.json only (no PNGs, no matplotlib)")
+                     help="write no PNGs (and import no matplotlib); flight.html unless --no-html")
     fly.add_argument("--no-html", action="store_true",
                      help="do not write DIR/flight.html (the interactive animation)")
     fly.set_defaults(run=cmd_fly)

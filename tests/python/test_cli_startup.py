@@ -41,10 +41,17 @@ def test_commands_that_do_not_draw_import_no_plotting_module(tmp_path, argv):
     assert _imported(tmp_path, *argv) == []
 
 
-def test_fly_without_figures_imports_no_plotting_module(tmp_path):
-    assert _imported(tmp_path, "fly", TUNNEL, "--out", tmp_path / "f", "--no-figures") == []
-    assert sorted(p.name for p in (tmp_path / "f").iterdir()) == [
-        "path.json", "rope.csv", "sim.csv", "trajectory.csv"]
+def test_fly_without_figures_and_html_imports_no_plotting_module(tmp_path):
+    out = tmp_path / "f"
+    assert _imported(tmp_path, "fly", TUNNEL, "--out", out, "--no-figures", "--no-html") == []
+    assert sorted(p.name for p in out.iterdir()) == [
+        "path.json", "rope.csv", "sim.csv", "trajectory.csv", "trajectory_pieces.csv"]
+
+
+def test_fly_html_alone_imports_no_matplotlib(tmp_path):
+    imported = _imported(tmp_path, "fly", TUNNEL, "--out", tmp_path / "f", "--no-figures")
+    assert "plotly" in imported and "matplotlib" not in imported
+    assert (tmp_path / "f" / "flight.html").is_file()
 
 
 def _fake_tree(tmp_path) -> pathlib.Path:
