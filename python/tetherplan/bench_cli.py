@@ -65,7 +65,7 @@ def add_parser(sub) -> None:
     bench.add_argument("--dask-workers", type=int,
                        help="workers of --dask local (default: one per CPU)")
     bench.add_argument("--report", metavar="DIR",
-                       help="write summary.md and sweep.png (success rate and time "
+                       help="write summary.md, sweep.png and sweep.html (success rate and time "
                             "distributions per planner and override set) here")
     bench.add_argument("--ompl-log", metavar="DIR",
                        help="also write OMPL benchmark logs here, one per scenario and "
@@ -154,7 +154,9 @@ def cmd_bench(args, interrupts) -> int:
         report.mkdir(parents=True, exist_ok=True)
         (report / "summary.md").write_text(table, encoding="utf-8")
         write_figure(rows, report / "sweep.png")
-        print(f"wrote {report / 'summary.md'} and {report / 'sweep.png'}", file=sys.stderr)
+        write_html_figure(rows, report / "sweep.html")
+        print(f"wrote {report / 'summary.md'}, {report / 'sweep.png'} and "
+              f"{report / 'sweep.html'}", file=sys.stderr)
     if args.ompl_log:
         from .ompl_log import write_logs
 
@@ -258,3 +260,49 @@ def write_figure(rows, out) -> None:
     figure.tight_layout()
     save_figure_atomically(figure, out)
     plt.close(figure)
+
+
+def write_html_figure(rows, out) -> None:
+    """:func:`html_figure` as one self-contained interactive page (html_view.write_html)."""
+    from .html_view import write_html
+
+    write_html(html_figure(rows), out)
+
+
+def html_figure(rows):
+    """:func:`write_figure`'s content as an interactive plotly figure (the viewer's library):
+    per planner, success-rate bars and the solved runs' times to solution as box plots whose
+    points show each run's seed on hover."""
+    import plotly.graph_objects as go
+    from plotly.subplots import make_subplots
+
+    groups = groups_of(rows)
+    figure = make_subplots(rows=2, cols=1, shared_xaxes=True, vertical_spacing=0.06,
+                           subplot_titles=("success rate (%)",
+                                           "time to solution (s): planning + simplification"))
+    planners = list(dict.fromkeys(planner for _, _, planner in groups))
+    for p, planner in enumerate(planners):
+        colour = f"hsl({(p * 137) % 360}, 60%, 45%)"
+        labels, rates, box_x, box_y, seeds = [], [], [], [], []
+        for (scenario, overrides, name), group in groups.items():
+            if name != planner:
+                continue
+            label = f"{scenario}<br>{overrides}"
+            labels.append(label)
+            rates.append(100 * sum(row["status"] == "solved" for row in group) / len(group))
+            for row in group:
+                if row["status"] == "solved":
+                    box_x.append(label)
+                    box_y.append(_time(row))
+                    seeds.append(row["seed"])
+        figure.add_trace(go.Bar(x=labels, y=rates, name=planner, marker_color=colour,
+                                legendgroup=planner), row=1, col=1)
+        figure.add_trace(go.Box(x=box_x, y=box_y, name=planner, marker_color=colour,
+                                legendgroup=planner, showlegend=False, boxpoints="all",
+                                jitter=0.4, pointpos=0, customdata=seeds,
+                                hovertemplate="seed %{customdata}: %{y:.3f} s"), row=2, col=1)
+    figure.update_layout(title=f"tetherplan bench: {len(rows)} runs", boxmode="group",
+                         barmode="group", height=720, paper_bgcolor="white")
+    figure.update_yaxes(range=[0, 105], row=1, col=1)
+    figure.update_yaxes(type="log", row=2, col=1)
+    return figure

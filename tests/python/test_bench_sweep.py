@@ -270,3 +270,27 @@ def test_ompl_benchmark_statistics_reads_the_log(serial_rows, tmp_path):
                       if row["scenario_name"] == "open_b" and row["planner"] == "rrt"
                       and row["overrides"]["rope_length"] == "1.2")
     assert seeds == expected
+
+
+def test_the_html_report_shows_every_group_and_solved_run(serial_rows, tmp_path):
+    from tetherplan import bench_cli
+
+    figure = bench_cli.html_figure(serial_rows)
+    bars = {trace.name: trace for trace in figure.data if trace.type == "bar"}
+    boxes = {trace.name: trace for trace in figure.data if trace.type == "box"}
+    assert sorted(bars) == sorted(boxes) == sorted(PLANNERS)
+    for planner in PLANNERS:
+        mine = [row for row in serial_rows if row["planner"] == planner]
+        solved = [row for row in mine if row["status"] == "solved"]
+        groups = {(row["scenario_name"], row["overrides"]["rope_length"]) for row in mine}
+        assert len(bars[planner].x) == len(groups)
+        def label_of(row):
+            return f"{row['scenario_name']}<br>rope_length={row['overrides']['rope_length']}"
+
+        expected = [100 * sum(r["status"] == "solved" for r in mine if label_of(r) == label)
+                    / len(SEEDS) for label in bars[planner].x]
+        assert list(bars[planner].y) == expected
+        assert sorted(boxes[planner].customdata) == sorted(row["seed"] for row in solved)
+    bench_cli.write_html_figure(serial_rows, tmp_path / "sweep.html")
+    html = (tmp_path / "sweep.html").read_text()
+    assert "<script src=" not in html and "Plotly.newPlot" in html
