@@ -90,6 +90,23 @@ def write_atomically(out, write) -> None:
         raise
 
 
+def read_csv_table(path, header: list, what: str):
+    """The numbers of CSV file ``path`` as a 2-D float array, after checking that its first
+    line is ``header``. :raises ValueError: naming the file, when the header is not ``header``
+    ("not a ``what``") or a row is not numbers."""
+    import numpy as np
+
+    path = pathlib.Path(path)
+    with open(path) as f:
+        found = f.readline().strip()
+        if found != ",".join(header):
+            raise ValueError(f"{path}: not a {what} (header {found[:60]!r})")
+        try:
+            return np.loadtxt(f, delimiter=",", ndmin=2)
+        except ValueError as error:
+            raise ValueError(f"{path}: {error}") from None
+
+
 def save_figure_atomically(figure, out, dpi: int = 110, **savefig_options) -> None:
     """Saves a matplotlib figure as PNG ``out`` atomically (:func:`write_atomically`). zlib
     level 3 unless ``pil_kwargs`` says otherwise: a third of the time of level 6 (Pillow's

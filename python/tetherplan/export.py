@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import pieces as _pieces
+from ._files import read_csv_table
 
 # ---- Crazyflie ------------------------------------------------------------------------------
 
@@ -131,16 +132,9 @@ def load_trajectory_csv(flight_dir) -> dict:
     if not path.is_file():
         raise ValueError(f"{path} is missing: the flight directory holds no trajectory (the "
                          f"flight plan was invalid)")
-    with open(path) as f:
-        header = f.readline().strip().split(",")
-        expected = ["t"] + [f"{q}{axis}{uav}" for uav in (1, 2) for q in ("", "v", "a")
-                            for axis in "xyz"]
-        if header != expected:
-            raise ValueError(f"{path}: not a trajectory.csv (header {','.join(header)[:60]!r})")
-        try:
-            table = np.loadtxt(f, delimiter=",", ndmin=2)
-        except ValueError as error:
-            raise ValueError(f"{path}: {error}") from None
+    expected = ["t"] + [f"{q}{axis}{uav}" for uav in (1, 2) for q in ("", "v", "a")
+                        for axis in "xyz"]
+    table = read_csv_table(path, expected, "trajectory.csv")
     if table.shape[1:] != (len(expected),) or len(table) < 2 or not np.isfinite(table).all():
         raise ValueError(f"{path}: expected at least 2 finite rows of {len(expected)} values, got "
                          f"shape {table.shape}")

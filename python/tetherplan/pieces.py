@@ -15,6 +15,8 @@ from typing import Sequence
 
 import numpy as np
 
+from ._files import read_csv_table
+
 #: The file ``tetherplan fly`` writes beside trajectory.csv: every UAV's pieces at full precision.
 PIECES_CSV = "trajectory_pieces.csv"
 #: Coefficients per axis (degree 7) and axes (x, y, z).
@@ -123,15 +125,8 @@ def load_csv(path) -> list:
     """The per-UAV (P, 25) tables of a :func:`save_csv` file, UAV 1 first.
     :raises ValueError: naming the file when it is malformed."""
     path = pathlib.Path(path)
-    expected = ",".join(["uav", "duration", *coefficient_names()])
-    with open(path) as f:
-        header = f.readline().strip()
-        if header != expected:
-            raise ValueError(f"{path}: not a trajectory pieces file (header {header[:40]!r}…)")
-        try:
-            table = np.loadtxt(f, delimiter=",", ndmin=2)
-        except ValueError as error:
-            raise ValueError(f"{path}: {error}") from None
+    table = read_csv_table(path, ["uav", "duration", *coefficient_names()],
+                           "trajectory pieces file")
     if table.shape[1:] != (1 + COLUMNS,) or len(table) == 0:
         raise ValueError(f"{path}: expected rows of {1 + COLUMNS} values, got {table.shape}")
     uavs = table[:, 0]
