@@ -7,7 +7,8 @@ and the minimum wall time and the median CPU time (user + system, the command's 
 included) per command, with the load average before and after (this machine is shared: the
 minimum is the least disturbed run, and CPU time depends less on the others' load). The
 commands, on the tunnel scenario: ``--version``, ``plan``, ``check``, ``fly`` with its figures
-and ``fly --no-figures``.
+and flight.html, ``fly --no-html`` (the PNG figures only), and ``fly --no-figures --no-html``
+(no drawing).
 
 Usage::
 
@@ -41,8 +42,9 @@ def commands(out_dir: pathlib.Path) -> dict:
         "plan": ["plan", str(SCENARIO)],
         "check": ["check", str(SCENARIO)],
         "fly": ["fly", str(SCENARIO), "--out", str(out_dir / "fly")],
+        "fly-no-html": ["fly", str(SCENARIO), "--out", str(out_dir / "fly_nohtml"), "--no-html"],
         "fly-no-figures": ["fly", str(SCENARIO), "--out", str(out_dir / "fly_nofig"),
-                           "--no-figures"],
+                           "--no-figures", "--no-html"],
     }
 
 
@@ -71,7 +73,7 @@ def main() -> int:
                              "more, their runs alternate (a fair comparison on a loaded "
                              "machine)")
     parser.add_argument("--only", help="comma-separated subset of "
-                                       "version,plan,check,fly,fly-no-figures")
+                                       "version,plan,check,fly,fly-no-html,fly-no-figures")
     parser.add_argument("--out-md", help="also write the table here")
     args = parser.parse_args()
     launchers = args.cli or [str(ROOT / "scripts" / "tetherplan")]
