@@ -339,8 +339,14 @@ class Path(_ll.TpPath):
 
 
 def load_path_json(path) -> dict:
-    """Reads a path JSON written by :meth:`Path.save` (arrays as numpy)."""
-    data = json.loads(pathlib.Path(path).read_text())
+    """Reads a path JSON written by :meth:`Path.save` (arrays as numpy).
+    :raises ValueError: naming the file when it is not a JSON object."""
+    try:
+        data = json.loads(pathlib.Path(path).read_text())
+    except json.JSONDecodeError as error:
+        raise ValueError(f"{path}: not a path JSON ({error})") from None
+    if not isinstance(data, dict):
+        raise ValueError(f"{path}: not a path JSON (a JSON {type(data).__name__}, not an object)")
     for key in ("formation", "uav1", "uav2"):
         if key in data:
             data[key] = np.asarray(data[key], dtype=np.float64)

@@ -464,3 +464,11 @@ def test_overrides_replace_file_values_and_are_validated_by_key(tmp_path):
     with pytest.raises(TetherplanError, match="key 'distance' must be below rope_length = 0.9"
                                               r".*with the overrides rope_length=0.9"):
         Scene.load(file, overrides={"rope_length": 0.9})
+
+
+@pytest.mark.parametrize("text", ["not json at all", "[1, 2, 3]"])
+def test_load_path_json_names_a_file_that_is_not_a_path_json(tmp_path, text):
+    bad = tmp_path / "bad.json"
+    bad.write_text(text)
+    with pytest.raises(ValueError, match=r"bad\.json: not a path JSON"):
+        tp.load_path_json(bad)
