@@ -16,6 +16,7 @@ reproduces today's results exactly".
 import json
 
 import pytest
+
 from golden_recipe import GOLDEN_FILE, flight_record, path_record, untimed
 
 GOLDEN = json.loads(GOLDEN_FILE.read_text())
