@@ -1,6 +1,7 @@
 #include "core/world/scene.h"
 
 #include "core/geometry/body_triangle_sat.h"
+#include "core/geometry/coplanar_merge.h"
 #include "core/geometry/point_in_mesh.h"
 #include "core/world/obstacle_bvh.h"
 
@@ -254,12 +255,16 @@ TriangleMesh PlacedMesh(const Scenario& scenario, size_t i, const TriangleMesh& 
 // Places obstacle i into `collision`, sanitised: its degenerate triangles (IsDegenerate) are
 // dropped once placed, since a scale can flatten what the file drew well. Whether it is closed
 // is decided before, and its inside test keeps them: a zero-area sliver between two triangles
-// still closes the surface, and it never crosses the inside test's ray.
+// still closes the surface, and it never crosses the inside test's ray. Its collision geometry,
+// appended to `checked`, is the sanitised mesh with its flat regions merged
+// (MergeCoplanarTriangles): the same surface in fewer triangles, so that a check costs what the
+// shape costs, not its tessellation. The inside test takes the merged mesh only when that is
+// smaller and still closed (a T-junction opens it); otherwise the placed one, as before.
 void AddObstacle(const Scenario& scenario, size_t i, const MeshFileEntry& file,
-                 Scene::Collision* collision) {
+                 Scene::Collision* collision, std::vector<TriangleMesh>* checked) {
   TriangleMesh mesh = PlacedMesh(scenario, i, file.mesh);
   const bool closed = IsClosed(mesh);
-  if (closed) collision->closed_obstacles.emplace_back(mesh);
+  const TriangleMesh placed = closed ? mesh : TriangleMesh{};
   ObstacleReport report;
   report.triangles_read = file.report.triangles_read;
   report.vertices_welded = file.report.vertices_welded;
@@ -272,6 +277,13 @@ void AddObstacle(const Scenario& scenario, size_t i, const MeshFileEntry& file,
                      "(thinner than " +
                      FormatValue(kDegenerateTriangleRatio) + " of their longest edge)");
   }
+  TriangleMesh merged = MergeCoplanarTriangles(mesh);
+  report.collision_triangles = merged.triangles.size();
+  if (closed) {
+    const bool smaller = merged.triangles.size() < mesh.triangles.size();
+    collision->closed_obstacles.emplace_back(smaller && IsClosed(merged) ? merged : placed);
+  }
+  checked->push_back(std::move(merged));
   collision->closed.push_back(closed);
   collision->reports.push_back(report);
   collision->meshes.push_back(std::move(mesh));
@@ -281,6 +293,7 @@ void AddObstacle(const Scenario& scenario, size_t i, const MeshFileEntry& file,
 std::shared_ptr<const Scene::Collision> LoadObstacles(const Scenario& scenario,
                                                       const LoadLimits& limits) {
   auto collision = std::make_shared<Scene::Collision>();
+  std::vector<TriangleMesh> checked;  // the collision geometry, freed once in the BVH
   {
     std::map<std::string, MeshFileEntry> files;  // freed before the BVH is built
     std::size_t triangles = 0;
@@ -294,11 +307,11 @@ std::shared_ptr<const Scene::Collision> LoadObstacles(const Scenario& scenario,
                          std::to_string(limits.max_scene_triangles) +
                          " (LoadLimits::max_scene_triangles)");
       }
-      AddObstacle(scenario, i, file, collision.get());
+      AddObstacle(scenario, i, file, collision.get(), &checked);
     }
   }
   if (!collision->meshes.empty()) {
-    collision->obstacles = BuildObstacleBvh(collision->meshes);
+    collision->obstacles = BuildObstacleBvh(checked);
     collision->object = std::make_unique<fcl::CollisionObject<double>>(collision->obstacles);
   }
   return collision;

@@ -22,6 +22,9 @@ struct ObstacleReport {
   std::size_t triangles_read = 0;     ///< triangles in its mesh file
   std::size_t triangles_dropped = 0;  ///< degenerate once placed (IsDegenerate), so removed
   std::size_t vertices_welded = 0;    ///< file vertices merged into one at the same position
+  /// Triangles of its collision geometry: the sanitised mesh with its flat regions merged
+  /// (MergeCoplanarTriangles), what Check, Clearance and RopeClearance query.
+  std::size_t collision_triangles = 0;
 };
 
 /// Per-thread working memory for Scene::Check: the body's collision geometry, refitted in place
@@ -72,7 +75,9 @@ class Scene {
 
   const Scenario& scenario() const { return scenario_; }
   const BodyBuilder& body() const { return body_; }
-  /// Obstacle meshes in the world frame, in scenario order.
+  /// Obstacle meshes in the world frame, in scenario order, sanitised but not merged: the
+  /// collision geometry is the same surface with each flat region in fewer triangles
+  /// (MergeCoplanarTriangles; ObstacleReport::collision_triangles).
   const std::vector<TriangleMesh>& obstacle_meshes() const;
   /// Whether obstacle i is closed (and so also tested for the body lying inside it).
   bool obstacle_is_closed(int i) const;
