@@ -5,13 +5,17 @@
 // placing, the closedness check, the inside-test grid, dropping degenerate triangles, the BVH as
 // FCL builds it and as BuildObstacleBvh does, and the whole Scene::Load. Peak memory: run
 // bench/mesh_load_bench.py (a fresh process under /usr/bin/time -v). BM_TunnelDistance prices
-// the BVH's looser RSS for distance queries.
+// the BVH's looser RSS for distance queries. BM_MergeCoplanar times MergeCoplanarTriangles, and
+// BM_TunnelNarrowphaseCalls counts narrowphase calls per state on the re-tessellated tunnel.
 //
 //   build/bench_mesh_load --benchmark_filter='/2000'
 
 #include <benchmark/benchmark.h>
 
 #include <fcl/fcl.h>
+#include <fcl/narrowphase/detail/gjk_solver_libccd.h>
+#include <fcl/narrowphase/detail/traversal/collision/mesh_shape_collision_traversal_node.h>
+#include <fcl/narrowphase/detail/traversal/collision_node.h>
 
 #include <cmath>
 #include <filesystem>
@@ -22,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "core/geometry/coplanar_merge.h"
 #include "core/geometry/point_in_mesh.h"
 #include "core/geometry/triangle_mesh.h"
 #include "core/world/obstacle_bvh.h"
@@ -128,6 +133,13 @@ void BM_DropDegenerate(benchmark::State& state) {
   }
 }
 
+void BM_MergeCoplanar(benchmark::State& state) {
+  const TriangleMesh mesh = LoadTriangleMesh(FilesFor(static_cast<int>(state.range(0))).stl);
+  TriangleMesh merged;
+  for (auto _ : state) merged = MergeCoplanarTriangles(mesh);
+  state.counters["merged_triangles"] = static_cast<double>(merged.triangles.size());
+}
+
 void BM_BvhFcl(benchmark::State& state) {
   const TriangleMesh mesh = LoadTriangleMesh(FilesFor(static_cast<int>(state.range(0))).stl);
   std::vector<fcl::Triangle> triangles;
@@ -195,6 +207,88 @@ void BM_TunnelDistance(benchmark::State& state) {
 }
 BENCHMARK(BM_TunnelDistance)->Arg(0)->Arg(1);
 
+// The shipped tunnel with each triangle cut into k² on its barycentric grid (Arg 0: k), as
+// bench/mesh_size_bench.py writes it, and the FCL leaf tests (narrowphase calls) per random
+// state against its BVH unmerged (Arg 1: 0) or merged (1): the traversal Scene::Check runs, with
+// FCL's own fit of the body's bounding volume and its libccd narrowphase, stopping at the first
+// contact. Random states as in mesh_size_bench.py, those that pass CheckRules. Time per state.
+void BM_TunnelNarrowphaseCalls(benchmark::State& state) {
+  const int k = static_cast<int>(state.range(0));
+  const std::shared_ptr<const Scene> scene = Scene::Load(testing::ScenarioFile("tunnel"));
+  static testing::TempDir dir("tetherplan_bench_tunnel_");
+  std::vector<TriangleMesh> meshes;
+  for (const TriangleMesh& mesh : scene->obstacle_meshes()) {
+    std::vector<Facet> fine;
+    for (const Eigen::Vector3i& t : mesh.triangles) {
+      const Vec3 &a = mesh.vertices[t[0]], &b = mesh.vertices[t[1]], &c = mesh.vertices[t[2]];
+      auto point = [&](int i, int j) {
+        Vec3 p;
+        for (int m = 0; m < 3; ++m) p[m] = ((a[m] * (k - i - j) + b[m] * i) + c[m] * j) / k;
+        return p;
+      };
+      for (int i = 0; i < k; ++i) {
+        for (int j = 0; i + j < k; ++j) {
+          fine.push_back({point(i, j), point(i + 1, j), point(i, j + 1)});
+          if (i + j <= k - 2)
+            fine.push_back({point(i + 1, j), point(i + 1, j + 1), point(i, j + 1)});
+        }
+      }
+    }
+    const std::string stl = (dir.path() / "fine.stl").string();
+    testing::WriteBinaryStl(stl, fine);
+    TriangleMesh loaded = LoadTriangleMesh(stl);
+    meshes.push_back(state.range(1) != 0 ? MergeCoplanarTriangles(loaded) : loaded);
+  }
+  const auto obstacles = BuildObstacleBvh(meshes);
+  const BodyBuilder& body = scene->body();
+  auto vertices = std::make_shared<std::vector<Vec3>>(body.vertex_count());
+  auto faces = std::make_shared<std::vector<int>>();
+  for (const Eigen::Vector3i& t : body.triangles())
+    faces->insert(faces->end(), {3, t[0], t[1], t[2]});
+  std::mt19937 random(7);
+  std::uniform_real_distribution<double> x(-1.5, 3.5), y(-3, 3), z(0, 3), yaw(-M_PI, M_PI),
+      d(0.3, 1.1), theta(-1, 1);
+  std::vector<FormationState> states;
+  while (states.size() < 4096) {
+    const FormationState s =
+        testing::StateRad(x(random), y(random), z(random), yaw(random), d(random), theta(random));
+    if (scene->CheckRules(s) == StateRule::kValid) states.push_back(s);
+  }
+  fcl::detail::GJKSolver_libccd<double> solver;
+  fcl::CollisionRequest<double> request;
+  long leaf_tests = 0, queries = 0;
+  for (auto _ : state) {
+    const FormationState& s = states[queries++ % states.size()];
+    if (body.Vertices(s, vertices->data()) != CatenaryError::kOk) continue;
+    const fcl::Convex<double> convex(vertices, body.triangle_count(), faces);
+    fcl::detail::MeshShapeCollisionTraversalNodeOBBRSS<fcl::Convex<double>,
+                                                       fcl::detail::GJKSolver_libccd<double>>
+        node;
+    fcl::CollisionResult<double> result;
+    node.model1 = obstacles.get();
+    node.tf1 = fcl::Transform3<double>::Identity();
+    node.model2 = &convex;
+    node.tf2 = fcl::Transform3<double>::Identity();
+    node.nsolver = &solver;
+    fcl::computeBV(convex, node.tf2, node.model2_bv);
+    node.vertices = obstacles->vertices;
+    node.tri_indices = obstacles->tri_indices;
+    node.request = request;
+    node.result = &result;
+    node.enable_statistics = true;
+    fcl::detail::collide(&node);
+    leaf_tests += node.num_leaf_tests;
+  }
+  state.counters["triangles"] = static_cast<double>(obstacles->num_tris);
+  state.counters["narrowphase_per_state"] =
+      static_cast<double>(leaf_tests) / static_cast<double>(std::max(1L, queries));
+}
+BENCHMARK(BM_TunnelNarrowphaseCalls)
+    ->Args({1, 0})
+    ->Args({96, 0})
+    ->Args({96, 1})
+    ->Unit(benchmark::kMicrosecond);
+
 #define MESH_BENCH(name) \
   BENCHMARK(name)->Arg(200)->Arg(2000)->Iterations(1)->Unit(benchmark::kMillisecond)
 MESH_BENCH(BM_LoadTriangleMesh);
@@ -202,6 +296,7 @@ MESH_BENCH(BM_Place);
 MESH_BENCH(BM_IsClosed);
 MESH_BENCH(BM_PointInMesh);
 MESH_BENCH(BM_DropDegenerate);
+MESH_BENCH(BM_MergeCoplanar);
 MESH_BENCH(BM_BvhFcl);
 MESH_BENCH(BM_BvhOurs);
 MESH_BENCH(BM_SceneLoad);

@@ -173,6 +173,7 @@ class Merger {
         tolerance_(kCoplanarToleranceRatio * Size(mesh)),
         regions_(FindFlatRegions(mesh, neighbour_, tolerance_)),
         xy_(mesh.vertices.size()),
+        seen_in_(mesh.vertices.size(), -1),
         label_(mesh.triangles.size(), -1),
         tried_(mesh.triangles.size(), -1),
         fan_of_(mesh.triangles.size(), -1) {}
@@ -210,6 +211,7 @@ class Merger {
   const double tolerance_;
   const FlatRegions regions_;
   std::vector<Vec2> xy_;       // vertices of the current region in its plane's coordinates
+  std::vector<int> seen_in_;   // per vertex: the last region that listed it
   std::vector<int> label_;     // per triangle: the piece last formed of it
   std::vector<int> tried_;     // per triangle: the last piece that tried to take it
   std::vector<int> fan_of_;    // per triangle: index into pieces_ of the piece replacing it
@@ -301,10 +303,13 @@ void Merger::MergeRegion(int r) {
   Project(r);
   Piece whole;
   whole.triangles.assign(regions_.order.begin() + first, regions_.order.begin() + last);
-  std::vector<int> corners;
-  corners.reserve(3 * whole.triangles.size());
+  std::vector<int> corners;  // each vertex once: a mesh shares one between about six triangles
   for (const int t : whole.triangles) {
-    corners.insert(corners.end(), mesh_.triangles[t].data(), mesh_.triangles[t].data() + 3);
+    for (int j = 0; j < 3; ++j) {
+      const int v = mesh_.triangles[t][j];
+      if (seen_in_[v] != r) corners.push_back(v);
+      seen_in_[v] = r;
+    }
   }
   ConvexHull(&corners, xy_, tolerance_, &whole.hull);
   const int label = next_label_++;
