@@ -219,6 +219,62 @@ TEST(CoplanarMerge, TwoTrianglesOfOneTriangleBecomeOne) {
   ExpectSameSurface(split, merged, 2);
 }
 
+TEST(CoplanarMerge, BumpsStayAsDrawn) {
+  // A fine box with a third of its face vertices pushed 1 mm off their face (1000 times the
+  // tolerance): what is still flat merges, the bumps stay, the surface is the same.
+  std::vector<Facet> box;
+  testing::AddBox(Vec3(0, 0, 0), Vec3(1, 1, 1), &box);
+  TriangleMesh bumpy = MeshOf(Subdivide(box, 6));
+  std::mt19937 random(5);
+  std::uniform_int_distribution<int> pick(0, 2);
+  std::uniform_real_distribution<double> bump(-1e-3, 1e-3);
+  for (Vec3& v : bumpy.vertices) {
+    const bool on_face = ((v.array() > 1e-9) && (v.array() < 1 - 1e-9)).count() == 2;
+    if (!on_face || pick(random) != 0) continue;
+    for (int i = 0; i < 3; ++i) {
+      if (v[i] < 1e-9 || v[i] > 1 - 1e-9) v[i] += bump(random);
+    }
+  }
+  ASSERT_TRUE(IsClosed(bumpy));
+  const TriangleMesh merged = MergeCoplanarTriangles(bumpy);
+  EXPECT_LT(merged.triangles.size(), bumpy.triangles.size());
+  ExpectSameSurface(bumpy, merged, 1);
+}
+
+// A closed obstacle drawn finely merges back to a closed box, and its inside test (built from the
+// merged box) rejects a body within it, as the coarse box's does.
+TEST(CoplanarMerge, FineClosedObstacleStillRejectsBodiesInside) {
+  testing::TempDir dir("tetherplan_coplanar_inside_");
+  std::vector<Facet> box;
+  testing::AddBox(Vec3(-1, -1, 0.2), Vec3(1, 1, 2.8), &box);
+  testing::WriteBinaryStl(dir.path() / "coarse.stl", box);
+  testing::WriteBinaryStl(dir.path() / "fine.stl", Subdivide(box, 7));
+  auto scene_of = [&](const std::string& mesh) {
+    std::ofstream(dir.path() / (mesh + ".yaml"))
+        << "name: inside\nrope_length: 1.2\nuav_radius: 0.08\n"
+           "bounds: {min: [-3, -3, 0], max: [3, 3, 3]}\ndistance: [0.3, 1.1]\nobstacles:\n"
+           "  - mesh: "
+        << mesh << ".stl\nstart: [-2.5, 0, 1.5, 90, 0.7, 0]\ngoal: [2.5, 0, 1.5, 90, 0.7, 0]\n";
+    return Scene::Load((dir.path() / (mesh + ".yaml")).string());
+  };
+  const auto coarse = scene_of("coarse"), fine = scene_of("fine");
+  EXPECT_EQ(fine->obstacle_report(0).collision_triangles, 12u);
+  EXPECT_EQ(fine->Check(testing::State(0, 0, 1.8, 0, 0.6, 0)), StateRule::kInsideObstacle);
+  CollisionScratch a(*coarse), b(*fine);
+  std::mt19937 random(9);
+  std::uniform_real_distribution<double> x(-3, 3), z(0, 3), yaw(-M_PI, M_PI), d(0.3, 1.1),
+      theta(-1, 1);
+  int inside = 0;
+  for (int s = 0; s < 5000; ++s) {
+    const FormationState state =
+        testing::StateRad(x(random), x(random), z(random), yaw(random), d(random), theta(random));
+    const StateRule expected = coarse->Check(state, &a);
+    inside += expected == StateRule::kInsideObstacle;
+    EXPECT_EQ(fine->Check(state, &b), expected) << state.transpose();
+  }
+  EXPECT_GT(inside, 50);
+}
+
 // The shipped tunnel re-tessellated (each triangle into k² on its grid, the same geometry)
 // merges back to the shipped count, and random states get the same verdicts as on the shipped
 // tunnel (whose meshes are minimal, so unmerged) with either checker, except within 1e-6 m of
