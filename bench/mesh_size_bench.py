@@ -56,7 +56,8 @@ for seed in range(1, seeds + 1):
     checks.append(result.stats.validity_checks)
 triangles = sum(r["triangles"] for r in scene.obstacle_reports())
 print(json.dumps({"load_cpu_s": c1 - c0, "load_wall_s": t1 - t0, "check_us": check_us,
-                  "valid": int((rules == 0).sum()), "rules": hashlib.sha1(rules.tobytes()).hexdigest(),
+                  "valid": int((rules == 0).sum()),
+                  "rules": hashlib.sha1(rules.tobytes()).hexdigest(),
                   "plan_median_ms": statistics.median(plan_ms), "paths": paths,
                   "checks": statistics.median(checks), "triangles": triangles}))
 """
@@ -133,7 +134,8 @@ def main():
         for name, triangles in meshes.items():
             write_binary_stl(fine / name, subdivide(triangles, k))
         shutil.copy(source / "scenario.yaml", fine / "scenario.yaml")
-        scenes = {f"{shipped}": source / "scenario.yaml", f"{shipped * k * k}": fine / "scenario.yaml"}
+        scenes = {f"{shipped}": source / "scenario.yaml",
+                  f"{shipped * k * k}": fine / "scenario.yaml"}
         print(f"tunnel: {shipped} triangles, re-tessellated k = {k}: {shipped * k * k:,}")
         results = {}
         for _ in range(args.runs):
@@ -144,8 +146,8 @@ def main():
                     same = ""
                     if label != f"{shipped}" and (str(lib), f"{shipped}") in results:
                         base = results[(str(lib), f"{shipped}")][-1]
-                        same = (f", paths as on {shipped}: "
-                                f"{sum(a == b for a, b in zip(r['paths'], base['paths']))}"
+                        equal = sum(a == b for a, b in zip(r["paths"], base["paths"], strict=True))
+                        same = (f", paths as on {shipped}: {equal}"
                                 f"/{len(r['paths'])}, check verdicts "
                                 f"{'same' if r['rules'] == base['rules'] else 'DIFFER'}")
                     print(f"{lib} {label:>8} triangles: load {r['load_cpu_s']:.3f} s CPU "
