@@ -1,12 +1,24 @@
 // Compiled with -fno-math-errno (CMakeLists.txt): std::sqrt then needs no errno branch, so the
-// loop vectorises; the square root is IEEE-exact either way, so the distances are the same bits
+// loops vectorise; the square root is IEEE-exact either way, so the distances are the same bits
 // as FormationSpace::distance computes.
 
 #include "core/planning/flat_nearest.h"
 
 #include "core/geometry/formation_segment.h"
 
+#include <cmath>
+#include <limits>
+#include <numeric>
+
 namespace tetherplan {
+namespace {
+
+constexpr std::size_t kLeafSize = 32;  ///< most states in a leaf (median splits: 17–32)
+constexpr std::size_t kMinTail = 64;   ///< the tail is scanned in full up to this length
+/// Leaves' bounds are scaled by this before they are compared: see LeafBounds.
+constexpr double kBoundShrink = 1 - 1e-12;
+
+}  // namespace
 
 void ScanDistances(const FormationMetric& metric, const double* const columns[6], std::size_t n,
                    const FormationState& query, bool yaws_in_range, double* out) {
@@ -33,6 +45,268 @@ void ScanDistances(const FormationMetric& metric, const double* const columns[6]
     const double other = 2 * M_PI - turn;
     result[i] = metric.Distance(x[i] - qx, y[i] - qy, z[i] - qz, other < turn ? other : turn,
                                 d[i] - qd, theta[i] - qtheta);
+  }
+}
+
+/// The best hit (k == 1 without a radius), the best k, or every hit within a radius. Limit() is
+/// the largest distance a new hit may have to change the result: a leaf whose bound exceeds it
+/// holds nothing to offer.
+struct FlatIndex::Collector {
+  enum class Mode { kBest, kBestK, kRadius } mode;
+  std::size_t k = 1;
+  double radius = 0;
+  Hit best{std::numeric_limits<double>::infinity(), std::numeric_limits<std::uint32_t>::max()};
+  std::vector<Hit>* hits = nullptr;  ///< kBestK: a max-heap; kRadius: in any order
+
+  double Limit() const {
+    switch (mode) {
+      case Mode::kBest:
+        return best.distance;
+      case Mode::kBestK:
+        return hits->size() < k ? std::numeric_limits<double>::infinity() : hits->front().distance;
+      case Mode::kRadius:
+        break;
+    }
+    return radius;
+  }
+  void Offer(const Hit& hit) {
+    switch (mode) {
+      case Mode::kBest:
+        if (hit < best) best = hit;
+        return;
+      case Mode::kBestK:
+        if (hits->size() < k) {
+          hits->push_back(hit);
+          std::push_heap(hits->begin(), hits->end());
+        } else if (hit < hits->front()) {
+          std::pop_heap(hits->begin(), hits->end());
+          hits->back() = hit;
+          std::push_heap(hits->begin(), hits->end());
+        }
+        return;
+      case Mode::kRadius:
+        if (hit.distance <= radius) hits->push_back(hit);
+        return;
+    }
+  }
+};
+
+void FlatIndex::Clear() {
+  for (std::vector<double>& column : columns_) column.clear();
+  yaws_in_range_ = true;
+  partition_ = Partition{};
+}
+
+void FlatIndex::Add(const FormationState& s) {
+  for (int i = 0; i < 6; ++i) columns_[i].push_back(s[i]);
+  yaws_in_range_ = yaws_in_range_ && std::abs(s[kYaw]) <= M_PI;
+}
+
+void FlatIndex::Remove(std::size_t index) {
+  for (std::vector<double>& column : columns_) {
+    column.erase(column.begin() + static_cast<std::ptrdiff_t>(index));
+  }
+  // Indices moved: the next query re-partitions (once for a run of removals).
+  partition_ = Partition{};
+}
+
+std::size_t FlatIndex::Nearest(const FormationState& query) const {
+  Collector c{Collector::Mode::kBest};
+  Search(query, c);
+  return c.best.index;
+}
+
+void FlatIndex::NearestK(const FormationState& query, std::size_t k,
+                         std::vector<std::size_t>& out) const {
+  out.clear();
+  if (k == 0 || size() == 0) return;
+  hits_.clear();
+  Collector c{Collector::Mode::kBestK};
+  c.k = k;
+  c.hits = &hits_;
+  Search(query, c);
+  std::sort_heap(hits_.begin(), hits_.end());
+  for (const Hit& hit : hits_) out.push_back(hit.index);
+}
+
+void FlatIndex::NearestR(const FormationState& query, double radius,
+                         std::vector<std::size_t>& out) const {
+  out.clear();
+  if (size() == 0) return;
+  hits_.clear();
+  Collector c{Collector::Mode::kRadius};
+  c.radius = radius;
+  c.hits = &hits_;
+  Search(query, c);
+  std::sort(hits_.begin(), hits_.end());
+  for (const Hit& hit : hits_) out.push_back(hit.index);
+}
+
+bool FlatIndex::Prunable(const FormationState& query) const {
+  return yaws_in_range_ && std::abs(query[kYaw]) <= M_PI;
+}
+
+void FlatIndex::Refresh() const {
+  if (!yaws_in_range_) return;  // no bounds for the leaves: every query scans in full
+  const std::size_t tail = size() - partition_.partitioned;
+  if (tail > std::max(kMinTail, partition_.partitioned / 8)) Repartition();
+}
+
+void FlatIndex::Repartition() const {
+  Partition& p = partition_;
+  for (int k = 0; k < 6; ++k) {
+    p.columns[k].clear();
+    p.low[k].clear();
+    p.high[k].clear();
+  }
+  p.index.clear();
+  p.leaf_end.clear();
+  std::vector<std::uint32_t> order(size());
+  std::iota(order.begin(), order.end(), std::uint32_t{0});
+  Split(order, 0, order.size());
+  p.partitioned = size();
+}
+
+void FlatIndex::Split(std::vector<std::uint32_t>& order, std::size_t begin, std::size_t end) const {
+  if (end - begin <= kLeafSize) {
+    AppendLeaf(order, begin, end);
+    return;
+  }
+  // The widest component in metres of the metric (yaw and θ count d_max/2 per rad, d its weight).
+  const double weight[6] = {1, 1, 1, metric_.half_dmax, metric_.distance_weight, metric_.half_dmax};
+  int widest = 0;
+  double widest_m = -1;
+  for (int k = 0; k < 6; ++k) {
+    const std::vector<double>& column = columns_[k];
+    double low = column[order[begin]], high = low;
+    for (std::size_t i = begin + 1; i < end; ++i) {
+      low = std::min(low, column[order[i]]);
+      high = std::max(high, column[order[i]]);
+    }
+    if (weight[k] * (high - low) > widest_m) {
+      widest = k;
+      widest_m = weight[k] * (high - low);
+    }
+  }
+  const std::vector<double>& column = columns_[widest];
+  const std::size_t mid = begin + (end - begin) / 2;
+  std::nth_element(order.begin() + static_cast<std::ptrdiff_t>(begin),
+                   order.begin() + static_cast<std::ptrdiff_t>(mid),
+                   order.begin() + static_cast<std::ptrdiff_t>(end),
+                   [&column](std::uint32_t a, std::uint32_t b) { return column[a] < column[b]; });
+  Split(order, begin, mid);
+  Split(order, mid, end);
+}
+
+void FlatIndex::AppendLeaf(const std::vector<std::uint32_t>& order, std::size_t begin,
+                           std::size_t end) const {
+  Partition& p = partition_;
+  for (int k = 0; k < 6; ++k) {
+    double low = columns_[k][order[begin]], high = low;
+    for (std::size_t i = begin; i < end; ++i) {
+      const double v = columns_[k][order[i]];
+      p.columns[k].push_back(v);
+      low = std::min(low, v);
+      high = std::max(high, v);
+    }
+    p.low[k].push_back(low);
+    p.high[k].push_back(high);
+  }
+  p.index.insert(p.index.end(), order.begin() + static_cast<std::ptrdiff_t>(begin),
+                 order.begin() + static_cast<std::ptrdiff_t>(end));
+  p.leaf_end.push_back(static_cast<std::uint32_t>(p.index.size()));
+}
+
+void FlatIndex::Search(const FormationState& query, Collector& c) const {
+  Refresh();
+  const bool prunable = Prunable(query);
+  const double* tail[6];
+  for (int k = 0; k < 6; ++k) tail[k] = columns_[k].data();
+  ScanInto(tail, nullptr, prunable ? partition_.partitioned : 0, size(), query, yaws_in_range_, c);
+  const Partition& p = partition_;
+  if (!prunable || p.leaf_end.empty()) return;
+  const double* columns[6];
+  for (int k = 0; k < 6; ++k) columns[k] = p.columns[k].data();
+  const auto scan_leaf = [&](std::size_t l) {
+    ScanInto(columns, p.index.data(), l == 0 ? 0 : p.leaf_end[l - 1], p.leaf_end[l], query, true,
+             c);
+  };
+  LeafBounds(query);
+  // The leaf of least bound first: it most likely holds the answer, which then prunes the rest.
+  const std::size_t first =
+      static_cast<std::size_t>(std::min_element(bounds_.begin(), bounds_.end()) - bounds_.begin());
+  if (bounds_[first] <= c.Limit()) scan_leaf(first);
+  candidates_.clear();
+  for (std::size_t l = 0; l < bounds_.size(); ++l) {
+    if (l != first && bounds_[l] <= c.Limit()) {
+      candidates_.emplace_back(bounds_[l], static_cast<std::uint32_t>(l));
+    }
+  }
+  std::sort(candidates_.begin(), candidates_.end());
+  for (const auto& [bound, leaf] : candidates_) {
+    if (bound > c.Limit()) break;  // an equal bound may still hide an earlier-added tie
+    scan_leaf(leaf);
+  }
+}
+
+void FlatIndex::ScanInto(const double* const columns[6], const std::uint32_t* index,
+                         std::size_t begin, std::size_t end, const FormationState& query,
+                         bool yaws_in_range, Collector& c) const {
+  if (begin >= end) return;
+  const std::size_t n = end - begin;
+  distances_.resize(std::max(distances_.size(), n));
+  const double* from[6];
+  for (int k = 0; k < 6; ++k) from[k] = columns[k] + begin;
+  ScanDistances(metric_, from, n, query, yaws_in_range, distances_.data());
+  const double* d = distances_.data();
+  double least = d[0];
+  for (std::size_t i = 1; i < n; ++i) least = d[i] < least ? d[i] : least;
+  const double limit = c.Limit();
+  if (least > limit) return;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (d[i] <= limit) {
+      c.Offer({d[i], index != nullptr ? index[begin + i] : static_cast<std::uint32_t>(begin + i)});
+    }
+  }
+}
+
+void FlatIndex::LeafBounds(const FormationState& query) const {
+  const Partition& p = partition_;
+  const std::size_t leaves = p.leaf_end.size();
+  bounds_.resize(leaves);
+  const double qx = query[kCentreX], qy = query[kCentreY], qz = query[kCentreZ];
+  const double qyaw = query[kYaw], qd = query[kDistance], qtheta = query[kTheta];
+  const double* __restrict low[6];
+  const double* __restrict high[6];
+  for (int k = 0; k < 6; ++k) {
+    low[k] = p.low[k].data();
+    high[k] = p.high[k].data();
+  }
+  // The gap from the query to [lo, hi]: fl(lo − q) when q < lo, fl(q − hi) when q > hi, else 0.
+  const auto gap = [](double lo, double hi, double q) {
+    const double below = lo - q, above = q - hi;
+    const double g = below > above ? below : above;
+    return g > 0 ? g : 0.0;
+  };
+  double* __restrict bounds = bounds_.data();
+  for (std::size_t l = 0; l < leaves; ++l) {
+    // A state's turn is min(t, fl(2π − t)) with t = |fl(yaw − q)|, and t lies between the yaw
+    // gap and the larger |fl(edge − q)| (rounding is monotone).
+    const double to_low = low[kYaw][l] - qyaw, to_high = high[kYaw][l] - qyaw;
+    const double abs_low = std::abs(to_low), abs_high = std::abs(to_high);
+    const double farthest = abs_low > abs_high ? abs_low : abs_high;
+    const double other = 2 * M_PI - farthest;
+    const double nearest = gap(low[kYaw][l], high[kYaw][l], qyaw);
+    // Each gap is at most the state's |difference| as the scan rounds it, and the metric's
+    // every operation is monotone in them: the same formula bounds the state's distance from
+    // below, bit for bit. The shrink keeps it below should a compiler contract the two loops
+    // into FMAs differently.
+    bounds[l] = kBoundShrink * metric_.Distance(gap(low[kCentreX][l], high[kCentreX][l], qx),
+                                                gap(low[kCentreY][l], high[kCentreY][l], qy),
+                                                gap(low[kCentreZ][l], high[kCentreZ][l], qz),
+                                                other < nearest ? other : nearest,
+                                                gap(low[kDistance][l], high[kDistance][l], qd),
+                                                gap(low[kTheta][l], high[kTheta][l], qtheta));
   }
 }
 

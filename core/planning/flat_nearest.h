@@ -1,13 +1,16 @@
 #pragma once
 // Nearest-neighbour search of the tree planners over FormationSpace: the states' six numbers in
-// flat arrays, scanned in full with FormationMetric. Internal to core/planning (OMPL types).
+// flat arrays, partitioned into small leaves with bounding boxes that bound FormationMetric from
+// below, so that a query scans only the leaves that can hold its answer. Internal to
+// core/planning (OMPL types).
 //
 // Why not GNAT (OMPL's default): for trees of a few thousand states, GNAT's pruning saves fewer
-// distance evaluations than its pointer chasing, priority queues and rebuilds cost; the scan
-// reads 48 contiguous bytes per state and vectorises. Both are exact, so they return the same
-// neighbours — in the same order — whenever no two distances tie exactly (with continuous
-// random samples they do not; tests/python/test_golden_paths.py replays paths bit for bit).
-// On an exact tie the scan returns the earlier-added state.
+// distance evaluations than its pointer chasing, priority queues and rebuilds cost; a leaf is
+// 16–32 contiguous states whose distances one vectorised loop computes. Both are exact, so they
+// return the same neighbours — in the same order — whenever no two distances tie exactly (with
+// continuous random samples they do not; tests/python/test_golden_paths.py replays paths bit for
+// bit). On an exact tie the earlier-added state comes first, as a full scan in insertion order
+// would have it: the pruning never changes a result.
 
 #include "core/planning/formation_space.h"
 
@@ -15,9 +18,8 @@
 #include <ompl/util/Exception.h>
 
 #include <algorithm>
-#include <cmath>
 #include <cstddef>
-#include <numeric>
+#include <cstdint>
 #include <utility>
 #include <vector>
 
@@ -30,92 +32,129 @@ namespace tetherplan {
 void ScanDistances(const FormationMetric& metric, const double* const columns[6], std::size_t n,
                    const FormationState& query, bool yaws_in_range, double* out);
 
+/// The states of a FlatNearest by insertion index, and their exact nearest-neighbour queries.
+/// Results are insertion indices ordered by (distance, index), the distance rounded exactly as
+/// FormationSpace::distance. States added since the last partition form a tail that every query
+/// scans in full; the queries re-partition (k-d splits into leaves) when the tail outgrows an
+/// eighth of the partitioned part, so an insertion costs O(log n) amortised.
+class FlatIndex {
+ public:
+  explicit FlatIndex(const FormationMetric& metric) : metric_(metric) {}
+
+  std::size_t size() const { return columns_[0].size(); }
+  void Clear();
+  void Add(const FormationState& s);
+  /// Removes the state of insertion index `index` < size(); later ones move down by one.
+  void Remove(std::size_t index);
+
+  /// The index of the state nearest `query` (the lowest index among exact ties); size() > 0.
+  std::size_t Nearest(const FormationState& query) const;
+  /// The min(k, size()) nearest, nearest first.
+  void NearestK(const FormationState& query, std::size_t k, std::vector<std::size_t>& out) const;
+  /// Those within `radius` (inclusive), nearest first.
+  void NearestR(const FormationState& query, double radius, std::vector<std::size_t>& out) const;
+
+ private:
+  /// A distance and the insertion index it belongs to, ordered as results are.
+  struct Hit {
+    double distance;
+    std::uint32_t index;
+    bool operator<(const Hit& o) const {
+      return distance < o.distance || (distance == o.distance && index < o.index);
+    }
+  };
+  /// Collects hits: the best one, the best k, or all within a radius.
+  struct Collector;
+  /// A k-d partition of the first `partitioned` states into leaves: their components regrouped
+  /// leaf by leaf, with each leaf's box (per component: min, max).
+  struct Partition {
+    std::size_t partitioned = 0;
+    std::vector<double> columns[6];
+    std::vector<std::uint32_t> index;     ///< insertion index of each regrouped state
+    std::vector<std::uint32_t> leaf_end;  ///< leaf l holds [leaf_end[l−1], leaf_end[l])
+    std::vector<double> low[6], high[6];  ///< by leaf
+  };
+
+  /// Whether the leaves' bounds apply to `query` (every yaw and the query's in [−π, π]).
+  bool Prunable(const FormationState& query) const;
+  /// Re-partitions when the tail has grown too long for a full scan (mutates only caches).
+  void Refresh() const;
+  void Repartition() const;
+  /// Splits the states in [begin, end) of `order` along their widest component until a leaf
+  /// holds at most kLeafSize; appends the leaves to partition_ in order.
+  void Split(std::vector<std::uint32_t>& order, std::size_t begin, std::size_t end) const;
+  void AppendLeaf(const std::vector<std::uint32_t>& order, std::size_t begin,
+                  std::size_t end) const;
+  /// Offers to `c` every state: the tail scanned in full, the leaves in order of their bound,
+  /// skipping those whose bound exceeds the collector's.
+  void Search(const FormationState& query, Collector& c) const;
+  /// Offers the states [begin, end) of `columns` (indices index[i], or begin + i if null).
+  void ScanInto(const double* const columns[6], const std::uint32_t* index, std::size_t begin,
+                std::size_t end, const FormationState& query, bool yaws_in_range,
+                Collector& c) const;
+  /// bounds_[l] ≤ the distance from `query` to every state of leaf l.
+  void LeafBounds(const FormationState& query) const;
+
+  FormationMetric metric_;
+  std::vector<double> columns_[6];  ///< FormationState components, by insertion index
+  bool yaws_in_range_ = true;       ///< every yaw in columns_ lies in [−π, π]
+  mutable Partition partition_;     ///< a cache of columns_, rebuilt by the queries
+  mutable std::vector<double> distances_, bounds_;
+  mutable std::vector<std::pair<double, std::uint32_t>> candidates_;  ///< (bound, leaf)
+  mutable std::vector<Hit> hits_;
+};
+
 /// An exact nearest-neighbour structure for elements T with a `state` member holding a state of
 /// FormationSpace (the tree planners' Motion*), all distances FormationMetric's. The planner's
 /// distance function is not used: the metric is FormationSpace::distance by construction.
 template <class T>
 class FlatNearest : public ompl::NearestNeighbors<T> {
  public:
-  explicit FlatNearest(const FormationMetric& metric) : metric_(metric) {}
+  explicit FlatNearest(const FormationMetric& metric) : index_(metric) {}
 
   bool reportsSortedResults() const override { return true; }
   void clear() override {
     data_.clear();
-    for (std::vector<double>& column : columns_) column.clear();
-    yaws_in_range_ = true;
+    index_.Clear();
   }
   void add(const T& data) override {
     data_.push_back(data);
-    const FormationState s = FromOmpl(data->state);
-    for (int i = 0; i < 6; ++i) columns_[i].push_back(s[i]);
-    yaws_in_range_ = yaws_in_range_ && std::abs(s[kYaw]) <= M_PI;
+    index_.Add(FromOmpl(data->state));
   }
   /// Keeps the order of the others (ties break by it).
   bool remove(const T& data) override {
     const auto it = std::find(data_.begin(), data_.end(), data);
     if (it == data_.end()) return false;
-    const auto index = it - data_.begin();
+    index_.Remove(static_cast<std::size_t>(it - data_.begin()));
     data_.erase(it);
-    for (std::vector<double>& column : columns_) column.erase(column.begin() + index);
     return true;
   }
   T nearest(const T& data) const override {
     if (data_.empty()) throw ompl::Exception("FlatNearest: no elements");
-    Scan(data);
-    return data_[std::min_element(distances_.begin(), distances_.end()) - distances_.begin()];
+    return data_[index_.Nearest(FromOmpl(data->state))];
   }
   /// The k nearest, nearest first.
   void nearestK(const T& data, std::size_t k, std::vector<T>& nbh) const override {
-    nbh.clear();
-    if (k == 0 || data_.empty()) return;
-    Scan(data);
-    k = std::min(k, data_.size());
-    order_.resize(data_.size());
-    std::iota(order_.begin(), order_.end(), std::size_t{0});
-    std::partial_sort(order_.begin(), order_.begin() + static_cast<std::ptrdiff_t>(k), order_.end(),
-                      Closer());
-    for (std::size_t i = 0; i < k; ++i) nbh.push_back(data_[order_[i]]);
+    index_.NearestK(FromOmpl(data->state), k, found_);
+    Gather(nbh);
   }
   /// Those within `radius` (inclusive), nearest first.
   void nearestR(const T& data, double radius, std::vector<T>& nbh) const override {
-    nbh.clear();
-    if (data_.empty()) return;
-    Scan(data);
-    order_.clear();
-    for (std::size_t i = 0; i < data_.size(); ++i) {
-      if (distances_[i] <= radius) order_.push_back(i);
-    }
-    std::sort(order_.begin(), order_.end(), Closer());
-    for (const std::size_t i : order_) nbh.push_back(data_[i]);
+    index_.NearestR(FromOmpl(data->state), radius, found_);
+    Gather(nbh);
   }
   std::size_t size() const override { return data_.size(); }
   void list(std::vector<T>& data) const override { data = data_; }
 
  private:
-  /// Orders indices by distance, then by insertion.
-  struct CloserIndex {
-    const std::vector<double>* d;
-    bool operator()(std::size_t a, std::size_t b) const {
-      return (*d)[a] < (*d)[b] || ((*d)[a] == (*d)[b] && a < b);
-    }
-  };
-  CloserIndex Closer() const { return CloserIndex{&distances_}; }
-
-  /// distances_[i] = the metric's distance from `data` to element i.
-  void Scan(const T& data) const {
-    distances_.resize(data_.size());
-    const double* columns[6];
-    for (int i = 0; i < 6; ++i) columns[i] = columns_[i].data();
-    ScanDistances(metric_, columns, data_.size(), FromOmpl(data->state), yaws_in_range_,
-                  distances_.data());
+  void Gather(std::vector<T>& nbh) const {
+    nbh.clear();
+    for (const std::size_t i : found_) nbh.push_back(data_[i]);
   }
 
-  FormationMetric metric_;
   std::vector<T> data_;
-  std::vector<double> columns_[6];  ///< FormationState components of data_, by index
-  bool yaws_in_range_ = true;       ///< every yaw in columns_ lies in [−π, π]
-  mutable std::vector<double> distances_;
-  mutable std::vector<std::size_t> order_;
+  FlatIndex index_;
+  mutable std::vector<std::size_t> found_;
 };
 
 }  // namespace tetherplan
