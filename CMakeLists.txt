@@ -68,9 +68,11 @@ endif()
 # ---- core: the C++17 library (static, linked into the C ABI and the tests) ----
 file(GLOB_RECURSE TETHERPLAN_CORE_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/core/*.cpp)
 add_library(tetherplan_core STATIC ${TETHERPLAN_CORE_SOURCES})
-# The nearest-neighbour scan vectorises only without errno for std::sqrt (same results: IEEE).
+# The nearest-neighbour loops vectorise only without errno for std::sqrt and, for the leaves'
+# bounds (several selects per iteration), without trapping math: neither changes a result (IEEE
+# rounding stays; no traps are enabled anywhere).
 set_source_files_properties(${PROJECT_SOURCE_DIR}/core/planning/flat_nearest.cpp
-                            PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+                            PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
 target_include_directories(tetherplan_core PUBLIC ${PROJECT_SOURCE_DIR})
 # Dependencies' headers are not ours to warn about.
 target_include_directories(tetherplan_core SYSTEM PUBLIC ${OMPL_INCLUDE_DIRS})

@@ -1,6 +1,7 @@
-// Compiled with -fno-math-errno (CMakeLists.txt): std::sqrt then needs no errno branch, so the
-// loops vectorise; the square root is IEEE-exact either way, so the distances are the same bits
-// as FormationSpace::distance computes.
+// Compiled with -fno-math-errno and -fno-trapping-math (CMakeLists.txt): std::sqrt then needs no
+// errno branch and the selects of the leaves' bounds may be if-converted, so the loops vectorise;
+// neither flag changes a rounding, so the distances are the same bits as FormationSpace::distance
+// computes.
 
 #include "core/planning/flat_nearest.h"
 
@@ -17,6 +18,42 @@ constexpr std::size_t kLeafSize = 32;  ///< most states in a leaf (median splits
 constexpr std::size_t kMinTail = 64;   ///< the tail is scanned in full up to this length
 /// Leaves' bounds are scaled by this before they are compared: see LeafBounds.
 constexpr double kBoundShrink = 1 - 1e-12;
+
+/// The gap from q to [low, high]: fl(low − q) when q < low, fl(q − high) when q > high, else 0.
+inline double Gap(double low, double high, double q) {
+  const double below = low - q, above = q - high;
+  const double gap = below > above ? below : above;
+  return gap > 0 ? gap : 0.0;
+}
+
+/// out[l] ≤ FormationMetric `metric`'s distance (as ScanDistances rounds it, yaws in [−π, π])
+/// from `query` to every state in box l < n: component k lies in
+/// [box[2k·n + l], box[(2k + 1)·n + l]]. (One array, not twelve: GCC 12 then vectorises.)
+void BoxBounds(FormationMetric metric, const double* __restrict box, std::size_t n,
+               const FormationState& query, double* __restrict out) {
+  const double qx = query[kCentreX], qy = query[kCentreY], qz = query[kCentreZ];
+  const double qyaw = query[kYaw], qd = query[kDistance], qtheta = query[kTheta];
+  const double* low = box;
+  const double* high = box + n;
+  for (std::size_t l = 0; l < n; ++l) {
+    // A state's turn is min(t, fl(2π − t)) with t = |fl(yaw − q)|, and t lies between the yaw
+    // gap and the larger |fl(edge − q)| (rounding is monotone).
+    const double yaw_low = low[6 * n + l], yaw_high = high[6 * n + l];
+    const double abs_low = std::abs(yaw_low - qyaw), abs_high = std::abs(yaw_high - qyaw);
+    const double other = 2 * M_PI - (abs_low > abs_high ? abs_low : abs_high);
+    const double nearest = Gap(yaw_low, yaw_high, qyaw);
+    // Each gap is at most the state's |difference| as the scan rounds it, and the metric's
+    // every operation is monotone in them: the same formula bounds the state's distance from
+    // below, bit for bit. The shrink keeps it below should a compiler contract the two loops
+    // into FMAs differently.
+    out[l] = kBoundShrink * metric.Distance(Gap(low[l], high[l], qx),
+                                            Gap(low[2 * n + l], high[2 * n + l], qy),
+                                            Gap(low[4 * n + l], high[4 * n + l], qz),
+                                            other < nearest ? other : nearest,
+                                            Gap(low[8 * n + l], high[8 * n + l], qd),
+                                            Gap(low[10 * n + l], high[10 * n + l], qtheta));
+  }
+}
 
 }  // namespace
 
@@ -154,17 +191,25 @@ void FlatIndex::Refresh() const {
 
 void FlatIndex::Repartition() const {
   Partition& p = partition_;
-  for (int k = 0; k < 6; ++k) {
-    p.columns[k].clear();
-    p.low[k].clear();
-    p.high[k].clear();
-  }
+  for (std::vector<double>& column : p.columns) column.clear();
   p.index.clear();
   p.leaf_end.clear();
   std::vector<std::uint32_t> order(size());
   std::iota(order.begin(), order.end(), std::uint32_t{0});
   Split(order, 0, order.size());
   p.partitioned = size();
+  const std::size_t leaves = p.leaf_end.size();
+  p.boxes.resize(12 * leaves);
+  std::uint32_t begin = 0;
+  for (std::size_t l = 0; l < leaves; ++l) {
+    for (int k = 0; k < 6; ++k) {
+      const auto [low, high] =
+          std::minmax_element(p.columns[k].begin() + begin, p.columns[k].begin() + p.leaf_end[l]);
+      p.boxes[2 * k * leaves + l] = *low;
+      p.boxes[(2 * k + 1) * leaves + l] = *high;
+    }
+    begin = p.leaf_end[l];
+  }
 }
 
 void FlatIndex::Split(std::vector<std::uint32_t>& order, std::size_t begin, std::size_t end) const {
@@ -172,14 +217,16 @@ void FlatIndex::Split(std::vector<std::uint32_t>& order, std::size_t begin, std:
     AppendLeaf(order, begin, end);
     return;
   }
-  // The widest component in metres of the metric (yaw and θ count d_max/2 per rad, d its weight).
+  // The widest component in metres of the metric (yaw and θ count d_max/2 per rad, d its weight),
+  // judged from at most about 64 of the states: any choice keeps the search exact.
   const double weight[6] = {1, 1, 1, metric_.half_dmax, metric_.distance_weight, metric_.half_dmax};
+  const std::size_t stride = std::max<std::size_t>(1, (end - begin) / 64);
   int widest = 0;
   double widest_m = -1;
   for (int k = 0; k < 6; ++k) {
     const std::vector<double>& column = columns_[k];
     double low = column[order[begin]], high = low;
-    for (std::size_t i = begin + 1; i < end; ++i) {
+    for (std::size_t i = begin + stride; i < end; i += stride) {
       low = std::min(low, column[order[i]]);
       high = std::max(high, column[order[i]]);
     }
@@ -202,15 +249,7 @@ void FlatIndex::AppendLeaf(const std::vector<std::uint32_t>& order, std::size_t 
                            std::size_t end) const {
   Partition& p = partition_;
   for (int k = 0; k < 6; ++k) {
-    double low = columns_[k][order[begin]], high = low;
-    for (std::size_t i = begin; i < end; ++i) {
-      const double v = columns_[k][order[i]];
-      p.columns[k].push_back(v);
-      low = std::min(low, v);
-      high = std::max(high, v);
-    }
-    p.low[k].push_back(low);
-    p.high[k].push_back(high);
+    for (std::size_t i = begin; i < end; ++i) p.columns[k].push_back(columns_[k][order[i]]);
   }
   p.index.insert(p.index.end(), order.begin() + static_cast<std::ptrdiff_t>(begin),
                  order.begin() + static_cast<std::ptrdiff_t>(end));
@@ -259,55 +298,18 @@ void FlatIndex::ScanInto(const double* const columns[6], const std::uint32_t* in
   for (int k = 0; k < 6; ++k) from[k] = columns[k] + begin;
   ScanDistances(metric_, from, n, query, yaws_in_range, distances_.data());
   const double* d = distances_.data();
-  double least = d[0];
-  for (std::size_t i = 1; i < n; ++i) least = d[i] < least ? d[i] : least;
-  const double limit = c.Limit();
-  if (least > limit) return;
+  double limit = c.Limit();
   for (std::size_t i = 0; i < n; ++i) {
-    if (d[i] <= limit) {
+    if (d[i] <= limit) {  // rarely: no dependency chain through the other iterations
       c.Offer({d[i], index != nullptr ? index[begin + i] : static_cast<std::uint32_t>(begin + i)});
+      limit = c.Limit();
     }
   }
 }
 
 void FlatIndex::LeafBounds(const FormationState& query) const {
-  const Partition& p = partition_;
-  const std::size_t leaves = p.leaf_end.size();
-  bounds_.resize(leaves);
-  const double qx = query[kCentreX], qy = query[kCentreY], qz = query[kCentreZ];
-  const double qyaw = query[kYaw], qd = query[kDistance], qtheta = query[kTheta];
-  const double* __restrict low[6];
-  const double* __restrict high[6];
-  for (int k = 0; k < 6; ++k) {
-    low[k] = p.low[k].data();
-    high[k] = p.high[k].data();
-  }
-  // The gap from the query to [lo, hi]: fl(lo − q) when q < lo, fl(q − hi) when q > hi, else 0.
-  const auto gap = [](double lo, double hi, double q) {
-    const double below = lo - q, above = q - hi;
-    const double g = below > above ? below : above;
-    return g > 0 ? g : 0.0;
-  };
-  double* __restrict bounds = bounds_.data();
-  for (std::size_t l = 0; l < leaves; ++l) {
-    // A state's turn is min(t, fl(2π − t)) with t = |fl(yaw − q)|, and t lies between the yaw
-    // gap and the larger |fl(edge − q)| (rounding is monotone).
-    const double to_low = low[kYaw][l] - qyaw, to_high = high[kYaw][l] - qyaw;
-    const double abs_low = std::abs(to_low), abs_high = std::abs(to_high);
-    const double farthest = abs_low > abs_high ? abs_low : abs_high;
-    const double other = 2 * M_PI - farthest;
-    const double nearest = gap(low[kYaw][l], high[kYaw][l], qyaw);
-    // Each gap is at most the state's |difference| as the scan rounds it, and the metric's
-    // every operation is monotone in them: the same formula bounds the state's distance from
-    // below, bit for bit. The shrink keeps it below should a compiler contract the two loops
-    // into FMAs differently.
-    bounds[l] = kBoundShrink * metric_.Distance(gap(low[kCentreX][l], high[kCentreX][l], qx),
-                                                gap(low[kCentreY][l], high[kCentreY][l], qy),
-                                                gap(low[kCentreZ][l], high[kCentreZ][l], qz),
-                                                other < nearest ? other : nearest,
-                                                gap(low[kDistance][l], high[kDistance][l], qd),
-                                                gap(low[kTheta][l], high[kTheta][l], qtheta));
-  }
+  bounds_.resize(partition_.leaf_end.size());
+  BoxBounds(metric_, partition_.boxes.data(), bounds_.size(), query, bounds_.data());
 }
 
 }  // namespace tetherplan

@@ -66,13 +66,14 @@ class FlatIndex {
   /// Collects hits: the best one, the best k, or all within a radius.
   struct Collector;
   /// A k-d partition of the first `partitioned` states into leaves: their components regrouped
-  /// leaf by leaf, with each leaf's box (per component: min, max).
+  /// leaf by leaf, with each leaf's box.
   struct Partition {
     std::size_t partitioned = 0;
     std::vector<double> columns[6];
     std::vector<std::uint32_t> index;     ///< insertion index of each regrouped state
     std::vector<std::uint32_t> leaf_end;  ///< leaf l holds [leaf_end[l−1], leaf_end[l])
-    std::vector<double> low[6], high[6];  ///< by leaf
+    /// Row 2k: the least component k of each leaf; row 2k + 1: the greatest.
+    std::vector<double> boxes;
   };
 
   /// Whether the leaves' bounds apply to `query` (every yaw and the query's in [−π, π]).
