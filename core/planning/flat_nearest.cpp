@@ -131,12 +131,14 @@ struct FlatIndex::Collector {
 void FlatIndex::Clear() {
   for (std::vector<double>& column : columns_) column.clear();
   yaws_in_range_ = true;
+  finite_ = true;
   partition_ = Partition{};
 }
 
 void FlatIndex::Add(const FormationState& s) {
   for (int i = 0; i < 6; ++i) columns_[i].push_back(s[i]);
   yaws_in_range_ = yaws_in_range_ && std::abs(s[kYaw]) <= M_PI;
+  finite_ = finite_ && s.allFinite();
 }
 
 void FlatIndex::Remove(std::size_t index) {
@@ -150,7 +152,7 @@ void FlatIndex::Remove(std::size_t index) {
 std::size_t FlatIndex::Nearest(const FormationState& query) const {
   Collector c{Collector::Mode::kBest};
   Search(query, c);
-  return c.best.index;
+  return c.best.index < size() ? c.best.index : 0;  // 0 when every distance is NaN
 }
 
 void FlatIndex::NearestK(const FormationState& query, std::size_t k,
@@ -180,11 +182,11 @@ void FlatIndex::NearestR(const FormationState& query, double radius,
 }
 
 bool FlatIndex::Prunable(const FormationState& query) const {
-  return yaws_in_range_ && std::abs(query[kYaw]) <= M_PI;
+  return yaws_in_range_ && finite_ && std::abs(query[kYaw]) <= M_PI && query.allFinite();
 }
 
 void FlatIndex::Refresh() const {
-  if (!yaws_in_range_) return;  // no bounds for the leaves: every query scans in full
+  if (!yaws_in_range_ || !finite_) return;  // no bounds for the leaves: queries scan in full
   const std::size_t tail = size() - partition_.partitioned;
   if (tail > std::max(kMinTail, partition_.partitioned / 8)) Repartition();
 }

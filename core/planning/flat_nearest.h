@@ -76,7 +76,8 @@ class FlatIndex {
     std::vector<double> boxes;
   };
 
-  /// Whether the leaves' bounds apply to `query` (every yaw and the query's in [−π, π]).
+  /// Whether the leaves' bounds apply to `query` (everything finite, every yaw and the
+  /// query's in [−π, π]); otherwise a query scans every state.
   bool Prunable(const FormationState& query) const;
   /// Re-partitions when the tail has grown too long for a full scan (mutates only caches).
   void Refresh() const;
@@ -99,6 +100,7 @@ class FlatIndex {
   FormationMetric metric_;
   std::vector<double> columns_[6];  ///< FormationState components, by insertion index
   bool yaws_in_range_ = true;       ///< every yaw in columns_ lies in [−π, π]
+  bool finite_ = true;              ///< every component in columns_ is finite
   mutable Partition partition_;     ///< a cache of columns_, rebuilt by the queries
   mutable std::vector<double> distances_, bounds_;
   mutable std::vector<std::pair<double, std::uint32_t>> candidates_;  ///< (bound, leaf)

@@ -19,6 +19,7 @@
 #include <memory>
 #include <numeric>
 #include <random>
+#include <utility>
 #include <vector>
 
 namespace tetherplan {
@@ -246,6 +247,37 @@ TEST_F(FlatNearestTest, ScansEverythingWhenAYawLiesOutsidePi) {
   FormationState query = Uniform(rng);
   query[kYaw] = -7.0;
   ExpectOracle(nn, nodes, Make(query));
+}
+
+TEST_F(FlatNearestTest, ScansEverythingWhenAStateIsNotFinite) {
+  std::mt19937 rng(21);
+  FlatNearest<Node*> nn(space_->metric());
+  std::vector<Node*> nodes;
+  for (int i = 0; i < 500; ++i) {
+    FormationState s = Uniform(rng);
+    if (i == 7) s[kCentreX] = std::nan("");
+    nodes.push_back(Make(s));
+    nn.add(nodes.back());
+  }
+  // Every other state is found as among finite states (the NaN distance compares to nothing).
+  for (int q = 0; q < 20; ++q) {
+    Node* query = Make(Uniform(rng));
+    std::vector<std::pair<double, std::size_t>> finite;
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
+      const double d = space_->distance(query->state, nodes[i]->state);
+      if (!std::isnan(d)) finite.emplace_back(d, i);
+    }
+    std::sort(finite.begin(), finite.end());
+    EXPECT_EQ(nn.nearest(query), nodes[finite[0].second]);
+    std::vector<Node*> got;
+    nn.nearestK(query, 17, got);
+    ASSERT_EQ(got.size(), 17u);
+    for (std::size_t i = 0; i < 17; ++i) EXPECT_EQ(got[i], nodes[finite[i].second]);
+  }
+  // A NaN query answers some element (every distance is NaN), not an invalid one.
+  FormationState query = Uniform(rng);
+  query[kDistance] = std::nan("");
+  EXPECT_EQ(nn.nearest(Make(query)), nodes[0]);
 }
 
 TEST_F(FlatNearestTest, AnEmptyStructureThrowsOnNearest) {
