@@ -14,7 +14,7 @@
 namespace tetherplan {
 namespace {
 
-constexpr std::size_t kLeafSize = 32;  ///< most states in a leaf (median splits: 17–32)
+constexpr std::size_t kLeafSize = 32;  ///< most states in a leaf (median splits: 16–32)
 constexpr std::size_t kMinTail = 64;   ///< the tail is scanned in full up to this length
 /// Leaves' bounds are scaled by this before they are compared: see LeafBounds.
 constexpr double kBoundShrink = 1 - 1e-12;
