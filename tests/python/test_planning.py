@@ -6,13 +6,12 @@
   triangles at 1 cm of UAV motion);
 * the path JSON round-trips and is written atomically;
 * invalid start / goal, an unreachable goal (a sealed box), bad scenario files;
-* the command line (``scripts/tetherplan``);
-* the OMPL-Python reference pipeline (``ompl_reference.py``, in its own process) also solves
-  tunnel and inclined_hole with paths that pass ``dense_check``.
+* the command line (``scripts/tetherplan``).
+
+The OMPL-Python reference pipeline is tested in test_ompl_reference.py.
 """
 
 import concurrent.futures
-import importlib.util
 import json
 import os
 import pathlib
@@ -28,7 +27,6 @@ import yaml
 import tetherplan as tp
 
 import dense_check
-import ompl_reference
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 CLI = ROOT / "scripts" / "tetherplan"
@@ -39,8 +37,7 @@ SEEDS = range(1, 21)
 # budget, once the package passes one on, would make these runs independent of the clock.)
 TIME_LIMIT_S = 60.0
 # The seed loop plans one request at a time: the time limit is wall-clock, so requests side by
-# side on a small machine would slow each other into spurious timeouts. Meanwhile the
-# OMPL-Python reference runs in its own process (see reference_runs), on the other core.
+# side on a small machine would slow each other into spurious timeouts.
 WORKERS = 1
 
 
@@ -455,54 +452,3 @@ def test_cli_help(tmp_path, command, options):
     for option in options:
         assert option in done.stdout
     assert "scenario" in done.stdout
-
-
-# ---- the OMPL-Python reference pipeline (its own process) ----------------------------------------
-
-# inclined_hole: the reference RRT (about 4 000 checks/s from Python) needs a few hundred
-# thousand checks there on good seeds (seed 2: ~300 000) and runs out of 400 s on others
-# (seed 1), so the test uses one seed that solves.
-REFERENCE_RUNS = [("tunnel", 1), ("tunnel", 2), ("inclined_hole", 3)]
-REFERENCE_TIME_LIMIT_S = 600.0
-# looked up, not imported: the wheel's libompl must stay out of this process
-HAVE_REFERENCE_DEPENDENCIES = all(importlib.util.find_spec(m) for m in ("ompl", "fcl"))
-_reference = {}
-
-
-@pytest.fixture(scope="module", autouse=True)
-def reference_runs(request):
-    """Starts the reference runs (one after the other, each its own process) in the background
-    as soon as this module starts, if any reference test is selected, so that they overlap with
-    the seed loop; the reference tests wait for them."""
-    selected = any(item.module is request.module and "reference" in item.name
-                   for item in request.session.items)
-    if (not selected or not set(n for n, _ in REFERENCE_RUNS) <= set(SCENARIOS)
-            or not HAVE_REFERENCE_DEPENDENCIES):
-        yield _reference
-        return
-    pool = concurrent.futures.ThreadPoolExecutor(1)
-    for run in REFERENCE_RUNS:
-        _reference[run] = pool.submit(ompl_reference.run_reference, SCENARIOS[run[0]], run[1],
-                                      REFERENCE_TIME_LIMIT_S)
-    yield _reference
-    pool.shutdown(wait=True, cancel_futures=True)
-
-
-@pytest.mark.skipif(not HAVE_REFERENCE_DEPENDENCIES,
-                    reason="the reference needs the ompl wheel and python-fcl")
-@pytest.mark.parametrize("run", REFERENCE_RUNS, ids=lambda r: f"{r[0]}-seed{r[1]}")
-def test_ompl_python_reference_paths_pass_dense_check(run, reference_runs, scenes, checkers):
-    name, seed = run
-    answer = reference_runs[run].result()
-    print(f"\n[{name} seed {seed}] OMPL-Python reference: {answer['status']}, planning "
-          f"{answer['planning_time_s']:.1f} s + simplification "
-          f"{answer['simplification_time_s']:.1f} s, {answer['validity_checks']} checks")
-    assert answer["status"] == "solved", answer["status"]
-    formation = np.array(answer["formation"])
-    np.testing.assert_allclose(formation[0], scenes[name].start, atol=1e-9)
-    np.testing.assert_allclose(formation[-1], scenes[name].goal, atol=1e-9)
-    # every waypoint valid for the core too, and the whole path dense-checked independently
-    assert np.all(scenes[name].check(formation) == 0)
-    report = checkers[name].check(formation)
-    print(f"  {report.summary()}")
-    assert report.ok, report.summary()
