@@ -158,6 +158,9 @@ def motion_samples(a, b, length: float, resolution: float) -> list:
     return [interpolate(a, b, k / n) for k in range(1, n)] + [list(b)]
 
 
+_BISECTORS = {}  # directions → (K, 2) unit-normal sums n_k + n_{k+1} at θ = 0, over 1 + cos φ
+
+
 def grow_body(vertices, state, grow: float, directions: int):
     """The V body's vertices (tetherplan.body_mesh: K on the +across face, then K on the other,
     vertex k where support lines k and k + 1 of the profile meet, the normals evenly spaced from
@@ -166,15 +169,20 @@ def grow_body(vertices, state, grow: float, directions: int):
     import numpy as np
     if grow == 0:
         return vertices
-    k = np.arange(directions)
-    step = 2 * math.pi / directions
+    table = _BISECTORS.get(directions)
+    if table is None:
+        step = 2 * math.pi / directions
+        angles = np.arange(directions + 1) * step
+        normals = np.stack([np.cos(angles), np.sin(angles)], axis=1)
+        table = _BISECTORS[directions] = (normals[:-1] + normals[1:]) / (1 + math.cos(step))
     theta, yaw = state[5], state[3]
-    bisector = (np.stack([np.cos(k * step + theta), np.sin(k * step + theta)], axis=1)
-                + np.stack([np.cos((k + 1) * step + theta), np.sin((k + 1) * step + theta)],
-                           axis=1)) * (grow / (1 + math.cos(step)))
-    e_u = np.array([math.cos(yaw), math.sin(yaw), 0.0])
-    across = grow * np.array([-math.sin(yaw), math.cos(yaw), 0.0])
-    shift = bisector[:, :1] * e_u + bisector[:, 1:] * np.array([0.0, 0.0, 1.0])
+    c, s = math.cos(theta), math.sin(theta)
+    u = grow * (c * table[:, 0] - s * table[:, 1])  # the bisectors turned by θ, in (u, w)
+    w = grow * (s * table[:, 0] + c * table[:, 1])
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    shift = np.empty((directions, 3))
+    shift[:, 0], shift[:, 1], shift[:, 2] = u * cy, u * sy, w
+    across = np.array([-grow * sy, grow * cy, 0.0])
     return vertices + np.concatenate([shift + across, shift - across])
 
 
@@ -206,6 +214,8 @@ class ReferenceScene:
         self.inside = dense_check.DenseChecker.from_scene(scene)
         self.shell_boxes = [(shell.lo.tolist(), shell.hi.tolist()) for shell in self.inside.shells]
         self.request = fcl.CollisionRequest()
+        self._identity = fcl.Transform()
+        self._faces = None  # fcl.Convex's face encoding [3, i, j, k, ...], as fcl_scene's
         self.queries = 0
 
     def rules_hold(self, s) -> bool:
@@ -229,6 +239,8 @@ class ReferenceScene:
 
     def valid(self, s, clearance: float = 0.0) -> bool:
         """Whether state s (6 numbers) is valid with ``clearance`` (m) of its body kept free."""
+        import numpy as np
+
         import tetherplan as tp
         self.queries += 1
         if not self.rules_hold(s):
@@ -240,7 +252,10 @@ class ReferenceScene:
         except tp.TetherplanError:
             return False
         vertices = grow_body(vertices, s, clearance, self.directions)
-        body = self._fcl_scene.convex_object(vertices, triangles)
+        if self._faces is None:  # the body's triangles are the same for every state
+            self._faces = np.column_stack([np.full(len(triangles), 3), triangles]).ravel()
+        body = self._fcl.CollisionObject(
+            self._fcl.Convex(vertices, len(triangles), self._faces), self._identity)
         if self._fcl.collide(body, self.obstacles, self.request, self._fcl.CollisionResult()) > 0:
             return False
         return not self._centre_inside(s)
