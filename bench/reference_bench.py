@@ -4,6 +4,7 @@ seed: CPU time, outcome, waypoints and path length of each, and the median ratio
 
     TETHERPLAN_LIB=build/libtetherplan.so nice .venv/bin/python bench/reference_bench.py \\
         --scenarios tunnel inclined_hole --seeds 1-10 [--report FILE.md] [--json FILE.json]
+    .venv/bin/python bench/reference_bench.py --tables-from FILE.json ... [--report FILE.md]
 
 For each scenario and seed, in turn: tetherplan (ctypes package, ``rrt``, ``threads=1``, the
 scenario's other settings) ``--tp-repeats`` times in this process, its CPU time (process time
@@ -28,8 +29,9 @@ import time
 REPO = pathlib.Path(__file__).resolve().parents[1]
 sys.path[:0] = [str(REPO / "python"), str(REPO / "tests" / "python")]
 
-import ompl_reference  # noqa: E402  (imports neither ompl nor fcl in this process)
 import tetherplan as tp  # noqa: E402
+
+import ompl_reference  # noqa: E402  (imports neither ompl nor fcl in this process)
 
 
 def parse_seeds(text: str) -> list:
@@ -71,7 +73,8 @@ def run_tetherplan(scene, seed: int, repeats: int) -> dict:
     return {"status": path.status, "cpu_s": statistics.median(cpu),
             "waypoints": len(path.formation) if solved else 0,
             "length_m": 0.5 * (stats.uav1_length + stats.uav2_length) if solved else None,
-            "checks": stats.validity_checks,
+            "checks": stats.validity_checks, "search_wall_s": stats.planning_time,
+            "simplify_wall_s": stats.simplification_time,
             "core_ok": solved and core_accepts(scene, path.formation,
                                                scene.plan_options().motion_resolution)}
 
@@ -91,7 +94,8 @@ def run_python(scene, path: pathlib.Path, seed: int, args) -> dict:
             "waypoints": len(answer["formation"]) if solved else 0,
             "length_m": (0.5 * (answer["uav1_length_m"] + answer["uav2_length_m"])
                          if solved else None),
-            "checks": answer.get("validity_checks"),
+            "checks": answer.get("validity_checks"), "search_wall_s": answer["planning_time_s"],
+            "simplify_wall_s": answer["simplification_time_s"],
             "core_ok": solved and core_accepts(scene, answer["formation"],
                                                scene.plan_options().motion_resolution)}
 
@@ -124,13 +128,15 @@ def summary(rows: list) -> list:
         p_cpu = [r["reference"]["cpu_s"] for r in mine if r["reference"]["cpu_s"] is not None]
         ratios = [r["reference"]["cpu_s"] / r["tetherplan"]["cpu_s"] for r in mine
                   if r["reference"]["cpu_s"] is not None]
-        solved = lambda side: sum(r[side]["status"] == "solved" for r in mine)  # noqa: E731
+        solved = {side: sum(r[side]["status"] == "solved" for r in mine)
+                  for side in ("tetherplan", "reference")}
+        p_median = statistics.median(p_cpu) if p_cpu else None
         lines.append(
-            f"| {name} | {len(mine)} | {solved('tetherplan')} | "
-            f"{statistics.median(t_cpu) * 1e3:.1f} ms | {solved('reference')} | "
-            f"{fmt(statistics.median(p_cpu) if p_cpu else None, '.2f')} s | "
+            f"| {name} | {len(mine)} | {solved['tetherplan']} | "
+            f"{statistics.median(t_cpu) * 1e3:.1f} ms | {solved['reference']} | "
+            f"{fmt(p_median, '.2f')} s | "
             f"{fmt(statistics.median(ratios) if ratios else None, '.0f')}× | "
-            f"{fmt(statistics.median(p_cpu) / statistics.median(t_cpu) if p_cpu else None, '.0f')}× |")
+            f"{fmt(p_median / statistics.median(t_cpu) if p_cpu else None, '.0f')}× |")
     return lines
 
 
@@ -149,8 +155,13 @@ def main(argv=None) -> int:
                         help="the interpreter with the ompl wheel and python-fcl")
     parser.add_argument("--report", type=pathlib.Path, help="also write the tables here (.md)")
     parser.add_argument("--json", type=pathlib.Path, help="also write every row here")
+    parser.add_argument("--tables-from", type=pathlib.Path, nargs="+", metavar="JSON",
+                        help="only print the tables of rows --json wrote (one file or more)")
     args = parser.parse_args(argv)
 
+    if args.tables_from:
+        rows = [row for path in args.tables_from for row in json.loads(path.read_text())]
+        return write_tables(rows, args.report)
     rows = []
     seeds = parse_seeds(args.seeds)
     for name in args.scenarios:
@@ -167,10 +178,14 @@ def main(argv=None) -> int:
             rows.append({"scenario": scene.name, "seed": seed, "tetherplan": t, "reference": p})
             if args.json:
                 args.json.write_text(json.dumps(rows, indent=1) + "\n")
+    return write_tables(rows, args.report)
+
+
+def write_tables(rows: list, report) -> int:
     text = "\n".join(table(rows) + [""] + summary(rows)) + "\n"
     sys.stdout.write(text)
-    if args.report:
-        args.report.write_text(text)
+    if report:
+        report.write_text(text)
     return 0
 
 

@@ -263,12 +263,13 @@ class ReferenceScene:
 
 def dense_recheck(rs: ReferenceScene, path: list, resolution: float):
     """tetherplan's dense re-check of a path: (ok, uav1 length, uav2 length)."""
-    import dense_check
     import numpy as np
+
+    import dense_check
     if not path or not rs.valid(path[0]):
         return False, 0.0, 0.0
     points = [path[0]]
-    for a, b in zip(path, path[1:]):
+    for a, b in zip(path, path[1:], strict=False):
         samples = motion_samples(a, b, rs.length, 0.5 * resolution)
         for s in samples:
             if not rs.valid(s):
@@ -286,7 +287,7 @@ def build_space(rs: ReferenceScene, length: float):
     def real_space(lows, highs):
         space = ob.RealVectorStateSpace(len(lows))
         bounds = ob.RealVectorBounds(len(lows))
-        for i, (lo, hi) in enumerate(zip(lows, highs)):
+        for i, (lo, hi) in enumerate(zip(lows, highs, strict=True)):
             bounds.setLow(i, lo)
             bounds.setHigh(i, hi)
         space.setBounds(bounds)

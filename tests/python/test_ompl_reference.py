@@ -88,15 +88,16 @@ def test_grow_body_pushes_every_support_line_out(tunnel):
         vertices, _ = tp.body_mesh(state, tunnel.rope_length, **options)
         grown = ompl_reference.grow_body(vertices, state, grow, k_count)
         yaw, theta = state[3], state[5]
+        centre = np.array(state[:3])
         e_u = np.array([math.cos(yaw), math.sin(yaw), 0.0])
         across = np.array([-math.sin(yaw), math.cos(yaw), 0.0])
+        angles = np.arange(k_count) * step + theta
 
-        def supports(v):
-            rel = v - np.array(state[:3])
+        def supports(v, centre=centre, e_u=e_u, angles=angles):
+            rel = v - centre
             u, w = rel @ e_u, rel[:, 2]
-            angles = np.arange(k_count) * step + theta
             return np.max(np.outer(np.cos(angles), u) + np.outer(np.sin(angles), w), axis=1)
 
         np.testing.assert_allclose(supports(grown) - supports(vertices), grow, atol=1e-9)
-        thickness = lambda v: np.ptp((v - np.array(state[:3])) @ across)  # noqa: E731
-        assert thickness(grown) - thickness(vertices) == pytest.approx(2 * grow, abs=1e-9)
+        thickness = np.ptp((grown - centre) @ across) - np.ptp((vertices - centre) @ across)
+        assert thickness == pytest.approx(2 * grow, abs=1e-9)
