@@ -1,11 +1,14 @@
-// Mpc::Solve in closed loop along a moving reference, warm-started as in flight.
+// Mpc::Solve in closed loop along a moving reference, warm-started as in flight, and on the
+// hard cases a flight meets (disturbances, model error, reference steps, cold starts).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <random>
 #include <vector>
 
 #include <benchmark/benchmark.h>
+#include <nlopt.hpp>
 
 #include "core/execution/mpc.h"
 
@@ -24,6 +27,12 @@ Vector8d CircleState(double t, double phase_rad) {
   Vector8d x = Vector8d::Zero();
   x << kRadiusM * std::cos(angle), kRadiusM * std::sin(angle), kHeightM,
       -kSpeedMps * std::sin(angle), kSpeedMps * std::cos(angle), 0.0, 0.0, 0.0;
+  return x;
+}
+
+Vector8d StateAtHeight(double z) {
+  Vector8d x = Vector8d::Zero();
+  x[2] = z;
   return x;
 }
 
@@ -100,12 +109,166 @@ void BM_MpcSolveCircle(benchmark::State& state) {
 
 BENCHMARK(BM_MpcSolveCircle)
     ->ArgNames({"alg", "tethered"})
+    ->Args({static_cast<int>(MpcAlgorithm::kGaussNewton), 0})
+    ->Args({static_cast<int>(MpcAlgorithm::kGaussNewton), 1})
     ->Args({static_cast<int>(MpcAlgorithm::kLbfgs), 0})
     ->Args({static_cast<int>(MpcAlgorithm::kLbfgs), 1})
     ->Args({static_cast<int>(MpcAlgorithm::kTruncatedNewton), 0})
     ->UseManualTime()
     ->Unit(benchmark::kMicrosecond)
     ->MinTime(1.0);
+
+// ---- Hard cases (issue 14 item 6) ------------------------------------------------------------
+
+// Worst component of |u0 − u0_tight| as a fraction of its bound range (T: thrust_max −
+// thrust_min, φ_ref / θ_ref: 2·max tilt).
+double InputError(const Mpc& mpc, const Eigen::Vector3d& u0, const Eigen::Vector3d& tight_u0) {
+  const Eigen::Array3d range =
+      mpc.upper_bounds().head<3>().array() - mpc.lower_bounds().head<3>().array();
+  return ((u0 - tight_u0).array().abs() / range).maxCoeff();
+}
+
+// The oracle: the same problem (x0, reference, u_{−1}) solved by NLopt L-BFGS directly on
+// Mpc::Cost / Mpc::Gradient from `start`, to a relative cost change of 1e-15 with a
+// 20000-evaluation cap. Independent of Mpc::Solve's algorithm and stopping rule.
+Eigen::Vector3d TightFirstInput(Mpc* oracle, const Vector8d& x0,
+                                const std::vector<Vector8d>& reference,
+                                const Eigen::Vector3d& previous_input,
+                                const std::vector<Eigen::Vector3d>& start) {
+  const int n = static_cast<int>(start.size());
+  struct Problem {
+    Mpc* mpc;
+    const Vector8d& x0;
+    const std::vector<Vector8d>& reference;
+    const Eigen::Vector3d& previous_input;
+  } problem{oracle, x0, reference, previous_input};
+  nlopt::opt optimizer(nlopt::LD_LBFGS, static_cast<unsigned>(3 * n));
+  const Eigen::VectorXd& lower = oracle->lower_bounds();
+  const Eigen::VectorXd& upper = oracle->upper_bounds();
+  optimizer.set_lower_bounds(std::vector<double>(lower.data(), lower.data() + 3 * n));
+  optimizer.set_upper_bounds(std::vector<double>(upper.data(), upper.data() + 3 * n));
+  optimizer.set_min_objective(
+      [](unsigned size, const double* u, double* gradient, void* data) {
+        const auto* p = static_cast<const Problem*>(data);
+        const Eigen::Map<const Eigen::VectorXd> inputs(u, size);
+        if (gradient != nullptr) {
+          Eigen::Map<Eigen::VectorXd>(gradient, size) =
+              p->mpc->Gradient(p->x0, p->reference, nullptr, p->previous_input, inputs);
+        }
+        return p->mpc->Cost(p->x0, p->reference, nullptr, p->previous_input, inputs);
+      },
+      &problem);
+  optimizer.set_ftol_rel(1e-15);
+  optimizer.set_maxeval(20000);
+  optimizer.set_vector_storage(20);
+  std::vector<double> u(3 * n);
+  for (int k = 0; k < n; ++k) {
+    for (int i = 0; i < 3; ++i)
+      u[3 * k + i] = std::clamp(start[k][i], lower[3 * k + i], upper[3 * k + i]);
+  }
+  double cost = 0.0;
+  try {
+    optimizer.optimize(u, cost);
+  } catch (const std::exception&) {
+    // roundoff-limited: u holds the best point
+  }
+  return Eigen::Vector3d(u[0], u[1], u[2]);
+}
+
+enum HardCase { kKicks = 0, kSteps = 1, kColdStart = 2 };
+
+// Args: {case}. Every iteration is one timed solve (thread CPU time) followed, untimed, by the
+// oracle's solve of the same problem.
+//   kicks: the 1 m/s circle; the plant has 2× the model's drag and its velocity is kicked by
+//          0.5 m/s in a random direction (fixed seed) every 1 s.
+//   steps: hover at a waypoint that jumps 1 m every 2 s (+x, +y, +z, −x, −y, −z, ...).
+//   cold:  a fresh Mpc (no warm start) 0.5 m and 0.5 m/s off the circle (random, fixed seed),
+//          one solve per iteration.
+void BM_MpcHardCase(benchmark::State& state) {
+  const int hard_case = static_cast<int>(state.range(0));
+  const QuadrotorModel model;
+  QuadrotorModel plant = model;
+  if (hard_case == kKicks) {
+    plant.drag_x *= 2.0;
+    plant.drag_y *= 2.0;
+    plant.drag_z *= 2.0;
+  }
+  const MpcOptions options;
+  Mpc mpc(model, options);
+  Mpc oracle(model, options);
+  const Eigen::Vector3d hover = model.HoverInput();
+  const int n = options.horizon_steps;
+  const int plant_steps = static_cast<int>(std::round(options.step_s / kPlantStepS));
+  const int solves_per_kick = static_cast<int>(std::round(1.0 / options.step_s));
+  const int solves_per_step = static_cast<int>(std::round(2.0 / options.step_s));
+  std::vector<Vector8d> reference(n + 1);
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const auto random_direction = [&]() {
+    Eigen::Vector3d d;
+    do {
+      d << unit(rng), unit(rng), unit(rng);
+    } while (d.norm() < 0.1 || d.norm() > 1.0);
+    return Eigen::Vector3d(d.normalized());
+  };
+
+  Vector8d x = hard_case == kSteps ? StateAtHeight(kHeightM) : CircleState(0.0, 0.0);
+  Vector8d waypoint = x;
+  double t = 0.0;
+  long solve = 0;
+  std::vector<double> cpu_s, error, evaluations;
+  int cap_hits = 0;
+  for (auto _ : state) {
+    if (hard_case == kColdStart) {
+      mpc.Reset();
+      t = 10.0 * (unit(rng) + 1.0);
+      x = CircleState(t, 0.0);
+      x.head<3>() += 0.5 * random_direction();
+      x.segment<3>(3) += 0.5 * random_direction();
+    } else if (hard_case == kKicks && solve > 0 && solve % solves_per_kick == 0) {
+      x.segment<3>(3) += 0.5 * random_direction();
+    } else if (hard_case == kSteps && solve > 0 && solve % solves_per_step == 0) {
+      const int step = static_cast<int>(solve / solves_per_step - 1);
+      waypoint[step % 3] += step % 6 < 3 ? 1.0 : -1.0;
+    }
+    for (int k = 0; k <= n; ++k) {
+      reference[k] = hard_case == kSteps ? waypoint : CircleState(t + k * options.step_s, 0.0);
+    }
+    const Eigen::Vector3d previous_input = mpc.previous_input();
+    const double cpu_start = ThreadCpuSeconds();
+    const Mpc::Solution solution = mpc.Solve(x, reference);
+    const double cpu = ThreadCpuSeconds() - cpu_start;
+    state.SetIterationTime(cpu);
+    cpu_s.push_back(cpu);
+    evaluations.push_back(solution.evaluations);
+    cap_hits += solution.evaluations >= options.max_evaluations;
+    // The oracle starts from hover, not from the solution: it shares nothing with the solve.
+    error.push_back(InputError(mpc, solution.u0,
+                               TightFirstInput(&oracle, x, reference, previous_input,
+                                               std::vector<Eigen::Vector3d>(n, hover))));
+    for (int i = 0; i < plant_steps; ++i) x = plant.Rk4Step(x, solution.u0, kPlantStepS);
+    t += options.step_s;
+    ++solve;
+  }
+  state.counters["cpu_p50_ms"] = 1e3 * Percentile(cpu_s, 0.5);
+  state.counters["cpu_p99_ms"] = 1e3 * Percentile(cpu_s, 0.99);
+  state.counters["cpu_max_ms"] = 1e3 * Percentile(cpu_s, 1.0);
+  state.counters["evals_p50"] = Percentile(evaluations, 0.5);
+  state.counters["evals_max"] = Percentile(evaluations, 1.0);
+  state.counters["cap_hit_pct"] = 100.0 * cap_hits / static_cast<double>(cpu_s.size());
+  // |u0 − u0_tight| / range, in units of 1e-3 (the tolerance is 1).
+  state.counters["conv_p99_e3"] = 1e3 * Percentile(error, 0.99);
+  state.counters["conv_max_e3"] = 1e3 * Percentile(error, 1.0);
+}
+
+BENCHMARK(BM_MpcHardCase)
+    ->ArgNames({"case"})
+    ->Arg(kKicks)
+    ->Arg(kSteps)
+    ->Arg(kColdStart)
+    ->Iterations(400)
+    ->UseManualTime()
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace tetherplan

@@ -55,6 +55,7 @@ static_assert(TP_CHECKER_FCL == ToC(Checker::kFcl));
 static_assert(TP_MPC_LBFGS == ToC(MpcAlgorithm::kLbfgs));
 static_assert(TP_MPC_TNEWTON == ToC(MpcAlgorithm::kTruncatedNewton));
 static_assert(TP_MPC_SLSQP == ToC(MpcAlgorithm::kSlsqp));
+static_assert(TP_MPC_GAUSS_NEWTON == ToC(MpcAlgorithm::kGaussNewton));
 
 // tp_rope_model <-> RopeModel
 static_assert(TP_ROPE_STATIC == ToC(RopeModel::kStatic));
@@ -87,7 +88,7 @@ inline bool CheckerFromC(int checker, Checker* out) {
 
 /// A C tp_mpc_algorithm as MpcAlgorithm; false for a number outside the enum.
 inline bool MpcAlgorithmFromC(int algorithm, MpcAlgorithm* out) {
-  if (algorithm < TP_MPC_LBFGS || algorithm > TP_MPC_SLSQP) return false;
+  if (algorithm < TP_MPC_LBFGS || algorithm > TP_MPC_GAUSS_NEWTON) return false;
   *out = static_cast<MpcAlgorithm>(algorithm);
   return true;
 }

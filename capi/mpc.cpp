@@ -82,9 +82,10 @@ tetherplan::MpcOptions ToMpcOptions(const tp_mpc_options& c) {
   o.separation_min_m = c.separation_min;
   o.separation_max_m = c.separation_max;
   if (!MpcAlgorithmFromC(c.algorithm, &o.algorithm)) {
-    throw Error(TP_ERR_INVALID_ARGUMENT,
-                "opts->algorithm must be a tp_mpc_algorithm (" + std::to_string(TP_MPC_LBFGS) +
-                    ".." + std::to_string(TP_MPC_SLSQP) + "), got " + std::to_string(c.algorithm));
+    throw Error(TP_ERR_INVALID_ARGUMENT, "opts->algorithm must be a tp_mpc_algorithm (" +
+                                             std::to_string(TP_MPC_LBFGS) + ".." +
+                                             std::to_string(TP_MPC_GAUSS_NEWTON) + "), got " +
+                                             std::to_string(c.algorithm));
   }
   o.ftol_rel = c.ftol_rel;
   o.xtol_rel = c.xtol_rel;

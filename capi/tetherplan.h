@@ -465,7 +465,12 @@ TP_API int tp_sync_lookup(tp_sync* sync, const double leader_waypoint[3], double
 typedef enum tp_mpc_algorithm {
   TP_MPC_LBFGS = 0,
   TP_MPC_TNEWTON = 1,
-  TP_MPC_SLSQP = 2
+  TP_MPC_SLSQP = 2,
+  /** Gauss–Newton through a Riccati recursion, box-constrained per stage (the default:
+   *  converged in a few steps where the NLopt methods need 100–200 evaluations). It stops
+   *  when its step moves no input by more than xtol_rel of the input's bound range; ftol_rel is
+   *  unused. */
+  TP_MPC_GAUSS_NEWTON = 3
 } tp_mpc_algorithm;
 
 /** One UAV's nonlinear MPC. State x = [p(3), v(3), roll, pitch], input u = [T (m/s²),

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <chrono>
 #include <limits>
 #include <vector>
 
@@ -9,18 +10,22 @@
 
 namespace tetherplan {
 
-/// Gradient-based NLopt algorithm used by Mpc; all three honour the input box bounds.
+/// Algorithm used by Mpc; all of them honour the input box bounds.
 enum class MpcAlgorithm {
-  kLbfgs,            ///< NLopt LD_LBFGS (default; fastest with warm starts).
+  kLbfgs,            ///< NLopt LD_LBFGS.
   kTruncatedNewton,  ///< NLopt LD_TNEWTON (~2× the time of L-BFGS at N = 40).
   kSlsqp,            ///< NLopt LD_SLSQP (dense QP subproblems: ~30 ms at N = 40, small N only).
+  /// Default. Gauss–Newton steps through a Riccati recursion over the horizon (O(N) per step,
+  /// box-constrained per stage, as in control-limited DDP) with a backtracking line search.
+  /// Converges in a few steps where L-BFGS needs 100–200 evaluations (cold starts, steps,
+  /// disturbances). Hand-written in mpc.cpp: NLopt has no structure-exploiting method.
+  kGaussNewton,
 };
 
 /// Options of Mpc. Weights act on x = [p, v, φ, θ] and u = [T, φ_ref, θ_ref]; they must be
 /// finite, symmetric and positive semidefinite (diagonal ones take a faster path). The default
 /// weights settle 1 m steps to < 2 cm in ≈ 2 s without overshoot and track a 1 m/s circle of
-/// radius 1 m within 15 mm (Crazyflie-like QuadrotorModel defaults); the default tolerances
-/// keep a warm-started solve at ≈ 30 evaluations, 0.25 ms.
+/// radius 1 m within 15 mm (Crazyflie-like QuadrotorModel defaults), converged or not.
 struct MpcOptions {
   /// Upper bounds of the counts and durations below: beyond them a solve would not return in
   /// useful time (or the buffers of 3·N doubles would not fit an int index).
@@ -54,11 +59,18 @@ struct MpcOptions {
   /// d_max (m), > d_min; +inf disables the upper side. Set it below the rope length.
   double separation_max_m = std::numeric_limits<double>::infinity();
 
-  MpcAlgorithm algorithm = MpcAlgorithm::kLbfgs;
-  double ftol_rel = 1e-6;     ///< NLopt relative cost tolerance, >= 0.
-  double xtol_rel = 1e-5;     ///< NLopt relative input tolerance, >= 0.
-  int max_evaluations = 200;  ///< Evaluations per solve, in [1, kMaxEvaluations].
-  double max_time_s = 0.0;    ///< Wall-clock limit per solve (s), in [0, kMaxTime_s]; 0: none.
+  MpcAlgorithm algorithm = MpcAlgorithm::kGaussNewton;
+  /// NLopt relative cost tolerance, >= 0. kGaussNewton ignores it: a small cost change is no
+  /// sign of convergence for a warm start that begins near a stale optimum.
+  double ftol_rel = 1e-6;
+  /// NLopt relative input tolerance, >= 0. kGaussNewton stops when its full step moves no input
+  /// by more than xtol_rel of that input's bound range (the first input then lies within
+  /// ≈ xtol_rel of the range of the converged one).
+  double xtol_rel = 1e-5;
+  /// Evaluations per solve, in [1, kMaxEvaluations]. kGaussNewton counts each rollout (cost)
+  /// and each linearisation (its Riccati backward pass) as one.
+  int max_evaluations = 200;
+  double max_time_s = 0.0;  ///< Wall-clock limit per solve (s), in [0, kMaxTime_s]; 0: none.
 
   /// Throws std::invalid_argument naming the first bad field.
   void Validate() const;
@@ -69,7 +81,8 @@ struct MpcOptions {
 ///                   + (u_k − u_{k−1})ᵀ Q_Δu (u_k − u_{k−1}) ] + e_Nᵀ Q_N e_N
 ///   + separation penalty (see MpcOptions),
 /// with e_k = x_k − x_ref,k and x_{k+1} = QuadrotorModel::EulerStep(x_k, u_k, dt). The gradient
-/// is exact (adjoint backward pass). Each solve is warm-started from the previous solution
+/// is exact (adjoint backward pass); kGaussNewton uses the Gauss–Newton Hessian of these
+/// squared residuals. Each solve is warm-started from the previous solution
 /// shifted by one step, so call Solve once every dt seconds and apply Solution::u0.
 /// An instance keeps that state and its evaluation buffers: it is not thread-safe, but separate
 /// instances are independent.
@@ -81,8 +94,12 @@ class Mpc {
     std::vector<Vector8d> predicted;      ///< x_0..x_N under `inputs` (Euler prediction).
     double cost = 0.0;                    ///< Objective at `inputs`.
     int evaluations = 0;                  ///< Cost+gradient evaluations spent.
-    int nlopt_result = 0;                 ///< nlopt_result code: > 0 success, < 0 failure.
-    double solve_time_s = 0.0;            ///< Wall-clock time of Solve (s).
+    /// nlopt_result code: > 0 success, < 0 failure. kGaussNewton reports NLOPT_XTOL_REACHED
+    /// (converged), NLOPT_FTOL_REACHED (the predicted decrease fell to roundoff),
+    /// NLOPT_MAXEVAL_REACHED / NLOPT_MAXTIME_REACHED, or NLOPT_ROUNDOFF_LIMITED (no step
+    /// decreased the cost).
+    int nlopt_result = 0;
+    double solve_time_s = 0.0;  ///< Wall-clock time of Solve (s).
   };
 
   /// Throws std::invalid_argument if model or options are invalid.
@@ -130,7 +147,22 @@ class Mpc {
     bool is_diagonal = false;
   };
 
+  using Vector11d = Eigen::Matrix<double, 11, 1>;
+  using Matrix11d = Eigen::Matrix<double, 11, 11>;
+  using Matrix3x11d = Eigen::Matrix<double, 3, 11>;
+
   static double NloptObjective(unsigned n, const double* u, double* gradient, void* data);
+  // Runs the NLopt algorithm on decision_; returns its nlopt_result.
+  int SolveNlopt();
+  // Runs Gauss–Newton on decision_; returns an nlopt_result code (see Solution).
+  int SolveGaussNewton(std::chrono::steady_clock::time_point start);
+  // Riccati backward pass of one Gauss–Newton step at (states_, decision_): fills gains_ and
+  // feedforward_, returns the predicted cost change at step length 1 as {linear, quadratic}.
+  Eigen::Vector2d BackwardPass();
+  // Rolls out decision_ + α·feedforward_ with the feedback gains into trial_; returns its cost.
+  double ForwardPass(double alpha);
+  // ∂²/∂x_k² (Gauss–Newton) of StateTerm(k, weight, ·).
+  Matrix8d StateTermHessian(int k, const Weight<8>& weight) const;
 
   // Points the evaluation at a problem; validates sizes and finiteness.
   void SetProblem(const Vector8d& x0, const std::vector<Vector8d>& reference,
@@ -164,6 +196,10 @@ class Mpc {
   std::vector<Vector8d> waypoint_reference_;
   std::vector<double> decision_;
   std::vector<double> best_decision_;
+  std::vector<Matrix3x11d> gains_;  // Gauss–Newton feedback on [δx_k; δu_{k−1}]
+  std::vector<Eigen::Vector3d> feedforward_;
+  std::vector<double> trial_;
+  std::vector<Vector8d> nominal_states_;  // the rollout of decision_ during Gauss–Newton
   double best_cost_ = 0.0;
   int evaluations_ = 0;
 };

@@ -472,9 +472,11 @@ const char* ToString(PlantModel model) {
 
 MpcOptions DefaultSimMpcOptions() {
   MpcOptions mpc;
-  // Looser stopping tolerances than the MpcOptions defaults (1e-6 / 1e-5): on the shipped
-  // scenarios they cut the evaluations per solve from ~21 to ~9 undisturbed and from ~41 to
-  // ~14 with DefaultDisturbance() (noise defeats the warm start) for < 1 mm more RMS error.
+  // Looser stopping tolerances than the MpcOptions defaults (1e-6 / 1e-5). Gauss–Newton (the
+  // default algorithm) reads only xtol_rel: its last step then moves no input by more than
+  // 1e-4 of the input's range, still well inside the 1e-3 of the range to which bench_mpc and
+  // test_mpc hold the first input. For L-BFGS, ftol_rel = 1e-5 cut the evaluations per solve
+  // from ~21 to ~9 on the shipped scenarios.
   mpc.ftol_rel = 1e-5;
   mpc.xtol_rel = 1e-4;
   return mpc;

@@ -26,9 +26,9 @@ namespace tetherplan {
 
 /// The MPC settings Simulate uses by default: the MpcOptions defaults (N = 40, dt = 0.05 s,
 /// weights unchanged: they track the shipped scenarios' 1 m/s flights to < 1 cm RMS) with
-/// looser stopping tolerances ftol_rel = 1e-5, xtol_rel = 1e-4 (about 2–3× fewer evaluations
-/// per solve for < 1 mm more RMS error); the separation band is set per scene (see
-/// SimOptions::separation_from_scene).
+/// looser stopping tolerances ftol_rel = 1e-5 (NLopt algorithms only), xtol_rel = 1e-4 (the
+/// Gauss–Newton default stops when its step moves no input by more than 1e-4 of its range);
+/// the separation band is set per scene (see SimOptions::separation_from_scene).
 MpcOptions DefaultSimMpcOptions();
 
 /// Which UAV Simulate flies.

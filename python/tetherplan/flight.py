@@ -89,9 +89,10 @@ class Sync(_ll.TpSync):
 
 
 class Mpc(_ll.TpMpc):
-    """One UAV's nonlinear MPC (NLopt). State [p(3), v(3), roll, pitch], input [T (m/s²),
-    roll_ref, pitch_ref]. Keyword options are the fields of ``tp_mpc_options`` (e.g.
-    ``horizon_steps=40, step=0.05, state_weight=[...8], separation_max=1.1``)."""
+    """One UAV's nonlinear MPC (Gauss–Newton by default, or NLopt). State [p(3), v(3), roll,
+    pitch], input [T (m/s²), roll_ref, pitch_ref]. Keyword options are the fields of
+    ``tp_mpc_options`` (e.g. ``horizon_steps=40, step=0.05, state_weight=[...8],
+    separation_max=1.1``)."""
 
     def __init__(self, **options):
         opts = _ll.TpMpcOptions()

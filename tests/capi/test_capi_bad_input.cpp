@@ -1123,7 +1123,7 @@ void Mpc() {
               m.max_evaluations = x;
               return CreateAndSolve(o, m);
             });
-  SweepInts(create, "opts->algorithm", {INT_MIN, -1, 3, INT_MAX}, Want::kInvalid,
+  SweepInts(create, "opts->algorithm", {INT_MIN, -1, 4, INT_MAX}, Want::kInvalid,
             [&](Outs& o, int x) {
               tp_mpc_options m = base;
               m.algorithm = x;

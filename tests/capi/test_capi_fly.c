@@ -430,9 +430,10 @@ static void test_flight_rope(const tp_scene* scene) {
 }
 
 /* corridor_turn's path (RRT, seed 1, planned in the grown body; the time limits are never
- * reached, so the clock does not shape the path) flown with the version-3 defaults: at full speed
- * the dynamic rope swings out of the certified body, one slower round brings it inside; without
- * repair rounds it stays out, and says so. */
+ * reached, so the clock does not shape the path) flown with the version-3 defaults at v_max =
+ * 2 m/s (at the scenario's 1 m/s the rope stays inside): at full speed the dynamic rope swings
+ * out of the certified body, slower rounds bring it inside; without repair rounds it stays out,
+ * and says so. */
 static void test_flight_certification(void) {
   tp_scene* scene = NULL;
   tp_path* path = NULL;
@@ -453,6 +454,7 @@ static void test_flight_certification(void) {
   plan.simplify_time = 3600;
   CHECK(tp_fly_options_init(&opts, TP_FLY_OPTIONS_VERSION) == TP_OK);
   CHECK(tp_scene_fly_options(scene, &opts) == TP_OK);
+  opts.v_max = 2.0;
   CHECK(tp_fly_plan(scene, &plan, &opts, &path, &repaired) == TP_OK && repaired != NULL);
   if (repaired != NULL) {
     opts.certify_max_rounds = 0;

@@ -12,6 +12,7 @@
 import math
 import os
 import pathlib
+import shutil
 import subprocess
 import sys
 
@@ -597,15 +598,25 @@ def test_cli_fly_with_path_json(tmp_path):
 
 # ---- certification against the dynamic rope, on corridor_turn ---------------------------------
 
-CORRIDOR_TURN = ROOT / "scenarios" / "corridor_turn" / "scenario.yaml"
 #: RRT seed 1 in the grown body, with time limits never reached: the clock does not shape it.
 CLOCK_FREE_PLAN = {"planner": "rrt", "seed": 1, "time_limit": 3600, "simplify_time": 3600}
 
 
 @pytest.fixture(scope="module")
-def corridor_turn():
+def corridor_turn_file(tmp_path_factory):
+    """corridor_turn flown at v_max = 2 m/s (a copy with `limits:`): at its own 1 m/s the
+    converged MPC keeps the dynamic rope inside the certified body without repair."""
+    folder = tmp_path_factory.mktemp("corridor_turn")
+    shutil.copytree(ROOT / "scenarios" / "corridor_turn", folder, dirs_exist_ok=True)
+    scenario = folder / "scenario.yaml"
+    scenario.write_text(scenario.read_text() + "limits: {v_max: 2.0}\n")
+    return scenario
+
+
+@pytest.fixture(scope="module")
+def corridor_turn(corridor_turn_file):
     """corridor_turn's scene, its clock-free path and the flight tp_fly_plan made of it."""
-    scene = tp.Scene.load(CORRIDOR_TURN)
+    scene = tp.Scene.load(corridor_turn_file)
     path, flight = tp.plan_and_fly(scene, CLOCK_FREE_PLAN)
     assert flight is not None and flight.valid, path.status
     return scene, path, flight
@@ -637,10 +648,10 @@ def test_certification_options_reach_the_pipeline(corridor_turn):
         tp.simulate(scene, path, certify_max_rounds=51)
 
 
-def test_cli_fly_reports_the_certification(corridor_turn, tmp_path):
+def test_cli_fly_reports_the_certification(corridor_turn, corridor_turn_file, tmp_path):
     _, path, _ = corridor_turn
     path.save(tmp_path / "path.json")
-    fly = ("fly", CORRIDOR_TURN, "--path", tmp_path / "path.json")
+    fly = ("fly", corridor_turn_file, "--path", tmp_path / "path.json")
     result = run_cli(*fly, "--out", tmp_path / "repaired")
     assert result.returncode == 0, result.stderr
     line = result.stdout.strip()

@@ -215,7 +215,9 @@ TEST_F(Wall, PlanAndFlyFliesOnlyASolvedPath) {
 struct CorridorTurn {
   std::shared_ptr<const Scene> scene;
   std::vector<FormationState> path;
-  FlyOptions options;  // the scenario's, with the dynamic rope and the default plant
+  // The scenario's, with the dynamic rope, the default plant and v_max = 2 m/s: at the
+  // scenario's 1 m/s the converged MPC keeps the rope inside the body without repair.
+  FlyOptions options;
 };
 
 const CorridorTurn& GetCorridorTurn() {
@@ -232,6 +234,7 @@ const CorridorTurn& GetCorridorTurn() {
     if (planned.status == PlanStatus::kSolved) t.path = planned.formation;
     t.options.sim.rope_model = RopeModel::kDynamic;
     t.options.sim.plant_model = PlantModel::kScenario;
+    t.options.limits.v_max_mps = 2.0;
     return t;
   }();
   return c;
@@ -255,7 +258,7 @@ TEST(Certification, RepairBringsTheDynamicRopeOfCorridorTurnInsideItsBody) {
   const RopeCertification& c = r.certification;
   EXPECT_TRUE(c.certified) << c.problem;
   EXPECT_TRUE(c.problem.empty());
-  // At full speed the rope swings out of the body (measured: 1.5 mm in 23 samples).
+  // At full speed the rope swings out of the body (measured: 24.7 mm in 108 samples).
   EXPECT_GE(c.rounds, 1);
   EXPECT_LE(c.rounds, t.options.certification.max_rounds);
   EXPECT_DOUBLE_EQ(c.speed_factor, std::pow(t.options.certification.speed_step, c.rounds));

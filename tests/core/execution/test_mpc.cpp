@@ -11,6 +11,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <nlopt.hpp>
 
 namespace tetherplan {
 namespace {
@@ -303,8 +304,8 @@ TEST(Mpc, AllAlgorithmsReachSimilarCosts) {
   const Vector8d start = StateAt(0.0, 0.0, 1.0);
   const Vector8d goal = StateAt(1.0, 0.5, 1.5);
   std::vector<double> costs;
-  for (MpcAlgorithm algorithm :
-       {MpcAlgorithm::kLbfgs, MpcAlgorithm::kTruncatedNewton, MpcAlgorithm::kSlsqp}) {
+  for (MpcAlgorithm algorithm : {MpcAlgorithm::kLbfgs, MpcAlgorithm::kTruncatedNewton,
+                                 MpcAlgorithm::kSlsqp, MpcAlgorithm::kGaussNewton}) {
     MpcOptions options;
     options.horizon_steps = 15;
     options.algorithm = algorithm;
@@ -351,6 +352,142 @@ TEST(Mpc, SeparationPenaltyKeepsUavsApartAndTethered) {
   end = fly(StateAt(3.0, 0.0, 1.0), Eigen::Vector3d(0.0, 0.0, 1.0), &closest, &farthest);
   EXPECT_LT(farthest, 1.6);
   EXPECT_GT(end[0], 1.4);
+}
+
+// ---- Hard cases: converged, not just stopped ----------------------------------------------------
+
+// The first input of a tightly converged solve of the problem (x0, reference, u_{−1}): NLopt
+// L-BFGS directly on Mpc::Cost / Mpc::Gradient from `start`, to a relative cost change of 1e-15
+// (20000-evaluation cap). Independent of Mpc::Solve's algorithm and stopping rule.
+Eigen::Vector3d TightFirstInput(Mpc* mpc, const Vector8d& x0,
+                                const std::vector<Vector8d>& reference,
+                                const Eigen::Vector3d& previous_input,
+                                const std::vector<Eigen::Vector3d>& start) {
+  const int size = static_cast<int>(3 * start.size());
+  struct Problem {
+    Mpc* mpc;
+    const Vector8d& x0;
+    const std::vector<Vector8d>& reference;
+    const Eigen::Vector3d& previous_input;
+  } problem{mpc, x0, reference, previous_input};
+  nlopt::opt optimizer(nlopt::LD_LBFGS, static_cast<unsigned>(size));
+  const Eigen::VectorXd &lower = mpc->lower_bounds(), &upper = mpc->upper_bounds();
+  optimizer.set_lower_bounds(std::vector<double>(lower.data(), lower.data() + size));
+  optimizer.set_upper_bounds(std::vector<double>(upper.data(), upper.data() + size));
+  optimizer.set_min_objective(
+      [](unsigned n, const double* u, double* gradient, void* data) {
+        const auto* p = static_cast<const Problem*>(data);
+        const Eigen::Map<const Eigen::VectorXd> inputs(u, n);
+        if (gradient != nullptr) {
+          Eigen::Map<Eigen::VectorXd>(gradient, n) =
+              p->mpc->Gradient(p->x0, p->reference, nullptr, p->previous_input, inputs);
+        }
+        return p->mpc->Cost(p->x0, p->reference, nullptr, p->previous_input, inputs);
+      },
+      &problem);
+  optimizer.set_ftol_rel(1e-15);
+  optimizer.set_maxeval(20000);
+  optimizer.set_vector_storage(20);
+  std::vector<double> u(size);
+  for (int i = 0; i < size; ++i) u[i] = std::clamp(start[i / 3][i % 3], lower[i], upper[i]);
+  double cost = 0.0;
+  try {
+    optimizer.optimize(u, cost);
+  } catch (const std::runtime_error&) {
+    // roundoff-limited or failed to progress from an optimum: u holds the best point found
+  }
+  return Eigen::Vector3d(u[0], u[1], u[2]);
+}
+
+enum class HardCase { kKicks, kSteps, kColdStart };
+
+// Closed loop on a hard case (see bench/bench_mpc.cpp, which times the same cases): every
+// solve's first input must lie within 1e-3 of each input's bound range of the tight solve's,
+// within 40 evaluations (the measured maximum is 30), never at the cap.
+//   kKicks: the 1 m/s circle, the plant with 2× the model's drag, 0.5 m/s kicks every 1 s;
+//   kSteps: a waypoint jumping 1 m every 2 s;
+//   kColdStart: cold solves 0.5 m and 0.5 m/s off the circle.
+void ExpectConvergedOn(HardCase hard_case, int solves) {
+  const QuadrotorModel model;
+  QuadrotorModel plant = model;
+  if (hard_case == HardCase::kKicks) {
+    plant.drag_x *= 2.0;
+    plant.drag_y *= 2.0;
+    plant.drag_z *= 2.0;
+  }
+  const MpcOptions options;
+  ASSERT_EQ(options.algorithm, MpcAlgorithm::kGaussNewton);
+  Mpc mpc(model, options), oracle(model, options);
+  const int n = options.horizon_steps;
+  const auto circle = [](double t) {
+    Vector8d x = StateAt(std::cos(t), std::sin(t), 1.0);
+    x.segment<3>(3) << -std::sin(t), std::cos(t), 0.0;
+    return x;
+  };
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const auto random_direction = [&]() {
+    const Eigen::Vector3d d(unit(rng), unit(rng), unit(rng) + 2.0);  // never near zero
+    return Eigen::Vector3d(d.normalized());
+  };
+  const Eigen::Array3d range =
+      mpc.upper_bounds().head<3>().array() - mpc.lower_bounds().head<3>().array();
+  std::vector<Vector8d> reference(n + 1);
+  Vector8d x = hard_case == HardCase::kSteps ? StateAt(0.0, 0.0, 1.0) : circle(0.0);
+  Vector8d waypoint = x;
+  double t = 0.0;
+  int worst_evaluations = 0;
+  for (int solve = 0; solve < solves; ++solve) {
+    if (hard_case == HardCase::kColdStart) {
+      mpc.Reset();
+      t = 3.0 * (unit(rng) + 1.0);
+      x = circle(t);
+      x.head<3>() += 0.5 * random_direction();
+      x.segment<3>(3) -= 0.5 * random_direction();
+    } else if (hard_case == HardCase::kKicks && solve > 0 && solve % 20 == 0) {
+      x.segment<3>(3) += 0.5 * (solve % 40 == 0 ? 1.0 : -1.0) * random_direction();
+    } else if (hard_case == HardCase::kSteps && solve > 0 && solve % 40 == 0) {
+      const int step = solve / 40 - 1;
+      waypoint[step % 3] += step % 6 < 3 ? 1.0 : -1.0;
+    }
+    for (int k = 0; k <= n; ++k) {
+      reference[k] = hard_case == HardCase::kSteps ? waypoint : circle(t + k * options.step_s);
+    }
+    const Eigen::Vector3d previous_input = mpc.previous_input();
+    const Mpc::Solution solution = mpc.Solve(x, reference);
+    // From hover, not from the solution: the oracle shares nothing with the solve under test.
+    const Eigen::Vector3d tight = TightFirstInput(
+        &oracle, x, reference, previous_input, std::vector<Eigen::Vector3d>(n, model.HoverInput()));
+    const double error = ((solution.u0 - tight).array().abs() / range).maxCoeff();
+    ASSERT_LT(error, 1e-3) << "solve " << solve << ": u0 " << solution.u0.transpose() << ", tight "
+                           << tight.transpose();
+    ASSERT_EQ(solution.nlopt_result, nlopt::XTOL_REACHED) << "solve " << solve;
+    worst_evaluations = std::max(worst_evaluations, solution.evaluations);
+    for (int i = 0; i < kSimStepsPerSolve; ++i) x = plant.Rk4Step(x, solution.u0, kSimStepS);
+    t += options.step_s;
+  }
+  EXPECT_LE(worst_evaluations, 40);
+}
+
+TEST(MpcHardCase, KicksWithTwiceThePlantDragConverge) { ExpectConvergedOn(HardCase::kKicks, 60); }
+TEST(MpcHardCase, ReferenceStepsConverge) { ExpectConvergedOn(HardCase::kSteps, 120); }
+TEST(MpcHardCase, ColdStartsOffTheReferenceConverge) {
+  ExpectConvergedOn(HardCase::kColdStart, 20);
+}
+
+// The NLopt default stopping rule (ftol_rel) stops a warm-started L-BFGS solve early after a
+// kick; Gauss–Newton on the same problems does not. Guards the reason for the default.
+TEST(MpcHardCase, GaussNewtonNeedsFewerEvaluationsThanLbfgsFromCold) {
+  const QuadrotorModel model;
+  MpcOptions lbfgs_options;
+  lbfgs_options.algorithm = MpcAlgorithm::kLbfgs;
+  Mpc gauss_newton(model, MpcOptions()), lbfgs(model, lbfgs_options);
+  const Vector8d start = StateAt(0.0, 0.0, 1.0);
+  const Vector8d goal = StateAt(1.0, -1.0, 2.0);
+  const Mpc::Solution a = gauss_newton.SolveToWaypoint(start, goal);
+  const Mpc::Solution b = lbfgs.SolveToWaypoint(start, goal);
+  EXPECT_LT(a.evaluations, b.evaluations / 3);
+  EXPECT_LE(a.cost, b.cost * (1.0 + 1e-6));
 }
 
 TEST(Mpc, InvalidOptionsThrowNamingTheField) {
