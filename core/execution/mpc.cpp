@@ -17,6 +17,9 @@ namespace tetherplan {
 namespace {
 
 constexpr double kHalfPi = 1.57079632679489661923;
+// Ridges (each 100× the last, from 1e-9·(1 + |tr Q_uu|)) tried on a stage's Q_uu before the
+// Gauss–Newton backward pass gives up.
+constexpr int kMaxRidges = 8;
 
 // Weights must be finite, symmetric and positive semidefinite.
 template <typename Matrix>
@@ -354,13 +357,19 @@ Eigen::Vector2d Mpc::BackwardPass() {
                           vv.bottomRightCorner<3, 3>() + input_hessian;
 
     // Step of this stage within the input bounds; singular (zero-weight) directions get a
-    // growing ridge.
+    // growing ridge, a few times at most: a Q_uu that stays indefinite holds non-finite values
+    // (overflowing weights or states), and the pass reports it instead of spinning.
     const Eigen::Vector3d lo = lower_.segment<3>(3 * k) - u_k, hi = upper_.segment<3>(3 * k) - u_k;
     Eigen::Vector3d delta;
     std::array<bool, 3> free;
-    for (double ridge = 1e-9 * (1.0 + quu.trace()); !SolveBoxQp3(quu, qu, lo, hi, &delta, &free);
-         ridge *= 100.0) {
+    bool solved = SolveBoxQp3(quu, qu, lo, hi, &delta, &free);
+    double ridge = 1e-9 * (1.0 + std::abs(quu.trace()));
+    for (int attempt = 0; !solved && attempt < kMaxRidges; ++attempt, ridge *= 100.0) {
       quu.diagonal().array() += ridge;
+      solved = SolveBoxQp3(quu, qu, lo, hi, &delta, &free);
+    }
+    if (!solved || !delta.allFinite()) {
+      return Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
     }
     // Feedback on the free components only: those at a bound stay there to first order.
     Matrix3x11d gain = -Restricted(quu, free).inverse().lazyProduct(quz);
@@ -410,6 +419,7 @@ int Mpc::SolveGaussNewton(std::chrono::steady_clock::time_point start) {
       return nlopt::MAXTIME_REACHED;
     }
     const Eigen::Vector2d predicted = BackwardPass();
+    if (!predicted.allFinite()) return nlopt::FAILURE;
     double step = 0.0;
     for (int k = 0; k < n; ++k) {
       const Eigen::Array3d range =

@@ -96,8 +96,8 @@ class Mpc {
     int evaluations = 0;                  ///< Cost+gradient evaluations spent.
     /// nlopt_result code: > 0 success, < 0 failure. kGaussNewton reports NLOPT_XTOL_REACHED
     /// (converged), NLOPT_FTOL_REACHED (the predicted decrease fell to roundoff),
-    /// NLOPT_MAXEVAL_REACHED / NLOPT_MAXTIME_REACHED, or NLOPT_ROUNDOFF_LIMITED (no step
-    /// decreased the cost).
+    /// NLOPT_MAXEVAL_REACHED / NLOPT_MAXTIME_REACHED, NLOPT_ROUNDOFF_LIMITED (no step
+    /// decreased the cost) or NLOPT_FAILURE (non-finite derivatives).
     int nlopt_result = 0;
     double solve_time_s = 0.0;  ///< Wall-clock time of Solve (s).
   };
@@ -157,7 +157,8 @@ class Mpc {
   // Runs Gauss–Newton on decision_; returns an nlopt_result code (see Solution).
   int SolveGaussNewton(std::chrono::steady_clock::time_point start);
   // Riccati backward pass of one Gauss–Newton step at (states_, decision_): fills gains_ and
-  // feedforward_, returns the predicted cost change at step length 1 as {linear, quadratic}.
+  // feedforward_, returns the predicted cost change at step length 1 as {linear, quadratic}
+  // (NaN when a stage's Hessian is not finite).
   Eigen::Vector2d BackwardPass();
   // Rolls out decision_ + α·feedforward_ with the feedback gains into trial_; returns its cost.
   double ForwardPass(double alpha);

@@ -490,6 +490,18 @@ TEST(MpcHardCase, GaussNewtonNeedsFewerEvaluationsThanLbfgsFromCold) {
   EXPECT_LE(a.cost, b.cost * (1.0 + 1e-6));
 }
 
+// Finite weights whose products overflow make the Gauss–Newton Hessian non-finite: the solve
+// must end (reporting a failure) rather than grow its ridge forever.
+TEST(Mpc, OverflowingWeightsEndTheSolveWithAFailure) {
+  MpcOptions options;
+  options.state_weight *= 1e300;
+  options.terminal_state_weight *= 1e300;
+  Mpc mpc(QuadrotorModel(), options);
+  const Mpc::Solution solution = mpc.SolveToWaypoint(StateAt(0.0, 0.0, 1.0), StateAt(1e3, 0, 1));
+  EXPECT_LT(solution.nlopt_result, 0);
+  EXPECT_LE(solution.evaluations, options.max_evaluations);
+}
+
 TEST(Mpc, InvalidOptionsThrowNamingTheField) {
   const auto expect_field = [](const MpcOptions& options, const std::string& field) {
     try {
