@@ -1304,8 +1304,7 @@ static void test_mpc(void) {
   CHECK(opts.version == TP_MPC_OPTIONS_VERSION && opts.horizon_steps == 40 && opts.step == 0.05);
   CHECK(near(opts.gravity, 9.81, 1e-12));
   CHECK(opts.thrust_max > opts.thrust_min && opts.thrust_max > opts.gravity);
-  CHECK(opts.algorithm == TP_MPC_LBFGS || opts.algorithm == TP_MPC_TNEWTON ||
-        opts.algorithm == TP_MPC_SLSQP);
+  CHECK(opts.algorithm == TP_MPC_GAUSS_NEWTON);
   {
     tp_mpc_options untouched;
     memset(&untouched, 0xCD, sizeof untouched);
@@ -1395,9 +1394,9 @@ static void test_mpc(void) {
     bad.step = 0;
     CHECK_ERROR(tp_mpc_create(&mpc, &bad), TP_ERR_INVALID_ARGUMENT, "tp_mpc_create", "step", NULL);
     CHECK(tp_mpc_options_init(&bad, TP_MPC_OPTIONS_VERSION) == TP_OK);
-    bad.algorithm = 3;
+    bad.algorithm = TP_MPC_GAUSS_NEWTON + 1;
     CHECK_ERROR(tp_mpc_create(&mpc, &bad), TP_ERR_INVALID_ARGUMENT, "tp_mpc_create", "algorithm",
-                "3");
+                "4");
     CHECK(tp_mpc_options_init(&bad, TP_MPC_OPTIONS_VERSION) == TP_OK);
     bad.state_weight[2] = -1;
     CHECK_ERROR(tp_mpc_create(&mpc, &bad), TP_ERR_INVALID_ARGUMENT, "tp_mpc_create", "state_weight",
