@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -137,6 +138,31 @@ CatenaryError BodyBuilder::Supports(const FormationState& state, double* support
     support_m[k] = h + grow_m;
   }
   return CatenaryError::kOk;
+}
+
+double BodyBuilder::SupportBound(const double* support_m, double grow_m,
+                                 const Eigen::Vector2d& m_turned, int* cone) const {
+  const int k_count = params_.directions;
+  auto cross = [](const Eigen::Vector2d& p, const Eigen::Vector2d& q) {
+    return p.x() * q.y() - p.y() * q.x();
+  };
+  int i = ((*cone % k_count) + k_count) % k_count;
+  // The cone between n_i and n_(i+1) (less than π wide) holds m iff both crosses are ≥ 0. A
+  // negative one says on which side m lies; the walk never turns back, so K steps suffice.
+  for (int step = 0; step < k_count; ++step) {
+    const int next = i + 1 == k_count ? 0 : i + 1;
+    const double beta = cross(normals_[i], m_turned);
+    const double alpha = cross(m_turned, normals_[next]);
+    if (beta < 0) {
+      i = i == 0 ? k_count - 1 : i - 1;
+    } else if (alpha < 0) {
+      i = next;
+    } else {
+      *cone = i;
+      return (alpha * (support_m[i] + grow_m) + beta * (support_m[next] + grow_m)) / sin_step_;
+    }
+  }
+  return std::numeric_limits<double>::infinity();  // unreachable for a finite m
 }
 
 CatenaryError BodyBuilder::Profile(const FormationState& state, Eigen::Vector2d* profile_uw,

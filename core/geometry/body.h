@@ -101,6 +101,16 @@ class BodyBuilder {
   /// caller that needs both pay for the rope once.
   void VerticesFromSupports(const FormationState& state, const double* support_m, double grow_m,
                             Eigen::Vector3d* vertices_world) const;
+  /// An upper bound on the support value max{m·q : q in the polygon of `support_m`} (m) of the
+  /// in-plane polygon of Supports(state, support_m, ·) grown by grow_m, in any direction m (of
+  /// any length), given as m_turned = Rotation2D(−θ)·m. Writing m = α·n_i + β·n_(i+1) with
+  /// α, β ≥ 0 over the two support normals around it, every point q of the polygon has
+  /// n_i·q ≤ h_i and n_(i+1)·q ≤ h_(i+1), so m·q ≤ α·h_i + β·h_(i+1): the bound holds whatever
+  /// the support values, and is exact when they are those of a convex set (the two lines then
+  /// meet at a vertex of the polygon). `cone` is a guess of i, updated to it (a walk of at most
+  /// K steps from the guess). Never throws, never allocates.
+  double SupportBound(const double* support_m, double grow_m, const Eigen::Vector2d& m_turned,
+                      int* cone) const;
   /// Unit normal k of the in-plane support lines, in (u, w), for elevation theta_rad.
   Eigen::Vector2d SupportNormal(int k, double theta_rad) const {
     return Eigen::Rotation2Dd(theta_rad) * normals_[k];

@@ -36,11 +36,7 @@ MotionChecker::MotionChecker(const Scene& scene, double resolution_m, double cle
   v.NonNegative(clearance_m, "clearance_m");
   anchor_support_.resize(scene.body().params().directions);
   anchor_normal_.resize(scene.body().params().directions);
-  probe_.resize(scene.body().vertex_count());
-  anchor_vertices_.resize(scene.body().vertex_count());
-  u_.resize(scene.body().vertex_count());
-  w_.resize(scene.body().vertex_count());
-  over_.resize(scene.body().vertex_count());
+  probe_support_.resize(scene.body().params().directions);
 }
 
 void MotionChecker::ExemptEnd(const FormationState& state) { exempt_.push_back(state); }
@@ -63,48 +59,70 @@ void MotionChecker::Begin(const FormationState& a, const FormationState& b) {
 bool MotionChecker::SetAnchor(int mid) {
   const BodyBuilder& body = scene_.body();
   const FormationState anchor = Sample(mid);
-  anchor_clearance_ = ClearanceFor(mid);
   if (!anchor.allFinite() || body.Supports(anchor, anchor_support_.data()) != CatenaryError::kOk) {
     return false;
   }
-  body.VerticesFromSupports(anchor, anchor_support_.data(), anchor_clearance_,
-                            anchor_vertices_.data());
   for (int k = 0; k < body.params().directions; ++k) {
     anchor_normal_[k] = body.SupportNormal(k, anchor[kTheta]);
   }
   anchor_centre_ = anchor.head<3>();
+  anchor_yaw_ = anchor[kYaw];
+  anchor_theta_ = anchor[kTheta];
   anchor_cos_yaw_ = std::cos(anchor[kYaw]);
   anchor_sin_yaw_ = std::sin(anchor[kYaw]);
   return true;
 }
 
-double MotionChecker::Overhang(int k, double below) {
+// Why this bounds: the anchor's body grown by g is the intersection of K + 2 half-spaces, the
+// K support lines of its profile pushed out by g (normals N_j = n_u·e_u + n_w·e_z in the
+// anchor's frame) and its two faces across the plane pushed out by g. Sample k's grown body B
+// lies in a half-space {x : N·x ≤ o} iff its support value h_B(N) ≤ o, so the least g is
+// max(0, max over the K + 2 normals of h_B(N) − the ungrown offset). B is the sample's grown
+// profile P (in the sample's plane, at its centre c and yaw ψ) extruded by ±t across it, so
+//   h_B(N) = N·c + h_P(N·e_u(ψ), N·e_z) + t·|N·e_across(ψ)|
+// exactly (a product of convex sets in orthogonal directions), and h_P is bounded from above,
+// exactly up to rounding, by BodyBuilder::SupportBound from the sample's support values. So the
+// returned value is never below the true overhang: certification stays sound.
+double MotionChecker::Overhang(int k) {
   const BodyBuilder& body = scene_.body();
-  if (body.Vertices(Sample(k), probe_.data(), ClearanceFor(k)) != CatenaryError::kOk) {
+  const FormationState s = Sample(k);
+  if (!s.allFinite() || body.Supports(s, probe_support_.data()) != CatenaryError::kOk) {
     return std::numeric_limits<double>::infinity();
   }
-  // Cheap first: vertices within s of the anchor's (grown by its clearance c) lie in the
-  // anchor's body grown by c + s.
-  double shift = 0;
-  for (size_t i = 0; i < probe_.size(); ++i) {
-    shift = std::max(shift, (probe_[i] - anchor_vertices_[i]).squaredNorm());
+  const double grow = ClearanceFor(k);
+  const double across = body.half_thickness_m() + grow;
+  const double turn = s[kYaw] - anchor_yaw_;
+  const double cos_turn = std::cos(turn), sin_turn = std::sin(turn);
+  const double cos_theta = std::cos(s[kTheta]), sin_theta = std::sin(s[kTheta]);
+  // m in the sample's (u, w) frame, turned by −θ into the table frame of SupportBound.
+  auto turned = [&](double m_u, double m_w) {
+    return Eigen::Vector2d(cos_theta * m_u + sin_theta * m_w, -sin_theta * m_u + cos_theta * m_w);
+  };
+  const Eigen::Vector3d offset = s.head<3>() - anchor_centre_;
+  const double off_u = anchor_cos_yaw_ * offset.x() + anchor_sin_yaw_ * offset.y();
+  const double off_y = -anchor_sin_yaw_ * offset.x() + anchor_cos_yaw_ * offset.y();
+  const double off_w = offset.z();
+  const int k_count = body.params().directions;
+  const double step = 2 * M_PI / k_count;
+  // The cone of the first normal, about j + (θ_anchor − θ) / step; the walk corrects the rest.
+  int cone = static_cast<int>(std::floor((anchor_theta_ - s[kTheta]) / step));
+  double over = 0;
+  for (int j = 0; j < k_count; ++j) {
+    const Eigen::Vector2d& n = anchor_normal_[j];
+    const double h =
+        body.SupportBound(probe_support_.data(), grow, turned(n.x() * cos_turn, n.y()), &cone);
+    over = std::max(over, n.x() * off_u + n.y() * off_w + h + across * std::abs(n.x() * sin_turn) -
+                              anchor_support_[j]);
+    ++cone;
   }
-  shift = anchor_clearance_ + std::sqrt(shift);
-  if (shift < below) return shift;
-  // The tight value: in the anchor's body frame (u along its heading, y across its plane,
-  // w up), column-wise over the vertices so that the loop over support lines vectorises.
-  const int count = static_cast<int>(probe_.size());
-  for (int i = 0; i < count; ++i) {
-    const Eigen::Vector3d d = probe_[i] - anchor_centre_;
-    u_[i] = anchor_cos_yaw_ * d.x() + anchor_sin_yaw_ * d.y();
-    w_[i] = d.z();
-    over_[i] =
-        std::abs(-anchor_sin_yaw_ * d.x() + anchor_cos_yaw_ * d.y()) - body.half_thickness_m();
+  // The faces across the anchor's plane, normals ±e_across(ψ_anchor).
+  for (const double sign : {1.0, -1.0}) {
+    cone = static_cast<int>(std::floor(((sign * sin_turn >= 0 ? 0 : M_PI) - s[kTheta]) / step));
+    const double h =
+        body.SupportBound(probe_support_.data(), grow, turned(sign * sin_turn, 0), &cone);
+    over = std::max(over, sign * off_y + h + across * std::abs(cos_turn) - body.half_thickness_m());
   }
-  for (size_t j = 0; j < anchor_support_.size(); ++j) {
-    over_ = over_.max(anchor_normal_[j].x() * u_ + anchor_normal_[j].y() * w_ - anchor_support_[j]);
-  }
-  return std::min(shift, std::max(0.0, over_.maxCoeff()));
+  return over;
 }
 
 int MotionChecker::Decide(int lo, int hi, bool ordered, bool may_grow, StateRule* rule) {
@@ -116,8 +134,8 @@ int MotionChecker::Decide(int lo, int hi, bool ordered, bool may_grow, StateRule
   // The ends' overhangs, kept for the sweep below (which would compute them again).
   double need_lo = -1, need_hi = -1;
   if (may_grow && hi - lo + 1 >= kMinGrowSamples && SetAnchor(mid)) {
-    need_lo = Overhang(lo, 0.0);
-    need_hi = Overhang(hi, 0.0);
+    need_lo = Overhang(lo);
+    need_hi = Overhang(hi);
     const double need = std::max(need_lo, need_hi);
     const double margin = std::max(
         ClearanceFor(mid), std::min(kMaxMarginM + clearance_m_, kMarginSlack * need + kMarginPadM));
@@ -133,7 +151,7 @@ int MotionChecker::Decide(int lo, int hi, bool ordered, bool may_grow, StateRule
     const double certified = radius * (1 - kRoundingSlack);
     auto covered = [&](int k) {
       const double known = k == lo ? need_lo : k == hi ? need_hi : -1;
-      return (known >= 0 ? known : Overhang(k, certified)) < certified;
+      return (known >= 0 ? known : Overhang(k)) < certified;
     };
     for (; left_end >= lo && covered(left_end); --left_end) ++certified_;
     for (; right_begin <= hi && covered(right_begin); ++right_begin) ++certified_;

@@ -18,10 +18,10 @@ namespace tetherplan {
 /// clearance_m) on every sample would — with far fewer collision queries. A query of the body
 /// grown by a margin G at one sample (the anchor) certifies every other sample whose own grown
 /// body (grown by clearance_m) lies inside the anchor's: the anchor's grown body is
-/// collision-free, so theirs is too. Containment is tested on the sample's vertices against
-/// the anchor's support lines (both bodies are convex). The other rules hold along the motion
-/// because they hold at both ends and each is convex in the state. In free space one grown
-/// query replaces most of a 0.2 m tree extension of 20 plain checks.
+/// collision-free, so theirs is too. Containment is tested on the sample's support values against
+/// the anchor's support lines (both bodies are convex), without building the sample's body. The
+/// other rules hold along the motion because they hold at both ends and each is convex in the
+/// state. In free space one grown query replaces most of a 0.2 m tree extension of 20 plain checks.
 ///
 /// With clearance_m > 0 a sample is valid only when it keeps that clearance
 /// (Scene::CheckWithMargin): with half the resolution, no body between two samples can touch an
@@ -66,10 +66,11 @@ class MotionChecker {
   int Decide(int lo, int hi, bool ordered, bool may_grow, StateRule* rule);
   /// Makes sample `mid` the anchor the overhangs are measured against; false without a body.
   bool SetAnchor(int mid);
-  /// The least margin g ≥ 0 such that sample k's body, grown by its clearance, lies in the
-  /// anchor's body grown by g (support lines pushed out by g, thickness by g on each side) — or,
-  /// when a cheaper vertex-distance bound is already below `below`, that bound.
-  double Overhang(int k, double below);
+  /// An upper bound (exact up to rounding) on the least margin g ≥ 0 such that sample k's body,
+  /// grown by its clearance, lies in the anchor's body grown by g (support lines pushed out by
+  /// g, thickness by g on each side), from the sample's support values alone; +inf without a
+  /// body.
+  double Overhang(int k);
 
   const Scene& scene_;
   double resolution_m_;
@@ -81,14 +82,12 @@ class MotionChecker {
   int n_ = 0;
   std::vector<FormationState> exempt_;
   bool end_exempt_ = false;
-  std::vector<double> anchor_support_;
+  std::vector<double> anchor_support_;  // ungrown
   std::vector<Eigen::Vector2d> anchor_normal_;
   Eigen::Vector3d anchor_centre_ = Eigen::Vector3d::Zero();
+  double anchor_yaw_ = 0, anchor_theta_ = 0;
   double anchor_cos_yaw_ = 1, anchor_sin_yaw_ = 0;
-  std::vector<Eigen::Vector3d> anchor_vertices_;  // grown by anchor_clearance_
-  double anchor_clearance_ = 0;
-  std::vector<Eigen::Vector3d> probe_;  // a sample's body vertices
-  Eigen::ArrayXd u_, w_, over_;         // ... in the anchor's frame, and their overhangs
+  std::vector<double> probe_support_;  // a sample's support values
 };
 
 }  // namespace tetherplan

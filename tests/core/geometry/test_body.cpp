@@ -689,6 +689,40 @@ TEST(Body, GrownBodyHoldsEveryPointWithinTheMarginAndNoMore) {
   EXPECT_GT(stats.deep + stats.winding, 0);
 }
 
+// SupportBound from the support values equals the support of the profile's vertices (an upper
+// bound by construction; exact because the support values are those of a convex set), in any
+// direction and length, from any starting guess of the cone.
+TEST(Body, SupportBoundEqualsTheProfileSupportInEveryDirection) {
+  std::mt19937_64 rng(4242);
+  std::uniform_real_distribution<double> unit(0, 1);
+  double worst = 0;
+  for (int i = 0; i < 2000; ++i) {
+    const BodyCase c = RandomBodyCase(rng);
+    const BodyBuilder builder(c.params, c.rope_length);
+    const int K = c.params.directions;
+    const double grow = unit(rng) < 0.5 ? 0.0 : 0.1 * unit(rng);
+    std::vector<double> support(K);
+    std::vector<Vec2> profile(K);
+    ASSERT_EQ(builder.Supports(c.state, support.data()), CatenaryError::kOk);
+    ASSERT_EQ(builder.Profile(c.state, profile.data(), grow), CatenaryError::kOk);
+    const double theta = c.state[kTheta];
+    for (int j = 0; j < 8; ++j) {
+      const double angle = 2 * M_PI * unit(rng), length = j == 0 ? 0.0 : 2 * unit(rng);
+      const Vec2 m = length * Vec2(std::cos(angle), std::sin(angle));
+      double want = -kInf;
+      for (const Vec2& v : profile) want = std::max(want, m.dot(v));
+      int cone = static_cast<int>(K * unit(rng)) - K / 2;
+      const double got =
+          builder.SupportBound(support.data(), grow, Eigen::Rotation2Dd(-theta) * m, &cone);
+      ASSERT_GE(cone, 0);
+      ASSERT_LT(cone, K);
+      ASSERT_GE(got, want - 1e-12 * (1 + std::abs(want))) << "case " << i << ", direction " << j;
+      worst = std::max(worst, std::abs(got - want));
+    }
+  }
+  EXPECT_LE(worst, 1e-12);
+}
+
 TEST(Body, TopologyIsTheSameForEveryStateAndBuilder) {
   const BodyParams params;
   const BodyBuilder a(params, 1.2), b(params, 1.7);
