@@ -27,9 +27,19 @@ inline double AngleDistance(double a, double b) {
 /// the rope cannot hang (taut, or d not finite) it returns the lower mount.
 Eigen::Vector2d LowestPointInPlane(double d, double theta, double rope_length);
 
+/// A bound (m per unit of the interpolation parameter) on how fast any rope point, at a fixed
+/// arc length, moves relative to the formation centre in the formation plane, for a rope of
+/// `rope_length_m` at distance d and elevation theta while they change at d_rate (m) and
+/// theta_rate (rad) per unit: half the integral of |dφ/dt| over the rope (φ the tangent angle),
+/// in closed form (docs/motion_continuity.md). NaN when the rope cannot hang (taut, d ≤ 0) or
+/// hangs vertically (d·cos θ ≤ 1e-9·L).
+double RopeShapeRate(double d, double theta, double d_rate, double theta_rate,
+                     double rope_length_m);
+
 /// Number of straight-line (in state space) segments needed between a and b so that no UAV or
-/// rope point moves more than `resolution_m` per segment (a conservative bound). Throws
-/// std::invalid_argument unless resolution_m is finite and > 0.
+/// rope point (at a fixed arc length) travels more than `resolution_m` per segment
+/// (docs/motion_continuity.md). Throws std::invalid_argument unless resolution_m is finite and
+/// > 0.
 int SegmentCount(const FormationState& a, const FormationState& b, double rope_length_m,
                  double resolution_m);
 

@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -28,46 +29,77 @@ using testing::State;
 // ---------------------------------------------------------------------------------------------
 // SegmentCount and Interpolate.
 
-TEST(SegmentCount, BoundsUavAndRopeDisplacementPerSegment) {
+// Motions in the continuity test (TETHERPLAN_CONTINUITY_MOTIONS overrides: the sanitized preset
+// lowers it; the Release run keeps the default).
+long ContinuityMotions() {
+  if (const char* text = std::getenv("TETHERPLAN_CONTINUITY_MOTIONS")) {
+    return std::max(1L, std::atol(text));
+  }
+  return 10'000;
+}
+
+// The continuity property (docs/motion_continuity.md): between two consecutive samples of
+// SegmentCount, no UAV and no rope point (at a fixed arc length, the catenary evaluated
+// directly) travels more than the resolution. Each segment is sub-sampled 50×; the polyline
+// through the sub-samples is no longer than the path it follows, so its length must stay within
+// the resolution. Motions of all kinds, from slack to nearly taut (d up to 0.99 L) and steep
+// (|θ| up to 80°) ropes.
+TEST(SegmentCount, NoPointTravelsMoreThanTheResolutionBetweenSamples) {
   std::mt19937_64 rng(2024);
   std::uniform_real_distribution<double> unit(0, 1);
   auto uniform = [&](double lo, double hi) { return lo + (hi - lo) * unit(rng); };
-  const double rope = 1.2, resolution = 0.02;
+  constexpr int kSubSamples = 50, kRopePoints = 16;
+  const long motions = ContinuityMotions();
   double worst_ratio = 0;
-  for (int trial = 0; trial < 300; ++trial) {
-    FormationState a = State(uniform(-1, 1), uniform(-1, 1), uniform(0, 2), uniform(-180, 180),
-                             uniform(0.3, 1.1), uniform(-60, 60));
+  long segments = 0;
+  std::vector<Vec3> previous, now;
+  for (long trial = 0; trial < motions; ++trial) {
+    const double rope = uniform(0.8, 2.0), resolution = uniform(0.005, 0.05);
+    const double d_max = (unit(rng) < 0.3 ? 0.99 : 0.92) * rope;
+    const double theta_max = (unit(rng) < 0.3 ? 80 : 60) * kDeg;
+    FormationState a =
+        State(uniform(-1, 1), uniform(-1, 1), uniform(0, 2), uniform(-180, 180), 0, 0);
+    a[kDistance] = uniform(0.05 * rope, d_max);
+    a[kTheta] = uniform(-theta_max, theta_max);
     FormationState b = a;
-    // Mostly short motions of one or several components, as the planners make them.
-    const double scale = uniform(0.0, 0.6);
+    // Short motions of one or several components, as the planners make them.
+    const double scale = std::pow(10.0, uniform(-2.5, -0.5));
     if (unit(rng) < 0.5)
       b.head<3>() += scale * Vec3(uniform(-1, 1), uniform(-1, 1), uniform(-1, 1));
     if (unit(rng) < 0.5) b[kYaw] = WrapAngle(b[kYaw] + scale * uniform(-2, 2));
-    if (unit(rng) < 0.5) b[kDistance] = std::clamp(b[kDistance] + scale * uniform(-1, 1), 0.3, 1.1);
-    if (unit(rng) < 0.5)
-      b[kTheta] = std::clamp(b[kTheta] + scale * uniform(-1, 1), -60 * kDeg, 60 * kDeg);
+    if (unit(rng) < 0.7)
+      b[kDistance] = std::clamp(b[kDistance] + scale * uniform(-1, 1), 0.05 * rope, d_max);
+    if (unit(rng) < 0.7)
+      b[kTheta] = std::clamp(b[kTheta] + scale * uniform(-2, 2), -theta_max, theta_max);
     const int n = SegmentCount(a, b, rope, resolution);
     ASSERT_GE(n, 1);
-    // Every UAV and 17 rope points (equal arc length) move at most `resolution` per segment,
-    // measured on a 4× finer sampling of each segment (the motion between checks).
-    auto points = [&](const FormationState& s) {
+    auto points = [&](const FormationState& s, std::vector<Vec3>* out) {
       const UavPositions p = Decompose(s);
-      std::vector<Vec3> out = {p.p1_world, p.p2_world};
       const Catenary c = Catenary::SolveOrThrow(p.p1_world, p.p2_world, rope);
-      for (int k = 0; k <= 16; ++k) out.push_back(c.PointAtArcLength(rope * k / 16.0));
-      return out;
+      out->clear();
+      out->push_back(p.p1_world);
+      out->push_back(p.p2_world);
+      for (int k = 0; k <= kRopePoints; ++k)
+        out->push_back(c.PointAtArcLength(rope * k / kRopePoints));
     };
-    for (int i = 0; i < n; ++i) {
-      const std::vector<Vec3> begin = points(Interpolate(a, b, double(i) / n));
-      for (int j = 1; j <= 4; ++j) {
-        const std::vector<Vec3> now = points(Interpolate(a, b, (i + j / 4.0) / n));
-        for (size_t k = 0; k < now.size(); ++k) {
-          worst_ratio = std::max(worst_ratio, (now[k] - begin[k]).norm() / resolution);
-        }
+    for (int i = 0; i < n; ++i, ++segments) {
+      points(Interpolate(a, b, double(i) / n), &previous);
+      std::vector<double> length(previous.size(), 0.0);
+      for (int j = 1; j <= kSubSamples; ++j) {
+        points(Interpolate(a, b, (i + double(j) / kSubSamples) / n), &now);
+        for (size_t k = 0; k < now.size(); ++k) length[k] += (now[k] - previous[k]).norm();
+        previous.swap(now);
+      }
+      for (const double l : length) {
+        ASSERT_LE(l, resolution * (1 + 1e-9))
+            << "trial " << trial << ", segment " << i << " of " << n;
+        worst_ratio = std::max(worst_ratio, l / resolution);
       }
     }
   }
-  EXPECT_LE(worst_ratio, 1.0);
+  // Tight: some point uses most of the resolution.
+  EXPECT_GT(worst_ratio, 0.9);
+  EXPECT_GE(segments, motions);
 }
 
 TEST(SegmentCount, IdenticalStatesNeedOneSegmentAndBadResolutionThrows) {
