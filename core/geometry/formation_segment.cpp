@@ -87,8 +87,10 @@ double RopeShapeRate(double d, double theta, double d_rate, double theta_rate,
 //  * rope at a fixed arc length: |q̇| ≤ ½∫|φ̇| over the rope (φ the tangent angle), which
 //    RopeShapeRate evaluates in closed form from the catenary's derivatives in d and θ.
 // The sample count makes the rate times the segment length ≤ resolution, so every point's path
-// between two samples is at most the resolution long. The rope rate is maximised over nodes of
-// the motion, spaced at most 0.02 m in d and 0.05 rad in θ (see the document on this step).
+// between two samples is at most the resolution long. The rope rate is proven at each state and
+// maximised over nodes of the motion at most 0.02 m of d and 0.05 rad of θ apart: that this
+// maximum bounds the rate between nodes is the one step not proven (the document's section 5),
+// checked by SegmentCount.NoPointTravelsMoreThanTheResolutionBetweenSamples.
 int SegmentCount(const FormationState& a, const FormationState& b, double rope_length_m,
                  double resolution_m) {
   if (!(resolution_m > 0) || !std::isfinite(resolution_m)) {
