@@ -3,6 +3,7 @@
 #include "core/geometry/body_triangle_sat.h"
 #include "core/geometry/point_in_mesh.h"
 #include "core/world/obstacle_bvh.h"
+#include "core/world/triangle_bvh.h"
 
 #include <fcl/fcl.h>
 #include <fcl/narrowphase/detail/gjk_solver_libccd.h>
@@ -26,6 +27,7 @@ struct Scene::Collision {
   std::vector<ObstacleReport> reports;
   std::shared_ptr<fcl::BVHModel<fcl::OBBRSS<double>>> obstacles;
   std::unique_ptr<fcl::CollisionObject<double>> object;
+  std::unique_ptr<TriangleBvh> triangles;  // Checker::kSat's candidate search
   std::vector<PointInMesh> closed_obstacles;
 };
 
@@ -34,49 +36,6 @@ struct Scene::Collision {
 // its vertex buffer is rewritten in place for each state; this keeps FCL's cached neighbour
 // graph (topology only, which never changes) and interior point (the origin, which is always
 // strictly inside the body because it lies between the two UAV spheres) valid.
-namespace {
-
-// The narrowphase FCL's mesh–shape traversal calls for each obstacle triangle whose bounding
-// volume overlaps the body's (Checker::kSat): BodyTriangleSat, which the caller has given the
-// state's body, in place of GJK. The traversal needs only shapeTriangleIntersect. Contacts are
-// not computed (Scene's request asks for none): asked for, they read as zero.
-struct SatSolver {
-  explicit SatSolver(const BodyBuilder& body) : test(body) {}
-
-  // The triangle in the world frame (the traversal's generic leaf test; the OBBRSS node calls
-  // the form below).
-  template <typename Shape>
-  bool shapeTriangleIntersect(const Shape& body, const fcl::Transform3<double>& body_pose,
-                              const fcl::Vector3<double>& p1, const fcl::Vector3<double>& p2,
-                              const fcl::Vector3<double>& p3, fcl::Vector3<double>* contact_points,
-                              double* penetration_depth, fcl::Vector3<double>* normal) const {
-    return shapeTriangleIntersect(body, body_pose, p1, p2, p3, fcl::Transform3<double>::Identity(),
-                                  contact_points, penetration_depth, normal);
-  }
-
-  // The triangle (p1, p2, p3) placed by mesh_pose, the body by body_pose.
-  template <typename Shape>
-  bool shapeTriangleIntersect(const Shape& /*body*/, const fcl::Transform3<double>& body_pose,
-                              const fcl::Vector3<double>& p1, const fcl::Vector3<double>& p2,
-                              const fcl::Vector3<double>& p3,
-                              const fcl::Transform3<double>& mesh_pose,
-                              fcl::Vector3<double>* contact_points, double* penetration_depth,
-                              fcl::Vector3<double>* normal) const {
-    if (contact_points) contact_points->setZero();
-    if (penetration_depth) *penetration_depth = 0;
-    if (normal) normal->setZero();
-    const Eigen::Matrix3d to_body = body_pose.linear().transpose();
-    auto in_body = [&](const fcl::Vector3<double>& p) {
-      return Eigen::Vector3d(to_body * (mesh_pose * p - body_pose.translation()));
-    };
-    return test.Intersects(in_body(p1), in_body(p2), in_body(p3));
-  }
-
-  BodyTriangleSat test;  // holds the body of the state being checked
-};
-
-}  // namespace
-
 struct CollisionScratch::Impl {
   explicit Impl(const BodyBuilder& body) : sat(body) {}
 
@@ -86,10 +45,20 @@ struct CollisionScratch::Impl {
   fcl::CollisionRequest<double> request;
   fcl::CollisionResult<double> result;
   fcl::detail::GJKSolver_libccd<double> libccd;  // Checker::kFcl
-  SatSolver sat;                                 // Checker::kSat
+  BodyTriangleSat sat;                           // Checker::kSat: the state's body
 };
 
 namespace {
+
+// The body's box in the body frame: the bounds of its vertices.
+void BodyBox(const std::vector<fcl::Vector3<double>>& vertices_body, Eigen::Vector3d* lo,
+             Eigen::Vector3d* hi) {
+  *lo = *hi = vertices_body.front();
+  for (const fcl::Vector3<double>& v : vertices_body) {
+    *lo = lo->cwiseMin(v);
+    *hi = hi->cwiseMax(v);
+  }
+}
 
 // The body's OBB and RSS from its box in the body frame (x along the heading, y across the
 // formation plane, z up), placed by `pose`. FCL would fit them numerically (a covariance
@@ -97,11 +66,8 @@ namespace {
 // give a box at least as tight for this shape.
 void BodyBoundingVolume(const std::vector<fcl::Vector3<double>>& vertices_body,
                         const fcl::Transform3<double>& pose, fcl::OBBRSS<double>* bv) {
-  Eigen::Vector3d lo = vertices_body.front(), hi = vertices_body.front();
-  for (const fcl::Vector3<double>& v : vertices_body) {
-    lo = lo.cwiseMin(v);
-    hi = hi.cwiseMax(v);
-  }
+  Eigen::Vector3d lo, hi;
+  BodyBox(vertices_body, &lo, &hi);
   const Eigen::Matrix3d& rotation = pose.linear();
   bv->obb.axis = rotation;
   bv->obb.To = pose * (0.5 * (lo + hi));
@@ -148,6 +114,26 @@ bool TouchesObstacles(const fcl::BVHModel<fcl::OBBRSS<double>>& obstacles,
   node.cost_density = obstacles.cost_density * convex.cost_density;
   fcl::detail::collide(&node);
   return result->isCollision();
+}
+
+// Whether the body (`vertices` in the body frame, placed by `pose`, given to `sat`) touches an
+// obstacle triangle: the triangles whose boxes overlap the body's box, each decided by the SAT.
+bool SatTouchesObstacles(const TriangleBvh& triangles,
+                         const std::vector<fcl::Vector3<double>>& vertices,
+                         const fcl::Transform3<double>& pose, const BodyTriangleSat& sat) {
+  Eigen::Vector3d lo, hi;
+  BodyBox(vertices, &lo, &hi);
+  HeadingBox box;
+  box.centre = pose * (0.5 * (lo + hi));
+  box.cos_yaw = pose.linear()(0, 0);
+  box.sin_yaw = pose.linear()(1, 0);
+  box.half = 0.5 * (hi - lo);
+  const Eigen::Matrix3d to_body = pose.linear().transpose();
+  const Eigen::Vector3d& origin = pose.translation();
+  return triangles.AnyOf(box, [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                  const Eigen::Vector3d& c) {
+    return sat.Intersects(to_body * (a - origin), to_body * (b - origin), to_body * (c - origin));
+  });
 }
 
 // Where the body frame (centre, x along the heading) sits in the world.
@@ -300,6 +286,9 @@ std::shared_ptr<const Scene::Collision> LoadObstacles(const Scenario& scenario,
   if (!collision->meshes.empty()) {
     collision->obstacles = BuildObstacleBvh(collision->meshes);
     collision->object = std::make_unique<fcl::CollisionObject<double>>(collision->obstacles);
+    if (scenario.checker == Checker::kSat) {
+      collision->triangles = std::make_unique<TriangleBvh>(collision->meshes);
+    }
   }
   return collision;
 }
@@ -404,16 +393,13 @@ StateRule Scene::CheckWithMargin(const FormationState& state, double margin_m,
   if (error == CatenaryError::kTaut) return StateRule::kTautRope;
   if (error != CatenaryError::kOk) return StateRule::kNonFinite;
   const fcl::Transform3<double> pose = BodyPose(state);
-  auto touches = [&](const auto& solver) {
-    return TouchesObstacles(*collision_->obstacles, collision_->object->getTransform(), *s.convex,
-                            *s.vertices, pose, solver, s.request, &s.result);
-  };
   bool touching;
   if (scenario_.checker == Checker::kSat) {
-    s.sat.test.SetBody(s.vertices->data(), state[kTheta]);
-    touching = touches(s.sat);
+    s.sat.SetBody(s.vertices->data(), state[kTheta]);
+    touching = SatTouchesObstacles(*collision_->triangles, *s.vertices, pose, s.sat);
   } else {
-    touching = touches(s.libccd);
+    touching = TouchesObstacles(*collision_->obstacles, collision_->object->getTransform(),
+                                *s.convex, *s.vertices, pose, s.libccd, s.request, &s.result);
   }
   if (touching) return StateRule::kCollision;
   // No surface contact: the body is wholly inside or wholly outside each closed obstacle, and

@@ -80,9 +80,10 @@ class Scene {
   const ObstacleReport& obstacle_report(int i) const;
 
   /// Decides a state: bounds, limits, rope, then one collide of the V body against all
-  /// obstacles (FCL's BVH traversal, with the scenario's `checker` deciding each triangle near
-  /// the body: BodyTriangleSat, exact and bounded in time, or FCL's libccd; touching is a
-  /// collision), then (for closed obstacles) whether the body lies inside one.
+  /// obstacles (touching is a collision), by the scenario's `checker`: kSat searches the
+  /// triangles whose boxes overlap the body's box (TriangleBvh, built at load) and decides each
+  /// with BodyTriangleSat, exact and bounded in time; kFcl runs FCL's OBB traversal with libccd.
+  /// Then (for closed obstacles) whether the body lies inside one.
   StateRule Check(const FormationState& state, CollisionScratch* scratch) const;
   /// Convenience form that allocates its own scratch (slower).
   StateRule Check(const FormationState& state) const;

@@ -1,0 +1,135 @@
+#pragma once
+// The obstacle triangles in a flat, cache-friendly bounding-box tree, searched with the V body's
+// box: the candidate search of Scene::Check's `checker: sat`, in place of FCL's OBB traversal.
+
+#include "core/geometry/triangle_mesh.h"
+
+#include <Eigen/Core>
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+namespace tetherplan {
+
+/// A box turned about the world z axis (the V body's bounding box, whose frame is the
+/// formation's heading): centre (world, m), unit heading (cos ψ, sin ψ) and half extents (m)
+/// along the heading, across it and along z.
+struct HeadingBox {
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  double cos_yaw = 1, sin_yaw = 0;
+  Eigen::Vector3d half = Eigen::Vector3d::Zero();
+};
+
+/// Every triangle of some meshes (world frame), copied into the leaves of an axis-aligned
+/// bounding-box tree laid out flat in depth-first order (a node's left child follows it, and it
+/// names the node after its subtree), so that a search walks one array forward with no stack.
+/// Built at scene load in O(T log T) (median splits along the widest spread of the centroids);
+/// a search visits only nodes whose box overlaps the query box, so its cost depends on the
+/// triangles near the body, and it is bounded (each node is visited at most once). Immutable
+/// after construction: searches are thread-safe.
+class TriangleBvh {
+ public:
+  /// Triangles per leaf, at most.
+  static constexpr int kLeafSize = 4;
+  /// How far (m) a box test errs towards overlap: boxes apart by less than this still overlap,
+  /// which covers rounding in the tests (~1e-12 m at the 1e4 m coordinate cap) with room to spare.
+  static constexpr double kSlackM = 1e-6;
+
+  /// Triangles of `meshes` in order: triangle i of the concatenation is index i. Accepts none.
+  explicit TriangleBvh(const std::vector<TriangleMesh>& meshes);
+
+  std::size_t triangle_count() const { return triangles_.size(); }
+
+  /// Calls `visit(a, b, c)` (world frame corners) for triangles of the tree, at least every one
+  /// whose axis-aligned bounding box overlaps `box` (closed sets, within kSlackM), in tree
+  /// order, until one call returns true; returns whether one did. `visit` returns bool.
+  template <typename Visit>
+  bool AnyOf(const HeadingBox& box, Visit&& visit) const;
+
+  /// The indices (as in the constructor) of the triangles AnyOf visits for `box`, in its order.
+  std::vector<int> Candidates(const HeadingBox& box) const;
+
+ private:
+  struct Node {
+    Eigen::Vector3d centre, half;  // its box: centre ± half, enclosing its triangles
+    std::int32_t next;             // the node after this one's subtree
+    std::int32_t first, count;     // its triangles (a leaf, count > 0); count 0 for inner nodes
+  };
+  struct Triangle {
+    Eigen::Vector3d a, b, c;
+  };
+  // The query, prepared once per search.
+  struct Query {
+    Eigen::Vector3d centre, world_half, half;  // world_half: the box's axis-aligned half extents
+    double c, s, abs_c, abs_s;
+  };
+  static Query Prepare(const HeadingBox& box);
+  // Whether node box (centre m, half e) and the query are apart along one of the five axes that
+  // separate two boxes sharing their z axis: world x, y, z and the query's heading and across.
+  static bool Apart(const Query& q, const Node& node);
+
+  // Calls visit(k) for the leaf-order index k of each triangle AnyOf visits, until one call
+  // returns true; returns whether one did.
+  template <typename Visit>
+  bool AnyIndex(const HeadingBox& box, Visit&& visit) const;
+
+  void Build(std::vector<int>* order, int begin, int end, const std::vector<Triangle>& input,
+             const std::vector<Eigen::Vector3d>& centroids);
+
+  std::vector<Node> nodes_;
+  std::vector<Triangle> triangles_;  // in leaf order
+  std::vector<int> index_;           // index_[k]: the input index of triangles_[k]
+};
+
+inline TriangleBvh::Query TriangleBvh::Prepare(const HeadingBox& box) {
+  Query q;
+  q.centre = box.centre;
+  q.half = box.half.array() + kSlackM;
+  q.c = box.cos_yaw;
+  q.s = box.sin_yaw;
+  q.abs_c = std::abs(q.c);
+  q.abs_s = std::abs(q.s);
+  q.world_half = Eigen::Vector3d(q.abs_c * q.half.x() + q.abs_s * q.half.y(),
+                                 q.abs_s * q.half.x() + q.abs_c * q.half.y(), q.half.z());
+  return q;
+}
+
+inline bool TriangleBvh::Apart(const Query& q, const Node& node) {
+  const Eigen::Vector3d d = node.centre - q.centre;
+  const Eigen::Vector3d& e = node.half;
+  if (std::abs(d.z()) > e.z() + q.world_half.z()) return true;
+  if (std::abs(d.x()) > e.x() + q.world_half.x()) return true;
+  if (std::abs(d.y()) > e.y() + q.world_half.y()) return true;
+  const double along = q.c * d.x() + q.s * d.y(), across = q.c * d.y() - q.s * d.x();
+  if (std::abs(along) > q.half.x() + q.abs_c * e.x() + q.abs_s * e.y()) return true;
+  return std::abs(across) > q.half.y() + q.abs_s * e.x() + q.abs_c * e.y();
+}
+
+template <typename Visit>
+bool TriangleBvh::AnyIndex(const HeadingBox& box, Visit&& visit) const {
+  const Query q = Prepare(box);
+  const int count = static_cast<int>(nodes_.size());
+  for (int i = 0; i < count;) {
+    const Node& node = nodes_[i];
+    if (Apart(q, node)) {
+      i = node.next;
+      continue;
+    }
+    for (int k = node.first; k < node.first + node.count; ++k) {
+      if (visit(k)) return true;
+    }
+    ++i;  // an inner node's left child, or a leaf's successor (its `next`)
+  }
+  return false;
+}
+
+template <typename Visit>
+bool TriangleBvh::AnyOf(const HeadingBox& box, Visit&& visit) const {
+  return AnyIndex(box, [&](int k) {
+    const Triangle& t = triangles_[k];
+    return visit(t.a, t.b, t.c);
+  });
+}
+
+}  // namespace tetherplan
