@@ -50,14 +50,22 @@ struct CollisionScratch::Impl {
 
 namespace {
 
-// The body's box in the body frame: the bounds of its vertices.
+// The body's box in the body frame: the bounds of its vertices, which BodyBuilder::Vertices
+// writes in the body frame as K on the +y face and the same K (x, z) at −y, so the first K and
+// the two faces' y give them.
 void BodyBox(const std::vector<fcl::Vector3<double>>& vertices_body, Eigen::Vector3d* lo,
              Eigen::Vector3d* hi) {
-  *lo = *hi = vertices_body.front();
-  for (const fcl::Vector3<double>& v : vertices_body) {
-    *lo = lo->cwiseMin(v);
-    *hi = hi->cwiseMax(v);
+  const std::size_t k_count = vertices_body.size() / 2;
+  double x_lo = vertices_body[0].x(), x_hi = x_lo, z_lo = vertices_body[0].z(), z_hi = z_lo;
+  for (std::size_t k = 1; k < k_count; ++k) {
+    const double x = vertices_body[k].x(), z = vertices_body[k].z();
+    x_lo = std::min(x_lo, x);
+    x_hi = std::max(x_hi, x);
+    z_lo = std::min(z_lo, z);
+    z_hi = std::max(z_hi, z);
   }
+  *lo = Eigen::Vector3d(x_lo, vertices_body[k_count].y(), z_lo);
+  *hi = Eigen::Vector3d(x_hi, vertices_body[0].y(), z_hi);
 }
 
 // The body's OBB and RSS from its box in the body frame (x along the heading, y across the

@@ -1,6 +1,7 @@
 #include "core/world/triangle_bvh.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <numeric>
 
@@ -15,8 +16,18 @@ TriangleBvh::TriangleBvh(const std::vector<TriangleMesh>& meshes) {
   centroids.reserve(count);
   for (const TriangleMesh& mesh : meshes) {
     for (const Eigen::Vector3i& t : mesh.triangles) {
-      input.push_back({mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]]});
-      centroids.push_back((input.back().a + input.back().b + input.back().c) / 3);
+      Triangle triangle;
+      triangle.a = mesh.vertices[t[0]];
+      triangle.b = mesh.vertices[t[1]];
+      triangle.c = mesh.vertices[t[2]];
+      const Eigen::Vector3d normal = (triangle.b - triangle.a).cross(triangle.c - triangle.a);
+      const double length = normal.norm();
+      // A zero or overflowing normal prunes nothing (the plane test compares 0 > reach).
+      triangle.normal = length > 0 && std::isfinite(length) ? Eigen::Vector3d(normal / length)
+                                                            : Eigen::Vector3d::Zero();
+      triangle.offset = triangle.normal.dot(triangle.a);
+      input.push_back(triangle);
+      centroids.push_back((triangle.a + triangle.b + triangle.c) / 3);
     }
   }
   if (input.empty()) return;

@@ -41,9 +41,11 @@ class TriangleBvh {
 
   std::size_t triangle_count() const { return triangles_.size(); }
 
-  /// Calls `visit(a, b, c)` (world frame corners) for triangles of the tree, at least every one
-  /// whose axis-aligned bounding box overlaps `box` (closed sets, within kSlackM), in tree
-  /// order, until one call returns true; returns whether one did. `visit` returns bool.
+  /// Calls `visit(a, b, c)` (world frame corners) for triangles of the tree, in tree order,
+  /// until one call returns true; returns whether one did. `visit` returns bool. It visits at
+  /// least every triangle whose axis-aligned bounding box overlaps `box` and whose plane passes
+  /// through `box` (closed sets, within kSlackM): so every triangle that shares a point with
+  /// `box`, and (a prefilter for big flat walls) no triangle whose plane misses it.
   template <typename Visit>
   bool AnyOf(const HeadingBox& box, Visit&& visit) const;
 
@@ -58,6 +60,8 @@ class TriangleBvh {
   };
   struct Triangle {
     Eigen::Vector3d a, b, c;
+    Eigen::Vector3d normal;  // unit, or zero for a degenerate triangle (never pruned by it)
+    double offset;           // normal · a
   };
   // The query, prepared once per search.
   struct Query {
@@ -68,6 +72,8 @@ class TriangleBvh {
   // Whether node box (centre m, half e) and the query are apart along one of the five axes that
   // separate two boxes sharing their z axis: world x, y, z and the query's heading and across.
   static bool Apart(const Query& q, const Node& node);
+  // Whether the triangle's plane misses the query box by more than kSlackM.
+  static bool PlaneMisses(const Query& q, const Triangle& t);
 
   // Calls visit(k) for the leaf-order index k of each triangle AnyOf visits, until one call
   // returns true; returns whether one did.
@@ -106,6 +112,14 @@ inline bool TriangleBvh::Apart(const Query& q, const Node& node) {
   return std::abs(across) > q.half.y() + q.abs_s * e.x() + q.abs_c * e.y();
 }
 
+inline bool TriangleBvh::PlaneMisses(const Query& q, const Triangle& t) {
+  const Eigen::Vector3d& n = t.normal;
+  const double along = q.c * n.x() + q.s * n.y(), across = q.c * n.y() - q.s * n.x();
+  const double reach =
+      q.half.x() * std::abs(along) + q.half.y() * std::abs(across) + q.half.z() * std::abs(n.z());
+  return std::abs(n.dot(q.centre) - t.offset) > reach;
+}
+
 template <typename Visit>
 bool TriangleBvh::AnyIndex(const HeadingBox& box, Visit&& visit) const {
   const Query q = Prepare(box);
@@ -117,7 +131,7 @@ bool TriangleBvh::AnyIndex(const HeadingBox& box, Visit&& visit) const {
       continue;
     }
     for (int k = node.first; k < node.first + node.count; ++k) {
-      if (visit(k)) return true;
+      if (!PlaneMisses(q, triangles_[k]) && visit(k)) return true;
     }
     ++i;  // an inner node's left child, or a leaf's successor (its `next`)
   }

@@ -1,12 +1,14 @@
 // Tests for core/world/triangle_bvh: a search's candidates include every triangle whose bounding
-// box overlaps the query box (against a brute-force scan with an independent box test), each
-// once, and AnyOf stops at the first accepted triangle.
+// box overlaps the query box and whose plane passes through it (against a brute-force scan with
+// independent tests from the box's corners), each once; and AnyOf stops at the first accepted
+// triangle.
 
 #include "core/world/triangle_bvh.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <random>
 #include <set>
@@ -39,16 +41,26 @@ std::vector<TriangleMesh> RandomMeshes(unsigned seed, int per_mesh, double size)
   return meshes;
 }
 
+// The corners of `box`.
+std::vector<Vec3> Corners(const HeadingBox& box) {
+  const Vec3 u(box.cos_yaw, box.sin_yaw, 0), v(-box.sin_yaw, box.cos_yaw, 0), w(0, 0, 1);
+  std::vector<Vec3> corners;
+  for (int i = 0; i < 8; ++i) {
+    const double sx = i & 1 ? 1 : -1, sy = i & 2 ? 1 : -1, sz = i & 4 ? 1 : -1;
+    corners.push_back(box.centre + sx * box.half.x() * u + sy * box.half.y() * v +
+                      sz * box.half.z() * w);
+  }
+  return corners;
+}
+
 // Whether the closed box [lo, hi] and `box` share a point: the box's corners and the AABB's
 // corners projected onto the five separating axes of two boxes sharing the z axis, computed
 // from corners (not from centres and radii as TriangleBvh does).
 bool Overlaps(const Vec3& lo, const Vec3& hi, const HeadingBox& box) {
   const Vec3 u(box.cos_yaw, box.sin_yaw, 0), v(-box.sin_yaw, box.cos_yaw, 0), w(0, 0, 1);
-  std::vector<Vec3> box_corners, aabb_corners;
+  const std::vector<Vec3> box_corners = Corners(box);
+  std::vector<Vec3> aabb_corners;
   for (int i = 0; i < 8; ++i) {
-    const double sx = i & 1 ? 1 : -1, sy = i & 2 ? 1 : -1, sz = i & 4 ? 1 : -1;
-    box_corners.push_back(box.centre + sx * box.half.x() * u + sy * box.half.y() * v +
-                          sz * box.half.z() * w);
     aabb_corners.emplace_back(i & 1 ? hi.x() : lo.x(), i & 2 ? hi.y() : lo.y(),
                               i & 4 ? hi.z() : lo.z());
   }
@@ -68,6 +80,17 @@ bool Overlaps(const Vec3& lo, const Vec3& hi, const HeadingBox& box) {
   return true;
 }
 
+// Whether the plane of triangle (a, b, c) has corners of `box` on both sides (or on it).
+bool PlaneCrosses(const Vec3& a, const Vec3& b, const Vec3& c, const HeadingBox& box) {
+  const Vec3 normal = (b - a).cross(c - a);
+  bool below = false, above = false;
+  for (const Vec3& p : Corners(box)) {
+    below = below || normal.dot(p - a) <= 0;
+    above = above || normal.dot(p - a) >= 0;
+  }
+  return below && above;
+}
+
 HeadingBox RandomBox(std::mt19937* random) {
   std::uniform_real_distribution<double> place(-2.5, 2.5), half(0.0, 0.8), yaw(-M_PI, M_PI);
   HeadingBox box;
@@ -79,16 +102,18 @@ HeadingBox RandomBox(std::mt19937* random) {
   return box;
 }
 
-TEST(TriangleBvhTest, CandidatesIncludeEveryTriangleWhoseBoxOverlapsTheQuery) {
+TEST(TriangleBvhTest, CandidatesIncludeEveryTriangleWhoseBoxAndPlaneMeetTheQuery) {
   for (const unsigned seed : {1u, 2u, 3u}) {
     const std::vector<TriangleMesh> meshes = RandomMeshes(seed, 400, 0.2);
     const TriangleBvh bvh(meshes);
     std::vector<Vec3> lo, hi;
+    std::vector<std::array<Vec3, 3>> corners;
     for (const TriangleMesh& mesh : meshes) {
       for (const Eigen::Vector3i& t : mesh.triangles) {
         const Vec3 &a = mesh.vertices[t[0]], &b = mesh.vertices[t[1]], &c = mesh.vertices[t[2]];
         lo.push_back(a.cwiseMin(b).cwiseMin(c));
         hi.push_back(a.cwiseMax(b).cwiseMax(c));
+        corners.push_back({a, b, c});
       }
     }
     ASSERT_EQ(bvh.triangle_count(), lo.size());
@@ -100,7 +125,8 @@ TEST(TriangleBvhTest, CandidatesIncludeEveryTriangleWhoseBoxOverlapsTheQuery) {
       const std::set<int> unique(found.begin(), found.end());
       ASSERT_EQ(unique.size(), found.size()) << "a triangle visited twice";
       for (size_t i = 0; i < lo.size(); ++i) {
-        if (!Overlaps(lo[i], hi[i], box)) continue;
+        const std::array<Vec3, 3>& t = corners[i];
+        if (!Overlaps(lo[i], hi[i], box) || !PlaneCrosses(t[0], t[1], t[2], box)) continue;
         ++overlapping;
         ASSERT_TRUE(unique.count(static_cast<int>(i)))
             << "seed " << seed << ", query " << q << ": triangle " << i << " missed";
@@ -119,11 +145,24 @@ TEST(TriangleBvhTest, TouchingBoxesAreCandidates) {
   mesh.vertices = {Vec3(1, 0, 0), Vec3(2, 0, 0), Vec3(1, 1, 0)};
   mesh.triangles = {Eigen::Vector3i(0, 1, 2)};
   HeadingBox box;
-  box.half = Vec3(1, 0.5, 0.5);  // x reaches 1: touches the triangle's corner plane
+  box.half = Vec3(1, 0.5, 0.5);  // x reaches 1: touches the triangle's corner
   const TriangleBvh bvh({mesh});
   EXPECT_EQ(bvh.Candidates(box), std::vector<int>{0});
   box.centre.x() = -1e-3;  // apart by 1 mm, far beyond the slack
   EXPECT_TRUE(bvh.Candidates(box).empty());
+}
+
+// A big wall triangle whose box holds the query box, but whose plane misses it, is pruned; moved
+// onto the box's face it is a candidate again.
+TEST(TriangleBvhTest, AWallWhosePlaneMissesTheBoxIsPruned) {
+  TriangleMesh mesh;
+  mesh.vertices = {Vec3(-10, -10, 0.3), Vec3(10, -10, 0.3), Vec3(-10, 10, 0.5)};
+  mesh.triangles = {Eigen::Vector3i(0, 1, 2)};
+  HeadingBox box;
+  box.half = Vec3(0.2, 0.1, 0.1);
+  EXPECT_TRUE(TriangleBvh({mesh}).Candidates(box).empty());
+  for (Vec3& v : mesh.vertices) v.z() = 0.1;  // the box's top face
+  EXPECT_EQ(TriangleBvh({mesh}).Candidates(box), std::vector<int>{0});
 }
 
 TEST(TriangleBvhTest, AnyOfStopsAtTheFirstAcceptedTriangle) {
