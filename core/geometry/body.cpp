@@ -18,7 +18,15 @@ namespace {
 struct PlaneRope {
   Eigen::Vector2d left_uw, right_uw;  // UAV2, UAV1
   Catenary curve;
+  double cos_theta, sin_theta;  // of the state's elevation
 };
+
+// `normal` turned by the angle of (cos_a, sin_a): what Eigen::Rotation2Dd(a) * normal computes,
+// to the bit, without its sine and cosine.
+Eigen::Vector2d Turn(double cos_a, double sin_a, const Eigen::Vector2d& normal) {
+  return Eigen::Vector2d(cos_a * normal.x() - sin_a * normal.y(),
+                         sin_a * normal.x() + cos_a * normal.y());
+}
 
 CatenaryError SolvePlaneRope(const FormationState& state, double rope_length, PlaneRope* out) {
   const double d = state[kDistance];
@@ -26,8 +34,10 @@ CatenaryError SolvePlaneRope(const FormationState& state, double rope_length, Pl
   if (!(d > 0) || !(std::abs(state[kTheta]) <= M_PI / 2)) return CatenaryError::kOutOfDomain;
   // d ≥ L is taut even where rounding d·cos θ and d·sin θ puts the mounts just inside L.
   if (!(d < rope_length)) return CatenaryError::kTaut;
-  const double dh = d * std::cos(state[kTheta]);
-  const double dz = d * std::sin(state[kTheta]);
+  out->cos_theta = std::cos(state[kTheta]);
+  out->sin_theta = std::sin(state[kTheta]);
+  const double dh = d * out->cos_theta;
+  const double dz = d * out->sin_theta;
   out->left_uw = Eigen::Vector2d(-0.5 * dh, -0.5 * dz);
   out->right_uw = Eigen::Vector2d(0.5 * dh, 0.5 * dz);
   return Catenary::Solve(Eigen::Vector3d(-0.5 * dh, 0, -0.5 * dz),
@@ -99,6 +109,19 @@ BodyBuilder::BodyBuilder(const BodyParams& params, double rope_length_m)
 
 CatenaryError BodyBuilder::Supports(const FormationState& state, double* support_m,
                                     double grow_m) const {
+  std::array<Eigen::Vector2d, kMaxDirections> normals;  // stack scratch: no allocation
+  return TurnedSupports(state, normals.data(), support_m, grow_m);
+}
+
+void BodyBuilder::TurnNormals(double theta_rad, Eigen::Vector2d* normals) const {
+  const double cos_theta = std::cos(theta_rad), sin_theta = std::sin(theta_rad);
+  for (int k = 0; k < params_.directions; ++k) {
+    normals[k] = Turn(cos_theta, sin_theta, normals_[k]);
+  }
+}
+
+CatenaryError BodyBuilder::TurnedSupports(const FormationState& state, Eigen::Vector2d* normals,
+                                          double* support_m, double grow_m) const {
   PlaneRope rope;
   const CatenaryError error = SolvePlaneRope(state, rope_length_, &rope);
   if (error != CatenaryError::kOk) return error;
@@ -111,9 +134,9 @@ CatenaryError BodyBuilder::Supports(const FormationState& state, double* support
   const Eigen::Vector2d right_offset = rope.right_uw + offset;
   const Eigen::Vector2d lowered(0, -margin);
   const Eigen::Vector2d vertical_lowest(0, curve.vertex_height_m() - margin);
-  const Eigen::Rotation2Dd turn(state[kTheta]);
   for (int k = 0; k < params_.directions; ++k) {
-    const Eigen::Vector2d n = turn * normals_[k];
+    const Eigen::Vector2d n = Turn(rope.cos_theta, rope.sin_theta, normals_[k]);
+    normals[k] = n;
     double h = std::max(n.dot(rope.left_uw), n.dot(rope.right_uw)) + radius;
     h = std::max(h, std::max(n.dot(left_offset), n.dot(right_offset)));
     if (n.y() < 0) {
@@ -142,21 +165,21 @@ CatenaryError BodyBuilder::Supports(const FormationState& state, double* support
 CatenaryError BodyBuilder::Profile(const FormationState& state, Eigen::Vector2d* profile_uw,
                                    double grow_m) const {
   std::array<double, kMaxDirections> support;  // stack scratch: no allocation
-  const CatenaryError error = Supports(state, support.data());
+  std::array<Eigen::Vector2d, kMaxDirections> normals;
+  const CatenaryError error = TurnedSupports(state, normals.data(), support.data());
   if (error != CatenaryError::kOk) return error;
-  ProfileFromSupports(state[kTheta], support.data(), grow_m, profile_uw);
+  ProfileFromSupports(normals.data(), support.data(), grow_m, profile_uw);
   return CatenaryError::kOk;
 }
 
-void BodyBuilder::ProfileFromSupports(double theta_rad, const double* support_m, double grow_m,
-                                      Eigen::Vector2d* profile_uw) const {
+void BodyBuilder::ProfileFromSupports(const Eigen::Vector2d* normals, const double* support_m,
+                                      double grow_m, Eigen::Vector2d* profile_uw) const {
   const int k_count = params_.directions;
-  const Eigen::Rotation2Dd turn(theta_rad);
   // Vertex k is where the support lines k and k + 1 meet.
   for (int k = 0; k < k_count; ++k) {
     const int next = (k + 1) % k_count;
-    const Eigen::Vector2d m = turn * normals_[k];
-    const Eigen::Vector2d n = turn * normals_[next];
+    const Eigen::Vector2d& m = normals[k];
+    const Eigen::Vector2d& n = normals[next];
     const double h = support_m[k] + grow_m, h_next = support_m[next] + grow_m;
     profile_uw[k] =
         Eigen::Vector2d(h * n.y() - h_next * m.y(), h_next * m.x() - h * n.x()) / sin_step_;
@@ -166,21 +189,33 @@ void BodyBuilder::ProfileFromSupports(double theta_rad, const double* support_m,
 CatenaryError BodyBuilder::Vertices(const FormationState& state, Eigen::Vector3d* vertices_world,
                                     double grow_m) const {
   if (!state.allFinite()) return CatenaryError::kNonFinite;
-  std::array<double, kMaxDirections> support;  // stack scratch: no allocation
-  const CatenaryError error = Supports(state, support.data());
+  // Stack scratch, no allocation; the normals turned once for the supports and the profile.
+  std::array<double, kMaxDirections> support;
+  std::array<Eigen::Vector2d, kMaxDirections> normals;
+  const CatenaryError error = TurnedSupports(state, normals.data(), support.data());
   if (error != CatenaryError::kOk) return error;
-  VerticesFromSupports(state, support.data(), grow_m, vertices_world);
+  VerticesFromTurned(state, normals.data(), support.data(), grow_m, vertices_world);
   return CatenaryError::kOk;
 }
 
 void BodyBuilder::VerticesFromSupports(const FormationState& state, const double* support_m,
                                        double grow_m, Eigen::Vector3d* vertices_world) const {
+  std::array<Eigen::Vector2d, kMaxDirections> normals;  // stack scratch: no allocation
+  TurnNormals(state[kTheta], normals.data());
+  VerticesFromTurned(state, normals.data(), support_m, grow_m, vertices_world);
+}
+
+void BodyBuilder::VerticesFromTurned(const FormationState& state, const Eigen::Vector2d* normals,
+                                     const double* support_m, double grow_m,
+                                     Eigen::Vector3d* vertices_world) const {
   const int k_count = params_.directions;
   std::array<Eigen::Vector2d, kMaxDirections> profile;  // stack scratch: no allocation
-  ProfileFromSupports(state[kTheta], support_m, grow_m, profile.data());
+  ProfileFromSupports(normals, support_m, grow_m, profile.data());
   const Eigen::Vector3d centre = state.head<3>();
-  const double cos_yaw = std::cos(state[kYaw]);
-  const double sin_yaw = std::sin(state[kYaw]);
+  // cos(±0) = 1 and sin(±0) = ±0 exactly: the body frame (yaw 0, Scene's checks) skips them.
+  const double yaw = state[kYaw];
+  const double cos_yaw = yaw == 0 ? 1.0 : std::cos(yaw);
+  const double sin_yaw = yaw == 0 ? yaw : std::sin(yaw);
   const Eigen::Vector3d e_u(cos_yaw, sin_yaw, 0);
   const Eigen::Vector3d across = (half_thickness_ + grow_m) * Eigen::Vector3d(-sin_yaw, cos_yaw, 0);
   for (int k = 0; k < k_count; ++k) {

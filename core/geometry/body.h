@@ -120,8 +120,17 @@ class BodyBuilder {
   SeedVProfile SeedV(const FormationState& state) const;
 
  private:
-  void ProfileFromSupports(double theta_rad, const double* support_m, double grow_m,
+  // The K support normals turned by theta_rad (SupportNormal(k, theta_rad), to the bit).
+  void TurnNormals(double theta_rad, Eigen::Vector2d* normals) const;
+  // Supports(), also writing the turned normals it used (TurnNormals of the state's θ).
+  CatenaryError TurnedSupports(const FormationState& state, Eigen::Vector2d* normals,
+                               double* support_m, double grow_m = 0) const;
+  // Profile and vertices from the turned normals and the support values.
+  void ProfileFromSupports(const Eigen::Vector2d* normals, const double* support_m, double grow_m,
                            Eigen::Vector2d* profile_uw) const;
+  void VerticesFromTurned(const FormationState& state, const Eigen::Vector2d* normals,
+                          const double* support_m, double grow_m,
+                          Eigen::Vector3d* vertices_world) const;
 
   BodyParams params_;
   double rope_length_;
