@@ -80,8 +80,8 @@ class TriangleBvh {
   template <typename Visit>
   bool AnyIndex(const HeadingBox& box, Visit&& visit) const;
 
-  void Build(std::vector<int>* order, int begin, int end, const std::vector<Triangle>& input,
-             const std::vector<Eigen::Vector3d>& centroids);
+  struct BuildScratch;
+  void Build(BuildScratch* scratch, int begin, int end);
 
   std::vector<Node> nodes_;
   std::vector<Triangle> triangles_;  // in leaf order
