@@ -34,10 +34,11 @@ CatenaryError SolvePlaneRope(const FormationState& state, double rope_length, Pl
   if (!(d > 0) || !(std::abs(state[kTheta]) <= M_PI / 2)) return CatenaryError::kOutOfDomain;
   // d ≥ L is taut even where rounding d·cos θ and d·sin θ puts the mounts just inside L.
   if (!(d < rope_length)) return CatenaryError::kTaut;
-  out->cos_theta = std::cos(state[kTheta]);
-  out->sin_theta = std::sin(state[kTheta]);
-  const double dh = d * out->cos_theta;
-  const double dz = d * out->sin_theta;
+  const double cos_theta = std::cos(state[kTheta]), sin_theta = std::sin(state[kTheta]);
+  out->cos_theta = cos_theta;
+  out->sin_theta = sin_theta;
+  const double dh = d * cos_theta;
+  const double dz = d * sin_theta;
   out->left_uw = Eigen::Vector2d(-0.5 * dh, -0.5 * dz);
   out->right_uw = Eigen::Vector2d(0.5 * dh, 0.5 * dz);
   return Catenary::Solve(Eigen::Vector3d(-0.5 * dh, 0, -0.5 * dz),
@@ -177,7 +178,7 @@ void BodyBuilder::ProfileFromSupports(const Eigen::Vector2d* normals, const doub
   const int k_count = params_.directions;
   // Vertex k is where the support lines k and k + 1 meet.
   for (int k = 0; k < k_count; ++k) {
-    const int next = (k + 1) % k_count;
+    const int next = k + 1 == k_count ? 0 : k + 1;
     const Eigen::Vector2d& m = normals[k];
     const Eigen::Vector2d& n = normals[next];
     const double h = support_m[k] + grow_m, h_next = support_m[next] + grow_m;

@@ -42,7 +42,7 @@ void BodyTriangleSat::SetBody(const Eigen::Vector3d* vertices_body, double theta
     // Both of each pair are taken, which keeps the extent that of the vertices' hull where
     // rounding leaves the polygon a hair from convex.
     auto along = [&](int k) {
-      const int i = (k + k_count) % k_count;
+      const int i = k < 0 ? k + k_count : k;  // only j − 1 at j = 0 wraps
       return n.x() * vertex_x_[i] + n.y() * vertex_z_[i];
     };
     line_hi_[j] = std::max(along(j - 1), along(j));
