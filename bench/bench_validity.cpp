@@ -1,6 +1,7 @@
 // The cost of one state validity check (Scene::Check) against a bare FCL collide of a fixed
 // convex body with the same vertex and face count against the same obstacle BVH, at the same
-// random poses. Target: Check <= 1.5x the bare collide.
+// random poses: the floor of issue 14 (FCL traversal + narrowphase with the body's bounding
+// volume supplied). Target: Check <= 0.5x the bare collide.
 //
 // Scenes: 0 = synthetic (256 random boxes in one closed mesh, 3072 triangles, written to a
 // temporary directory), 1 = scenarios/tunnel, 2 = scenarios/inclined_hole (skipped when the
@@ -311,7 +312,7 @@ void BM_SceneClearance(benchmark::State& state) {
 BENCHMARK(BM_SceneCheck)->Arg(0)->Arg(1);
 BENCHMARK(BM_SceneClearance)->Arg(0)->Arg(1);
 BENCHMARK(BM_BareCollide)->Arg(0)->Arg(1);
-BENCHMARK(BM_CheckVsCollide)->Arg(0)->Arg(1);
+BENCHMARK(BM_CheckVsCollide)->Arg(0)->Arg(1)->Arg(2);
 BENCHMARK(BM_SatVsLibccd)->Arg(1)->Arg(2);
 
 }  // namespace
