@@ -42,13 +42,13 @@ std::vector<TriangleMesh> RandomMeshes(unsigned seed, int per_mesh, double size)
 }
 
 // The corners of `box`.
-std::vector<Vec3> Corners(const HeadingBox& box) {
+std::array<Vec3, 8> Corners(const HeadingBox& box) {
   const Vec3 u(box.cos_yaw, box.sin_yaw, 0), v(-box.sin_yaw, box.cos_yaw, 0), w(0, 0, 1);
-  std::vector<Vec3> corners;
+  std::array<Vec3, 8> corners;
   for (int i = 0; i < 8; ++i) {
     const double sx = i & 1 ? 1 : -1, sy = i & 2 ? 1 : -1, sz = i & 4 ? 1 : -1;
-    corners.push_back(box.centre + sx * box.half.x() * u + sy * box.half.y() * v +
-                      sz * box.half.z() * w);
+    corners[i] =
+        (box.centre + sx * box.half.x() * u + sy * box.half.y() * v + sz * box.half.z() * w);
   }
   return corners;
 }
@@ -58,14 +58,14 @@ std::vector<Vec3> Corners(const HeadingBox& box) {
 // from corners (not from centres and radii as TriangleBvh does).
 bool Overlaps(const Vec3& lo, const Vec3& hi, const HeadingBox& box) {
   const Vec3 u(box.cos_yaw, box.sin_yaw, 0), v(-box.sin_yaw, box.cos_yaw, 0), w(0, 0, 1);
-  const std::vector<Vec3> box_corners = Corners(box);
-  std::vector<Vec3> aabb_corners;
+  const std::array<Vec3, 8> box_corners = Corners(box);
+  std::array<Vec3, 8> aabb_corners;
   for (int i = 0; i < 8; ++i) {
-    aabb_corners.emplace_back(i & 1 ? hi.x() : lo.x(), i & 2 ? hi.y() : lo.y(),
-                              i & 4 ? hi.z() : lo.z());
+    aabb_corners[i] =
+        Vec3(i & 1 ? hi.x() : lo.x(), i & 2 ? hi.y() : lo.y(), i & 4 ? hi.z() : lo.z());
   }
   for (const Vec3& axis : {Vec3(Vec3::UnitX()), Vec3(Vec3::UnitY()), w, u, v}) {
-    auto extent = [&](const std::vector<Vec3>& corners, double* low, double* high) {
+    auto extent = [&](const std::array<Vec3, 8>& corners, double* low, double* high) {
       *low = *high = axis.dot(corners[0]);
       for (const Vec3& p : corners) {
         *low = std::min(*low, axis.dot(p));
