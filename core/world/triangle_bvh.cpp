@@ -1,7 +1,6 @@
 #include "core/world/triangle_bvh.h"
 
 #include <algorithm>
-#include <cmath>
 #include <limits>
 
 namespace tetherplan {
@@ -20,25 +19,23 @@ struct TriangleBvh::BuildScratch {
 };
 
 TriangleBvh::TriangleBvh(const std::vector<TriangleMesh>& meshes) {
-  std::size_t count = 0;
-  for (const TriangleMesh& mesh : meshes) count += mesh.triangles.size();
+  std::size_t count = 0, vertex_count = 0;
+  for (const TriangleMesh& mesh : meshes) {
+    count += mesh.triangles.size();
+    vertex_count += mesh.vertices.size();
+  }
   BuildScratch scratch;
   scratch.input.reserve(count);
   scratch.items.reserve(count);
+  vertices_.reserve(vertex_count);
   for (const TriangleMesh& mesh : meshes) {
+    const auto base = static_cast<std::int32_t>(vertices_.size());
+    vertices_.insert(vertices_.end(), mesh.vertices.begin(), mesh.vertices.end());
     for (const Eigen::Vector3i& t : mesh.triangles) {
-      Triangle triangle;
-      triangle.a = mesh.vertices[t[0]];
-      triangle.b = mesh.vertices[t[1]];
-      triangle.c = mesh.vertices[t[2]];
-      const Eigen::Vector3d normal = (triangle.b - triangle.a).cross(triangle.c - triangle.a);
-      const double length = normal.norm();
-      // A zero or overflowing normal prunes nothing (the plane test compares 0 > reach).
-      triangle.normal = length > 0 && std::isfinite(length) ? Eigen::Vector3d(normal / length)
-                                                            : Eigen::Vector3d::Zero();
-      triangle.offset = triangle.normal.dot(triangle.a);
+      const Triangle triangle = {base + t[0], base + t[1], base + t[2]};
       scratch.items.push_back(
-          {(triangle.a + triangle.b + triangle.c) / 3, static_cast<int>(scratch.input.size())});
+          {(vertices_[triangle[0]] + vertices_[triangle[1]] + vertices_[triangle[2]]) / 3,
+           static_cast<int>(scratch.input.size())});
       scratch.input.push_back(triangle);
     }
   }
@@ -75,9 +72,10 @@ void TriangleBvh::Build(BuildScratch* scratch, int begin, int end) {
   if (end - begin <= kLeafSize) {
     Eigen::Vector3d lo = Eigen::Vector3d::Constant(kInf), hi = -lo;
     for (int k = begin; k < end; ++k) {
-      const Triangle& t = scratch->input[scratch->items[k].index];
-      lo = lo.cwiseMin(t.a).cwiseMin(t.b).cwiseMin(t.c);
-      hi = hi.cwiseMax(t.a).cwiseMax(t.b).cwiseMax(t.c);
+      for (const std::int32_t v : scratch->input[scratch->items[k].index]) {
+        lo = lo.cwiseMin(vertices_[v]);
+        hi = hi.cwiseMax(vertices_[v]);
+      }
     }
     scratch->lo[index] = lo;
     scratch->hi[index] = hi;
@@ -111,7 +109,7 @@ void TriangleBvh::Build(BuildScratch* scratch, int begin, int end) {
 
 std::vector<int> TriangleBvh::Candidates(const HeadingBox& box) const {
   std::vector<int> out;
-  AnyIndex(box, [&](int k) {
+  AnyIndex(box, [&](const Eigen::Vector3d&, const Eigen::Vector3d&, const Eigen::Vector3d&, int k) {
     out.push_back(index_[k]);
     return false;
   });

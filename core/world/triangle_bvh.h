@@ -6,6 +6,8 @@
 
 #include <Eigen/Core>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -21,13 +23,13 @@ struct HeadingBox {
   Eigen::Vector3d half = Eigen::Vector3d::Zero();
 };
 
-/// Every triangle of some meshes (world frame), copied into the leaves of an axis-aligned
-/// bounding-box tree laid out flat in depth-first order (a node's left child follows it, and it
-/// names the node after its subtree), so that a search walks one array forward with no stack.
-/// Built at scene load in O(T log T) (median splits along the widest spread of the centroids);
-/// a search visits only nodes whose box overlaps the query box, so its cost depends on the
-/// triangles near the body, and it is bounded (each node is visited at most once). Immutable
-/// after construction: searches are thread-safe.
+/// Every triangle of some meshes (world frame, vertex indices into one copy of the vertices), in
+/// the leaves of an axis-aligned bounding-box tree laid out flat in depth-first order (a node's
+/// left child follows it, and it names the node after its subtree), so that a search walks one
+/// array forward with no stack. Built at scene load in O(T log T) (median splits along the widest
+/// spread of the centroids); a search visits only nodes whose box overlaps the query box, so its
+/// cost depends on the triangles near the body, and it is bounded (each node is visited at most
+/// once). Immutable after construction: searches are thread-safe.
 class TriangleBvh {
  public:
   /// Triangles per leaf, at most.
@@ -58,11 +60,7 @@ class TriangleBvh {
     std::int32_t next;             // the node after this one's subtree
     std::int32_t first, count;     // its triangles (a leaf, count > 0); count 0 for inner nodes
   };
-  struct Triangle {
-    Eigen::Vector3d a, b, c;
-    Eigen::Vector3d normal;  // unit, or zero for a degenerate triangle (never pruned by it)
-    double offset;           // normal · a
-  };
+  using Triangle = std::array<std::int32_t, 3>;  // indices into vertices_
   // The query, prepared once per search.
   struct Query {
     Eigen::Vector3d centre, world_half, half;  // world_half: the box's axis-aligned half extents
@@ -72,11 +70,14 @@ class TriangleBvh {
   // Whether node box (centre m, half e) and the query are apart along one of the five axes that
   // separate two boxes sharing their z axis: world x, y, z and the query's heading and across.
   static bool Apart(const Query& q, const Node& node);
-  // Whether the triangle's plane misses the query box by more than kSlackM.
-  static bool PlaneMisses(const Query& q, const Triangle& t);
+  // Whether the triangle (a, b, c) and the query box are apart along the triangle's normal, by
+  // more than kSlackM: the box beyond its plane. A separating axis, so valid for whatever normal
+  // rounding gives (a sliver's is noisy): it compares the projections of all three corners.
+  static bool PlaneMisses(const Query& q, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                          const Eigen::Vector3d& c);
 
-  // Calls visit(k) for the leaf-order index k of each triangle AnyOf visits, until one call
-  // returns true; returns whether one did.
+  // Calls visit(a, b, c, k) for each triangle AnyOf visits, k its leaf-order index, until one
+  // call returns true; returns whether one did.
   template <typename Visit>
   bool AnyIndex(const HeadingBox& box, Visit&& visit) const;
 
@@ -84,8 +85,9 @@ class TriangleBvh {
   void Build(BuildScratch* scratch, int begin, int end);
 
   std::vector<Node> nodes_;
-  std::vector<Triangle> triangles_;  // in leaf order
-  std::vector<int> index_;           // index_[k]: the input index of triangles_[k]
+  std::vector<Eigen::Vector3d> vertices_;  // of every mesh, in order
+  std::vector<Triangle> triangles_;        // in leaf order
+  std::vector<int> index_;                 // index_[k]: the input index of triangles_[k]
 };
 
 inline TriangleBvh::Query TriangleBvh::Prepare(const HeadingBox& box) {
@@ -112,12 +114,15 @@ inline bool TriangleBvh::Apart(const Query& q, const Node& node) {
   return std::abs(across) > q.half.y() + q.abs_s * e.x() + q.abs_c * e.y();
 }
 
-inline bool TriangleBvh::PlaneMisses(const Query& q, const Triangle& t) {
-  const Eigen::Vector3d& n = t.normal;
+inline bool TriangleBvh::PlaneMisses(const Query& q, const Eigen::Vector3d& a,
+                                     const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  const Eigen::Vector3d n = (b - a).cross(c - a);
   const double along = q.c * n.x() + q.s * n.y(), across = q.c * n.y() - q.s * n.x();
   const double reach =
       q.half.x() * std::abs(along) + q.half.y() * std::abs(across) + q.half.z() * std::abs(n.z());
-  return std::abs(n.dot(q.centre) - t.offset) > reach;
+  // The corners relative to the box's centre, whose projection is [−reach, reach].
+  const double pa = n.dot(a - q.centre), pb = n.dot(b - q.centre), pc = n.dot(c - q.centre);
+  return std::min(pa, std::min(pb, pc)) > reach || std::max(pa, std::max(pb, pc)) < -reach;
 }
 
 template <typename Visit>
@@ -131,7 +136,9 @@ bool TriangleBvh::AnyIndex(const HeadingBox& box, Visit&& visit) const {
       continue;
     }
     for (int k = node.first; k < node.first + node.count; ++k) {
-      if (!PlaneMisses(q, triangles_[k]) && visit(k)) return true;
+      const Triangle& t = triangles_[k];
+      const Eigen::Vector3d &a = vertices_[t[0]], &b = vertices_[t[1]], &c = vertices_[t[2]];
+      if (!PlaneMisses(q, a, b, c) && visit(a, b, c, k)) return true;
     }
     ++i;  // an inner node's left child, or a leaf's successor (its `next`)
   }
@@ -140,10 +147,8 @@ bool TriangleBvh::AnyIndex(const HeadingBox& box, Visit&& visit) const {
 
 template <typename Visit>
 bool TriangleBvh::AnyOf(const HeadingBox& box, Visit&& visit) const {
-  return AnyIndex(box, [&](int k) {
-    const Triangle& t = triangles_[k];
-    return visit(t.a, t.b, t.c);
-  });
+  return AnyIndex(box, [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                           const Eigen::Vector3d& c, int /*k*/) { return visit(a, b, c); });
 }
 
 }  // namespace tetherplan

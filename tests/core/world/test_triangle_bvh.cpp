@@ -165,6 +165,27 @@ TEST(TriangleBvhTest, AWallWhosePlaneMissesTheBoxIsPruned) {
   EXPECT_EQ(TriangleBvh({mesh}).Candidates(box), std::vector<int>{0});
 }
 
+// Slivers (corners within 1e-9 m of a line through the box's centre, 200 m long) stay
+// candidates: their plane, however its normal rounds, passes through the box.
+TEST(TriangleBvhTest, SliversThroughTheBoxAreCandidates) {
+  TriangleMesh mesh;
+  HeadingBox box;
+  box.centre = Vec3(50, 0.01, 0.02);
+  box.half = Vec3(0.01, 0.01, 0.01);
+  box.cos_yaw = std::cos(0.3);
+  box.sin_yaw = std::sin(0.3);
+  std::mt19937 random(11);
+  std::uniform_real_distribution<double> tiny(-1e-9, 1e-9);
+  for (int t = 0; t < 200; ++t) {
+    const int base = static_cast<int>(mesh.vertices.size());
+    for (const double x : {-100.0, 100.0, 0.0}) {  // along the line through the box's centre
+      mesh.vertices.push_back(Vec3(x, 0.01, 0.02) + Vec3(tiny(random), tiny(random), tiny(random)));
+    }
+    mesh.triangles.emplace_back(base, base + 1, base + 2);
+  }
+  EXPECT_EQ(TriangleBvh({mesh}).Candidates(box).size(), mesh.triangles.size());
+}
+
 TEST(TriangleBvhTest, AnyOfStopsAtTheFirstAcceptedTriangle) {
   const std::vector<TriangleMesh> meshes = RandomMeshes(5, 200, 0.2);
   const TriangleBvh bvh(meshes);
