@@ -305,10 +305,11 @@ std::shared_ptr<const Scene::Collision> LoadObstacles(const Scenario& scenario,
     }
   }
   if (!collision->meshes.empty()) {
+    // Both checkers search the merged triangles: a check costs what the shape costs.
     collision->obstacles = BuildObstacleBvh(checked);
     collision->object = std::make_unique<fcl::CollisionObject<double>>(collision->obstacles);
     if (scenario.checker == Checker::kSat) {
-      collision->triangles = std::make_unique<TriangleBvh>(collision->meshes);
+      collision->triangles = std::make_unique<TriangleBvh>(checked);
     }
   }
   return collision;
