@@ -28,6 +28,8 @@ from pathlib import Path
 
 import numpy as np
 
+from mesh_load_bench import write_binary_stl  # this directory is on sys.path when run
+
 REPO = Path(__file__).resolve().parent.parent
 
 # Runs in the child: loads, checks, plans; prints one JSON line.
@@ -89,16 +91,6 @@ def subdivide(triangles, k):
     a, b, c = (triangles[:, n][:, None, None, :] for n in range(3))
     points = (a * wa[None, ..., None] + b * wb[None, ..., None]) + c * wc[None, ..., None]
     return (points / k).reshape(-1, 3, 3).astype(np.float32)
-
-
-def write_binary_stl(path, triangles):
-    record = np.zeros(len(triangles), dtype=[("normal", "<f4", 3), ("v", "<f4", (3, 3)),
-                                             ("attr", "<u2")])
-    record["v"] = triangles
-    with open(path, "wb") as f:
-        f.write(b"tetherplan mesh_size_bench".ljust(80, b" "))
-        f.write(np.uint32(len(triangles)).tobytes())
-        record.tofile(f)
 
 
 def run_child(lib, scenario, states, seeds):
