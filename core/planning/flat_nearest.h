@@ -18,6 +18,7 @@
 #include <ompl/util/Exception.h>
 
 #include <algorithm>
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <utility>
@@ -69,7 +70,7 @@ class FlatIndex {
   /// leaf by leaf, with each leaf's box.
   struct Partition {
     std::size_t partitioned = 0;
-    std::vector<double> columns[6];
+    std::array<std::vector<double>, 6> columns;
     std::vector<std::uint32_t> index;     ///< insertion index of each regrouped state
     std::vector<std::uint32_t> leaf_end;  ///< leaf l holds [leaf_end[l−1], leaf_end[l])
     /// Row 2k: the least component k of each leaf; row 2k + 1: the greatest.
@@ -98,10 +99,10 @@ class FlatIndex {
   void LeafBounds(const FormationState& query) const;
 
   FormationMetric metric_;
-  std::vector<double> columns_[6];  ///< FormationState components, by insertion index
-  bool yaws_in_range_ = true;       ///< every yaw in columns_ lies in [−π, π]
-  bool finite_ = true;              ///< every component in columns_ is finite
-  mutable Partition partition_;     ///< a cache of columns_, rebuilt by the queries
+  std::array<std::vector<double>, 6> columns_;  ///< FormationState components, by insertion index
+  bool yaws_in_range_ = true;                   ///< every yaw in columns_ lies in [−π, π]
+  bool finite_ = true;                          ///< every component in columns_ is finite
+  mutable Partition partition_;                 ///< a cache of columns_, rebuilt by the queries
   mutable std::vector<double> distances_, bounds_;
   mutable std::vector<std::pair<double, std::uint32_t>> candidates_;  ///< (bound, leaf)
   mutable std::vector<Hit> hits_;
