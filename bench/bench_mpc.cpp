@@ -8,9 +8,9 @@
 #include <vector>
 
 #include <benchmark/benchmark.h>
-#include <nlopt.hpp>
 
 #include "core/execution/mpc.h"
+#include "tests/core/execution/mpc_oracle.h"
 
 namespace tetherplan {
 namespace {
@@ -119,61 +119,6 @@ BENCHMARK(BM_MpcSolveCircle)
     ->MinTime(1.0);
 
 // ---- Hard cases (issue 14 item 6) ------------------------------------------------------------
-
-// Worst component of |u0 − u0_tight| as a fraction of its bound range (T: thrust_max −
-// thrust_min, φ_ref / θ_ref: 2·max tilt).
-double InputError(const Mpc& mpc, const Eigen::Vector3d& u0, const Eigen::Vector3d& tight_u0) {
-  const Eigen::Array3d range =
-      mpc.upper_bounds().head<3>().array() - mpc.lower_bounds().head<3>().array();
-  return ((u0 - tight_u0).array().abs() / range).maxCoeff();
-}
-
-// The oracle: the same problem (x0, reference, u_{−1}) solved by NLopt L-BFGS directly on
-// Mpc::Cost / Mpc::Gradient from `start`, to a relative cost change of 1e-15 with a
-// 20000-evaluation cap. Independent of Mpc::Solve's algorithm and stopping rule.
-Eigen::Vector3d TightFirstInput(Mpc* oracle, const Vector8d& x0,
-                                const std::vector<Vector8d>& reference,
-                                const Eigen::Vector3d& previous_input,
-                                const std::vector<Eigen::Vector3d>& start) {
-  const int n = static_cast<int>(start.size());
-  struct Problem {
-    Mpc* mpc;
-    const Vector8d& x0;
-    const std::vector<Vector8d>& reference;
-    const Eigen::Vector3d& previous_input;
-  } problem{oracle, x0, reference, previous_input};
-  nlopt::opt optimizer(nlopt::LD_LBFGS, static_cast<unsigned>(3 * n));
-  const Eigen::VectorXd& lower = oracle->lower_bounds();
-  const Eigen::VectorXd& upper = oracle->upper_bounds();
-  optimizer.set_lower_bounds(std::vector<double>(lower.data(), lower.data() + 3 * n));
-  optimizer.set_upper_bounds(std::vector<double>(upper.data(), upper.data() + 3 * n));
-  optimizer.set_min_objective(
-      [](unsigned size, const double* u, double* gradient, void* data) {
-        const auto* p = static_cast<const Problem*>(data);
-        const Eigen::Map<const Eigen::VectorXd> inputs(u, size);
-        if (gradient != nullptr) {
-          Eigen::Map<Eigen::VectorXd>(gradient, size) =
-              p->mpc->Gradient(p->x0, p->reference, nullptr, p->previous_input, inputs);
-        }
-        return p->mpc->Cost(p->x0, p->reference, nullptr, p->previous_input, inputs);
-      },
-      &problem);
-  optimizer.set_ftol_rel(1e-15);
-  optimizer.set_maxeval(20000);
-  optimizer.set_vector_storage(20);
-  std::vector<double> u(3 * n);
-  for (int k = 0; k < n; ++k) {
-    for (int i = 0; i < 3; ++i)
-      u[3 * k + i] = std::clamp(start[k][i], lower[3 * k + i], upper[3 * k + i]);
-  }
-  double cost = 0.0;
-  try {
-    optimizer.optimize(u, cost);
-  } catch (const std::exception&) {
-    // roundoff-limited: u holds the best point
-  }
-  return Eigen::Vector3d(u[0], u[1], u[2]);
-}
 
 enum HardCase { kKicks = 0, kSteps = 1, kColdStart = 2 };
 

@@ -1,5 +1,7 @@
 #include "core/execution/mpc.h"
 
+#include "tests/core/execution/mpc_oracle.h"
+
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -356,49 +358,6 @@ TEST(Mpc, SeparationPenaltyKeepsUavsApartAndTethered) {
 
 // ---- Hard cases: converged, not just stopped ----------------------------------------------------
 
-// The first input of a tightly converged solve of the problem (x0, reference, u_{−1}): NLopt
-// L-BFGS directly on Mpc::Cost / Mpc::Gradient from `start`, to a relative cost change of 1e-15
-// (20000-evaluation cap). Independent of Mpc::Solve's algorithm and stopping rule.
-Eigen::Vector3d TightFirstInput(Mpc* mpc, const Vector8d& x0,
-                                const std::vector<Vector8d>& reference,
-                                const Eigen::Vector3d& previous_input,
-                                const std::vector<Eigen::Vector3d>& start) {
-  const int size = static_cast<int>(3 * start.size());
-  struct Problem {
-    Mpc* mpc;
-    const Vector8d& x0;
-    const std::vector<Vector8d>& reference;
-    const Eigen::Vector3d& previous_input;
-  } problem{mpc, x0, reference, previous_input};
-  nlopt::opt optimizer(nlopt::LD_LBFGS, static_cast<unsigned>(size));
-  const Eigen::VectorXd &lower = mpc->lower_bounds(), &upper = mpc->upper_bounds();
-  optimizer.set_lower_bounds(std::vector<double>(lower.data(), lower.data() + size));
-  optimizer.set_upper_bounds(std::vector<double>(upper.data(), upper.data() + size));
-  optimizer.set_min_objective(
-      [](unsigned n, const double* u, double* gradient, void* data) {
-        const auto* p = static_cast<const Problem*>(data);
-        const Eigen::Map<const Eigen::VectorXd> inputs(u, n);
-        if (gradient != nullptr) {
-          Eigen::Map<Eigen::VectorXd>(gradient, n) =
-              p->mpc->Gradient(p->x0, p->reference, nullptr, p->previous_input, inputs);
-        }
-        return p->mpc->Cost(p->x0, p->reference, nullptr, p->previous_input, inputs);
-      },
-      &problem);
-  optimizer.set_ftol_rel(1e-15);
-  optimizer.set_maxeval(20000);
-  optimizer.set_vector_storage(20);
-  std::vector<double> u(size);
-  for (int i = 0; i < size; ++i) u[i] = std::clamp(start[i / 3][i % 3], lower[i], upper[i]);
-  double cost = 0.0;
-  try {
-    optimizer.optimize(u, cost);
-  } catch (const std::runtime_error&) {
-    // roundoff-limited or failed to progress from an optimum: u holds the best point found
-  }
-  return Eigen::Vector3d(u[0], u[1], u[2]);
-}
-
 enum class HardCase { kKicks, kSteps, kColdStart };
 
 // Closed loop on a hard case (see bench/bench_mpc.cpp, which times the same cases): every
@@ -430,8 +389,6 @@ void ExpectConvergedOn(HardCase hard_case, int solves) {
     const Eigen::Vector3d d(unit(rng), unit(rng), unit(rng) + 2.0);  // never near zero
     return Eigen::Vector3d(d.normalized());
   };
-  const Eigen::Array3d range =
-      mpc.upper_bounds().head<3>().array() - mpc.lower_bounds().head<3>().array();
   std::vector<Vector8d> reference(n + 1);
   Vector8d x = hard_case == HardCase::kSteps ? StateAt(0.0, 0.0, 1.0) : circle(0.0);
   Vector8d waypoint = x;
@@ -458,7 +415,7 @@ void ExpectConvergedOn(HardCase hard_case, int solves) {
     // From hover, not from the solution: the oracle shares nothing with the solve under test.
     const Eigen::Vector3d tight = TightFirstInput(
         &oracle, x, reference, previous_input, std::vector<Eigen::Vector3d>(n, model.HoverInput()));
-    const double error = ((solution.u0 - tight).array().abs() / range).maxCoeff();
+    const double error = InputError(mpc, solution.u0, tight);
     ASSERT_LT(error, 1e-3) << "solve " << solve << ": u0 " << solution.u0.transpose() << ", tight "
                            << tight.transpose();
     ASSERT_EQ(solution.nlopt_result, nlopt::XTOL_REACHED) << "solve " << solve;
