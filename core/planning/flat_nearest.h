@@ -37,7 +37,9 @@ void ScanDistances(const FormationMetric& metric, const double* const columns[6]
 /// Results are insertion indices ordered by (distance, index), the distance rounded exactly as
 /// FormationSpace::distance. States added since the last partition form a tail that every query
 /// scans in full; the queries re-partition (k-d splits into leaves) when the tail outgrows an
-/// eighth of the partitioned part, so an insertion costs O(log n) amortised.
+/// eighth of the partitioned part, so an insertion costs O(log n) amortised. Not thread-safe,
+/// not even its const queries (they reuse scratch buffers and re-partition): one per planner,
+/// as with OMPL's own structures.
 class FlatIndex {
  public:
   explicit FlatIndex(const FormationMetric& metric) : metric_(metric) {}
